@@ -1,0 +1,317 @@
+/*
+ * animrad.h — the public API of libanimrad, a diffuse radiosity solver for every frame of an
+ * animation at once.
+ *
+ * Method: simultaneous progressive refinement (Wallace-style ray-traced progressive refinement run
+ * for all frames with one shooter order; see docs in the repository and the paper "Simultaneous
+ * Progressive Refinement" restated in ALGORITHM.md). Rays are traced with Embree 3.
+ *
+ * Conventions used by every function below:
+ *   - Every fallible function returns an animrad_result. On failure the scene (when there is one)
+ *     keeps a readable message: animrad_scene_last_error(). The library never aborts, exits or
+ *     prints.
+ *   - Input arrays are copied; the caller may free them as soon as the call returns.
+ *   - Radiance is linear RGB in the caller's units: an emitting face of radiance E reads E, and a
+ *     diffuse face of reflectance rho under irradiance Irr reads rho * Irr / pi.
+ *   - Frames are numbered 0 .. frame_count-1. "Per frame" arrays are frame-major: all of frame 0,
+ *     then all of frame 1, and so on.
+ *   - Surfaces receive and emit on the side their geometric normal points to (counter-clockwise
+ *     winding of triangle_vertices); both sides block light.
+ *   - A scene handle may be used by one thread at a time. Distinct scenes are independent: the
+ *     library holds no global mutable state.
+ */
+#ifndef ANIMRAD_H
+#define ANIMRAD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32)
+#define ANIMRAD_API __declspec(dllexport)
+#else
+#define ANIMRAD_API __attribute__((visibility("default")))
+#endif
+
+#define ANIMRAD_VERSION_MAJOR 0
+#define ANIMRAD_VERSION_MINOR 1
+#define ANIMRAD_VERSION_PATCH 0
+
+/* Reflectance values at or above this are clamped to it (and counted as a warning): the solver's
+ * convergence needs rho < 1. */
+#define ANIMRAD_MAX_REFLECTANCE 0.999f
+
+/* Largest frame count a scene accepts. */
+#define ANIMRAD_MAX_FRAMES 100000u
+
+typedef enum animrad_result {
+    ANIMRAD_OK = 0,
+    ANIMRAD_ERROR_INVALID_ARGUMENT = 1, /* a NULL pointer, a count or index out of range, NaN/Inf */
+    ANIMRAD_ERROR_OUT_OF_MEMORY = 2,    /* an allocation failed; the scene is unchanged */
+    ANIMRAD_ERROR_LIMIT = 3,            /* a size the library cannot represent (overflow) */
+    ANIMRAD_ERROR_STATE = 4,            /* a call in the wrong order (e.g. results before solve) */
+    ANIMRAD_ERROR_EMBREE = 5,           /* Embree reported an error; the message has its text */
+    ANIMRAD_ERROR_CANCELLED = 6,        /* the progress callback asked to stop */
+    ANIMRAD_ERROR_IO = 7,               /* a file could not be opened, read or written */
+    ANIMRAD_ERROR_FORMAT = 8            /* a scene file is malformed, truncated or of another version */
+} animrad_result;
+
+/* A static English name for a result code ("ok", "invalid argument", ...). Never NULL. */
+ANIMRAD_API const char *animrad_result_string(animrad_result result);
+
+/* The library version as MAJOR * 10000 + MINOR * 100 + PATCH. */
+ANIMRAD_API uint32_t animrad_version(void);
+
+typedef struct animrad_scene animrad_scene;
+
+/* ---------------------------------------------------------------------------------------------
+ * Scene
+ * ------------------------------------------------------------------------------------------- */
+
+/* Creates an empty scene of frame_count frames (1 .. ANIMRAD_MAX_FRAMES).
+ * On success *out_scene owns a new scene that the caller destroys with animrad_scene_destroy().
+ * On failure *out_scene is NULL. */
+ANIMRAD_API animrad_result animrad_scene_create(uint32_t frame_count, animrad_scene **out_scene);
+
+/* Releases the scene and everything it owns. NULL is allowed and does nothing. */
+ANIMRAD_API void animrad_scene_destroy(animrad_scene *scene);
+
+/* The number of frames given at creation (0 for NULL). */
+ANIMRAD_API uint32_t animrad_scene_frame_count(const animrad_scene *scene);
+
+/* The message of the last failed call on this scene, or "" when the last call succeeded.
+ * The string lives until the next call on the scene. Never NULL (NULL scene: a static message). */
+ANIMRAD_API const char *animrad_scene_last_error(const animrad_scene *scene);
+
+/* Warnings collected while adding meshes (clamped reflectance, degenerate triangles, ...): one
+ * message per kind and mesh, naming the mesh and the first offending element. */
+ANIMRAD_API uint32_t animrad_scene_warning_count(const animrad_scene *scene);
+/* Warning i (0-based), or NULL when i is out of range. Lives as long as the scene. */
+ANIMRAD_API const char *animrad_scene_warning(const animrad_scene *scene, uint32_t index);
+
+/* ---------------------------------------------------------------------------------------------
+ * Meshes
+ *
+ * A mesh has fixed topology. Triangles index vertices (positions) and, per triangle corner, an
+ * output corner (results are reported per output corner, e.g. Blender's face corners/loops).
+ * Each triangle belongs to one output face (e.g. a Blender polygon); reflectance and emission are
+ * given per output face, and output faces are the shooting patches of progressive refinement.
+ *
+ * Receivers are the points where radiance is computed: corners that share a vertex and a normal
+ * (the normals of the first frame equal within 1e-5 after normalisation) share one receiver, so
+ * smooth surfaces stay smooth and hard edges stay hard.
+ *
+ * A mesh is static when its positions are given once and it is present in every frame; static
+ * meshes are traced and their form factors computed once for all frames.
+ * ------------------------------------------------------------------------------------------- */
+typedef struct animrad_mesh_desc {
+    const char *name; /* shown in messages; copied; NULL means "mesh N" */
+
+    uint32_t vertex_count;   /* >= 1 */
+    uint32_t triangle_count; /* >= 1 */
+    uint32_t corner_count;   /* output corners, >= 1 */
+    uint32_t face_count;     /* output faces, >= 1 */
+
+    const uint32_t *triangle_vertices; /* 3 per triangle, each < vertex_count */
+    const uint32_t *triangle_corners;  /* 3 per triangle, each < corner_count; a corner is used
+                                          with one vertex and one face only */
+    const uint32_t *triangle_faces;    /* 1 per triangle, each < face_count */
+
+    /* 3 floats per vertex; vertex_count * 3 floats, or frame_count times that when
+     * positions_per_frame is nonzero. Finite. */
+    const float *positions;
+    /* 3 floats per output corner, given as often as positions. Finite; a zero normal is replaced
+     * by its triangle's geometric normal (warning). */
+    const float *corner_normals;
+    uint8_t positions_per_frame;
+
+    /* 3 floats (RGB) per face in [0, 1); values >= ANIMRAD_MAX_REFLECTANCE are clamped to it
+     * (warning). face_count * 3 floats, or frame_count times that when reflectance_per_frame. */
+    const float *reflectance;
+    uint8_t reflectance_per_frame;
+
+    /* Emitted radiance, 3 floats (RGB, >= 0, finite) per face, or NULL for none. face_count * 3
+     * floats, or frame_count times that when emission_per_frame. */
+    const float *emission;
+    uint8_t emission_per_frame;
+
+    /* frame_count bytes, nonzero where the mesh exists, or NULL for "present in every frame".
+     * An absent mesh neither shoots, receives nor blocks; its results read 0. */
+    const uint8_t *presence;
+} animrad_mesh_desc;
+
+/* Adds a mesh; on success *out_mesh_index (may be NULL) receives its index (0, 1, 2, ... in the
+ * order of addition). Validates everything: counts, index ranges, NaN/Inf, negative values.
+ * Degenerate (zero-area) triangles are kept out of shooting, receiving and occlusion and counted
+ * as a warning. Fails with ANIMRAD_ERROR_STATE after a solve has started. On failure the scene is
+ * unchanged and the message names the mesh and the offending element. */
+ANIMRAD_API animrad_result animrad_scene_add_mesh(animrad_scene *scene, const animrad_mesh_desc *mesh,
+                                                  uint32_t *out_mesh_index);
+
+/* The number of meshes added so far. */
+ANIMRAD_API uint32_t animrad_scene_mesh_count(const animrad_scene *scene);
+
+/* Read-only view of mesh mesh_index as the scene stores it (pointers into the scene, valid while
+ * the scene lives; reflectance values as clamped). Used to write scene files. */
+ANIMRAD_API animrad_result animrad_scene_get_mesh(const animrad_scene *scene, uint32_t mesh_index,
+                                                  animrad_mesh_desc *out_mesh);
+
+typedef struct animrad_mesh_info {
+    uint8_t is_static;              /* traced once for all frames */
+    uint32_t receiver_count;        /* receivers after grouping corners */
+    uint32_t degenerate_triangles;  /* kept out of the solve */
+    uint32_t clamped_reflectances;  /* face values clamped to ANIMRAD_MAX_REFLECTANCE */
+} animrad_mesh_info;
+
+/* Facts about mesh mesh_index derived while adding it. */
+ANIMRAD_API animrad_result animrad_scene_get_mesh_info(const animrad_scene *scene, uint32_t mesh_index,
+                                                       animrad_mesh_info *out_info);
+
+/* ---------------------------------------------------------------------------------------------
+ * Lights: point, spot and sun sources without area. They shoot once, before any face, into every
+ * frame (a hard shadow ray per receiver).
+ * ------------------------------------------------------------------------------------------- */
+typedef enum animrad_light_type {
+    ANIMRAD_LIGHT_POINT = 0, /* radiant intensity I: irradiance I cos(theta) / r^2 */
+    ANIMRAD_LIGHT_SPOT = 1,  /* a point light limited to a cone around direction */
+    ANIMRAD_LIGHT_SUN = 2    /* parallel light from -direction: irradiance I cos(theta) */
+} animrad_light_type;
+
+typedef struct animrad_light_desc {
+    const char *name; /* shown in messages; copied; NULL means "light N" */
+    animrad_light_type type;
+    /* Position (point, spot) and direction the light travels (spot, sun; normalised here):
+     * 3 floats each, or frame_count * 3 when transform_per_frame. Unused ones may be NULL. */
+    const float *position;
+    const float *direction;
+    uint8_t transform_per_frame;
+    /* RGB intensity (>= 0, finite): 3 floats, or frame_count * 3 when intensity_per_frame. */
+    const float *intensity;
+    uint8_t intensity_per_frame;
+    /* Spot only: full cone angle in radians (0, pi], and blend in [0, 1] (Blender's spot_blend:
+     * smoothstep from the cone edge inwards over blend * (1 - cos(half angle))). */
+    float spot_angle;
+    float spot_blend;
+} animrad_light_desc;
+
+/* Adds a light (validated like meshes); *out_light_index (may be NULL) receives its index. */
+ANIMRAD_API animrad_result animrad_scene_add_light(animrad_scene *scene, const animrad_light_desc *light,
+                                                   uint32_t *out_light_index);
+ANIMRAD_API uint32_t animrad_scene_light_count(const animrad_scene *scene);
+/* Read-only view of a light as stored (pointers valid while the scene lives). */
+ANIMRAD_API animrad_result animrad_scene_get_light(const animrad_scene *scene, uint32_t light_index,
+                                                   animrad_light_desc *out_light);
+
+/* ---------------------------------------------------------------------------------------------
+ * Solving
+ * ------------------------------------------------------------------------------------------- */
+typedef enum animrad_mode {
+    ANIMRAD_MODE_SIMULTANEOUS = 0, /* one shooter order for all frames (no flicker) */
+    ANIMRAD_MODE_PER_FRAME = 1     /* each frame on its own with its own shooter order (baseline) */
+} animrad_mode;
+
+/* Progress callback: called after every shot with the fraction done (0..1, an estimate), the shots
+ * so far and the current residual (largest over frames of unshot power / initial unshot power).
+ * Return nonzero to cancel: the solve returns ANIMRAD_ERROR_CANCELLED, the partial results stay
+ * readable and the scene can be solved again. Called on the thread that called animrad_solve. */
+typedef int (*animrad_progress_fn)(void *user_data, double fraction, uint64_t shots, double residual);
+
+/* Options. A zero-initialised struct means defaults, given in brackets. */
+typedef struct animrad_options {
+    animrad_mode mode;          /* [simultaneous] */
+    uint64_t max_shots;         /* exactly this many shots unless nothing is left to shoot or the
+                                   tolerance is reached; in per-frame mode per frame [0 = no limit
+                                   other than tolerance; if tolerance is 0 too: 1000 per frame] */
+    double tolerance;           /* stop when in every frame unshot power / initial unshot power
+                                   <= tolerance [0 = 1e-3 unless max_shots is set, then none] */
+    uint32_t samples;           /* shooter samples (visibility rays per receiver), 1..1024 [16] */
+    uint32_t threads;           /* worker threads [0 = all cores]; results do not depend on it */
+    uint32_t seed;              /* rotates the stratified sample pattern [0] */
+    uint8_t ambient;            /* add the ambient term (Cohen et al. 1988) to results [off] */
+    uint8_t overshoot;          /* shoot the ambient estimate too (overshooting) [off] */
+    /* Replay: when nonzero length, shoot exactly these faces in this order (global face ids: see
+     * animrad_face_id), ignoring max_shots and tolerance. Used to compare solves. */
+    const uint64_t *shooter_sequence;
+    uint64_t shooter_sequence_length;
+    animrad_progress_fn progress; /* [none] */
+    void *progress_user_data;
+} animrad_options;
+
+/* A global face id: the mesh index in the high 32 bits, the face index in the low 32 bits. */
+static inline uint64_t animrad_face_id(uint32_t mesh_index, uint32_t face_index)
+{
+    return ((uint64_t)mesh_index << 32) | face_index;
+}
+
+/* Solves every frame. options may be NULL (defaults). The scene needs at least one mesh. May be
+ * called again (it starts from scratch each time). Returns ANIMRAD_OK, ANIMRAD_ERROR_CANCELLED
+ * (partial results readable), or an error (no results). */
+ANIMRAD_API animrad_result animrad_solve(animrad_scene *scene, const animrad_options *options);
+
+/* ---------------------------------------------------------------------------------------------
+ * Results and statistics (after animrad_solve returned ANIMRAD_OK or ANIMRAD_ERROR_CANCELLED)
+ * ------------------------------------------------------------------------------------------- */
+
+/* Writes corner_count * 3 floats: the RGB outgoing radiance of every output corner of mesh
+ * mesh_index in frame (emission + reflected, plus the ambient term when asked). out_count is the
+ * capacity of out_rgb in floats and must be at least corner_count * 3. */
+ANIMRAD_API animrad_result animrad_get_corner_radiance(const animrad_scene *scene, uint32_t mesh_index,
+                                                       uint32_t frame, float *out_rgb, size_t out_count);
+
+typedef struct animrad_stats {
+    uint64_t shots;            /* face shots (a simultaneous shot counts once) */
+    uint64_t light_shots;      /* point/spot/sun lights shot */
+    uint64_t rays;             /* visibility rays traced (a ray with a frame mask counts once) */
+    uint64_t dynamic_rays;     /* rays that were tested against dynamic geometry */
+    uint64_t filter_calls;     /* dynamic-geometry hits seen by the mask filter */
+    uint64_t form_factors;     /* receiver-shooter form factors evaluated */
+    double residual;           /* final: largest over frames of unshot / initial unshot power */
+    double seconds_build;      /* receivers, samples and Embree BVHs */
+    double seconds_visibility; /* ray queries */
+    double seconds_form_factors;
+    double seconds_bookkeeping; /* shooter choice, transfers, face updates */
+    double seconds_total;
+    uint32_t frames;
+    uint32_t receivers;
+    uint32_t faces;
+    uint32_t threads;
+    uint8_t cancelled;
+} animrad_stats;
+
+ANIMRAD_API animrad_result animrad_get_stats(const animrad_scene *scene, animrad_stats *out_stats);
+
+typedef struct animrad_shot_record {
+    uint64_t shooter;  /* global face id (animrad_face_id) */
+    uint32_t frame;    /* per-frame mode: the frame shot; simultaneous: UINT32_MAX (all) */
+    double seconds;    /* since the solve started, after this shot */
+    double residual;   /* total unshot power over all frames after this shot */
+    double relative;   /* largest over frames of unshot / initial unshot power after this shot */
+} animrad_shot_record;
+
+/* Copies up to capacity shot records (one per shot, in order) to out_records (may be NULL when
+ * capacity is 0); *out_count receives the number of shots recorded. */
+ANIMRAD_API animrad_result animrad_get_history(const animrad_scene *scene, animrad_shot_record *out_records,
+                                               size_t capacity, size_t *out_count);
+
+/* ---------------------------------------------------------------------------------------------
+ * Scene files (docs/scene-format.md): a versioned little-endian binary holding exactly what the
+ * API takes, so a scene exported from Blender can be solved by the animrad CLI.
+ * ------------------------------------------------------------------------------------------- */
+
+/* Writes every mesh and light of the scene to path (replaced atomically: temporary file, rename). */
+ANIMRAD_API animrad_result animrad_scene_write_file(animrad_scene *scene, const char *path);
+
+/* Reads a scene file into a new scene. Every length is checked against the file size. On success
+ * *out_scene owns the scene; on failure *out_scene is NULL and, when error_message is not NULL, a
+ * message of at most error_capacity bytes (NUL included) is written there. */
+ANIMRAD_API animrad_result animrad_scene_read_file(const char *path, animrad_scene **out_scene,
+                                                   char *error_message, size_t error_capacity);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* ANIMRAD_H */

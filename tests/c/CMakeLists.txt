@@ -1,0 +1,17 @@
+# One executable per test file; each returns nonzero on the first failed assertion.
+# Internal tests may include csrc/*.h and link the object files through the library's private API
+# (they are compiled with the library sources).
+function(animrad_test name)
+  add_executable(${name} ${name}.c test_util.c)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/csrc ${PROJECT_SOURCE_DIR}/csrc/include)
+  target_link_libraries(${name} PRIVATE animrad m)
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+# Tests of internal functions compile the library sources they test into the test itself.
+function(animrad_internal_test name)
+  add_executable(${name} ${name}.c test_util.c ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/csrc ${PROJECT_SOURCE_DIR}/csrc/include)
+  target_link_libraries(${name} PRIVATE embree OpenMP::OpenMP_C m)
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
