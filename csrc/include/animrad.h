@@ -222,11 +222,11 @@ typedef int (*animrad_progress_fn)(void *user_data, double fraction, uint64_t sh
 /* Options. A zero-initialised struct means defaults, given in brackets. */
 typedef struct animrad_options {
     animrad_mode mode;          /* [simultaneous] */
-    uint64_t max_shots;         /* exactly this many shots unless nothing is left to shoot or the
-                                   tolerance is reached; in per-frame mode per frame [0 = no limit
-                                   other than tolerance; if tolerance is 0 too: 1000 per frame] */
+    uint64_t max_shots;         /* stop after this many shots (in per-frame mode: per frame)
+                                   unless nothing is left to shoot or the tolerance is reached
+                                   first [0 = no limit] */
     double tolerance;           /* stop when in every frame unshot power / initial unshot power
-                                   <= tolerance [0 = 1e-3 unless max_shots is set, then none] */
+                                   <= tolerance [0 = 1e-3 when max_shots is 0, else no tolerance] */
     uint32_t samples;           /* shooter samples (visibility rays per receiver), 1..1024 [16] */
     uint32_t threads;           /* worker threads [0 = all cores]; results do not depend on it */
     uint32_t seed;              /* rotates the stratified sample pattern [0] */

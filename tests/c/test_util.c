@@ -77,21 +77,37 @@ void test_mesh_add_grid(test_mesh *mesh, const double origin[3], const double ed
     }
 }
 
+/* The six walls of the box [lo, hi]: origin, edge_u, edge_v with edge_u x edge_v pointing out of the
+ * box; swapping the edges turns a wall inwards. */
+static void add_box_walls(test_mesh *mesh, const double lo[3], const double hi[3], uint32_t n,
+                          float reflectance, float emission, int inward)
+{
+    double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+    const double walls[6][3][3] = {
+        {{lo[0], lo[1], lo[2]}, {0, dy, 0}, {dx, 0, 0}},  /* floor z = lo, outward -z */
+        {{lo[0], lo[1], hi[2]}, {dx, 0, 0}, {0, dy, 0}},  /* ceiling, outward +z */
+        {{lo[0], lo[1], lo[2]}, {dx, 0, 0}, {0, 0, dz}},  /* y = lo, outward -y */
+        {{lo[0], hi[1], lo[2]}, {0, 0, dz}, {dx, 0, 0}},  /* y = hi, outward +y */
+        {{lo[0], lo[1], lo[2]}, {0, 0, dz}, {0, dy, 0}},  /* x = lo, outward -x */
+        {{hi[0], lo[1], lo[2]}, {0, dy, 0}, {0, 0, dz}},  /* x = hi, outward +x */
+    };
+    for (int w = 0; w < 6; w++) {
+        const double *edge_u = inward ? walls[w][2] : walls[w][1];
+        const double *edge_v = inward ? walls[w][1] : walls[w][2];
+        test_mesh_add_grid(mesh, walls[w][0], edge_u, edge_v, n, reflectance, emission);
+    }
+}
+
 void test_mesh_add_box(test_mesh *mesh, const double lo[3], const double hi[3], uint32_t n,
                        float reflectance, float emission)
 {
-    double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
-    /* Each wall: origin, edge_u, edge_v with edge_u x edge_v pointing into the box. */
-    const double walls[6][3][3] = {
-        {{lo[0], lo[1], lo[2]}, {0, dy, 0}, {dx, 0, 0}},  /* floor z = lo, normal +z */
-        {{lo[0], lo[1], hi[2]}, {dx, 0, 0}, {0, dy, 0}},  /* ceiling, normal -z */
-        {{lo[0], lo[1], lo[2]}, {dx, 0, 0}, {0, 0, dz}},  /* y = lo, normal +y */
-        {{lo[0], hi[1], lo[2]}, {0, 0, dz}, {dx, 0, 0}},  /* y = hi, normal -y */
-        {{lo[0], lo[1], lo[2]}, {0, 0, dz}, {0, dy, 0}},  /* x = lo, normal +x */
-        {{hi[0], lo[1], lo[2]}, {0, dy, 0}, {0, 0, dz}},  /* x = hi, normal -x */
-    };
-    for (int w = 0; w < 6; w++)
-        test_mesh_add_grid(mesh, walls[w][0], walls[w][1], walls[w][2], n, reflectance, emission);
+    add_box_walls(mesh, lo, hi, n, reflectance, emission, 1);
+}
+
+void test_mesh_add_solid_box(test_mesh *mesh, const double lo[3], const double hi[3], uint32_t n,
+                             float reflectance, float emission)
+{
+    add_box_walls(mesh, lo, hi, n, reflectance, emission, 0);
 }
 
 animrad_mesh_desc test_mesh_desc(const test_mesh *mesh, const char *name)
@@ -123,4 +139,181 @@ void test_mesh_free(test_mesh *mesh)
     free(mesh->reflectance);
     free(mesh->emission);
     memset(mesh, 0, sizeof *mesh);
+}
+
+uint32_t *test_mesh_corner_vertices(const test_mesh *mesh)
+{
+    uint32_t *corner_vertex = grow(NULL, mesh->corner_count ? mesh->corner_count : 1, sizeof(uint32_t));
+    for (size_t k = 0; k < 3 * (size_t)mesh->triangle_count; k++)
+        corner_vertex[mesh->triangle_corners[k]] = mesh->triangle_vertices[k];
+    return corner_vertex;
+}
+
+float *test_frames_repeated(const float *values, size_t count, uint32_t frames)
+{
+    float *repeated = grow(NULL, count * frames, sizeof(float));
+    for (uint32_t f = 0; f < frames; f++)
+        memcpy(repeated + count * f, values, count * sizeof(float));
+    return repeated;
+}
+
+float *test_frames_translated(const float *xyz, uint32_t point_count, uint32_t frames,
+                              const double (*offsets)[3])
+{
+    size_t count = 3 * (size_t)point_count;
+    float *moved = test_frames_repeated(xyz, count, frames);
+    for (uint32_t f = 0; f < frames; f++)
+        for (size_t k = 0; k < count; k++)
+            moved[count * f + k] = (float)(xyz[k] + offsets[f][k % 3]);
+    return moved;
+}
+
+animrad_scene *test_scene_create(uint32_t frame_count)
+{
+    animrad_scene *scene = NULL;
+    animrad_result result = animrad_scene_create(frame_count, &scene);
+    if (result != ANIMRAD_OK || !scene) {
+        fprintf(stderr, "animrad_scene_create(%u) returned %s\n", frame_count, animrad_result_string(result));
+        exit(2); /* nothing below can run without a scene */
+    }
+    return scene;
+}
+
+uint32_t test_add_mesh(animrad_scene *scene, const animrad_mesh_desc *desc)
+{
+    uint32_t index = UINT32_MAX;
+    animrad_result result = animrad_scene_add_mesh(scene, desc, &index);
+    if (result != ANIMRAD_OK) {
+        fprintf(stderr, "add_mesh(%s) returned %s: %s\n", desc->name ? desc->name : "NULL",
+                animrad_result_string(result), animrad_scene_last_error(scene));
+        test_failures++;
+        return UINT32_MAX;
+    }
+    return index;
+}
+
+void test_solve(animrad_scene *scene, const animrad_options *options)
+{
+    animrad_result result = animrad_solve(scene, options);
+    if (result != ANIMRAD_OK) {
+        fprintf(stderr, "animrad_solve returned %s: %s\n", animrad_result_string(result),
+                animrad_scene_last_error(scene));
+        test_failures++;
+    }
+}
+
+float *test_corner_radiance(const animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
+                            size_t *out_count)
+{
+    animrad_mesh_desc desc;
+    size_t count = 0;
+    if (animrad_scene_get_mesh(scene, mesh_index, &desc) == ANIMRAD_OK)
+        count = 3 * (size_t)desc.corner_count;
+    float *rgb = grow(NULL, count ? count : 1, sizeof(float));
+    memset(rgb, 0, (count ? count : 1) * sizeof(float));
+    animrad_result result = animrad_get_corner_radiance(scene, mesh_index, frame, rgb, count);
+    if (result != ANIMRAD_OK) {
+        fprintf(stderr, "get_corner_radiance(mesh %u, frame %u) returned %s: %s\n", mesh_index, frame,
+                animrad_result_string(result), animrad_scene_last_error(scene));
+        test_failures++;
+    }
+    if (out_count)
+        *out_count = count;
+    return rgb;
+}
+
+void test_check_frames_match(const animrad_scene *a, uint32_t frame_a, const animrad_scene *b,
+                             uint32_t frame_b, double relative, double absolute)
+{
+    uint32_t mesh_count = animrad_scene_mesh_count(a);
+    CHECK(mesh_count == animrad_scene_mesh_count(b));
+    for (uint32_t mesh = 0; mesh < mesh_count; mesh++) {
+        size_t count_a, count_b;
+        float *rgb_a = test_corner_radiance(a, mesh, frame_a, &count_a);
+        float *rgb_b = test_corner_radiance(b, mesh, frame_b, &count_b);
+        CHECK(count_a == count_b);
+        size_t mismatches = 0;
+        for (size_t k = 0; k < count_a && k < count_b; k++) {
+            double va = rgb_a[k], vb = rgb_b[k];
+            double scale = fabs(va) > fabs(vb) ? fabs(va) : fabs(vb);
+            int same = relative == 0.0 ? memcmp(&rgb_a[k], &rgb_b[k], sizeof(float)) == 0
+                                       : fabs(va - vb) <= relative * scale + absolute;
+            if (!same && mismatches++ == 0)
+                fprintf(stderr, "mesh %u corner %zu channel %zu: frame %u reads %.9g, frame %u reads %.9g\n",
+                        mesh, k / 3, k % 3, frame_a, va, frame_b, vb);
+        }
+        if (mismatches) {
+            fprintf(stderr, "mesh %u: %zu of %zu values differ (relative %g)\n", mesh, mismatches, count_a, relative);
+            test_failures++;
+        }
+        free(rgb_a);
+        free(rgb_b);
+    }
+}
+
+/* The ceiling is wall 1 of test_mesh_add_box; its middle half (in both directions) emits. */
+static void light_ceiling_middle(test_mesh *room, uint32_t n, float emission)
+{
+    for (uint32_t j = n / 4; j < n - n / 4; j++)
+        for (uint32_t i = n / 4; i < n - n / 4; i++)
+            for (int a = 0; a < 3; a++)
+                room->emission[3 * (size_t)(n * n + j * n + i) + a] = emission;
+}
+
+animrad_scene *test_room_scene(uint32_t wall_n, uint32_t frame_count, test_object_motion motion,
+                               uint32_t first_frame)
+{
+    static const float object_reflectance[4] = {0.7f, 0.3f, 0.5f, 0.9f};
+    static const float object_emission[4] = {2.0f, 0.0f, 4.0f, 1.0f};
+    const double room_lo[3] = {0, 0, 0}, room_hi[3] = {4, 4, 3};
+    const double crate_lo[3] = {2.6, 2.6, 0.3}, crate_hi[3] = {3.4, 3.4, 1.1};
+    const double object_lo[3] = {0, 0, 0}, object_hi[3] = {0.8, 0.8, 0.8};
+    test_mesh room = {0}, crate = {0}, object = {0};
+    test_mesh_add_box(&room, room_lo, room_hi, wall_n, 0.6f, 0.0f);
+    light_ceiling_middle(&room, wall_n, 1.0f);
+    test_mesh_add_solid_box(&crate, crate_lo, crate_hi, 2, 0.5f, 0.0f);
+    test_mesh_add_solid_box(&object, object_lo, object_hi, 2, 0.0f, 0.0f);
+
+    animrad_scene *scene = test_scene_create(frame_count);
+    animrad_mesh_desc desc = test_mesh_desc(&room, "room");
+    test_add_mesh(scene, &desc);
+    desc = test_mesh_desc(&crate, "crate");
+    test_add_mesh(scene, &desc);
+
+    uint32_t object_frames = motion == TEST_OBJECT_STATIC ? 1 : frame_count;
+    size_t face_values = 3 * (size_t)object.face_count;
+    double (*offsets)[3] = grow(NULL, object_frames, sizeof *offsets);
+    float *reflectance = grow(NULL, face_values * object_frames, sizeof(float));
+    float *emission = grow(NULL, face_values * object_frames, sizeof(float));
+    for (uint32_t f = 0; f < object_frames; f++) {
+        uint32_t step = (first_frame + (motion == TEST_OBJECT_MOVING ? f : 0)) % 4;
+        offsets[f][0] = 0.5 + 0.75 * step;
+        offsets[f][1] = 1.4;
+        offsets[f][2] = 0.5 + 0.2 * step;
+        for (size_t k = 0; k < face_values; k++) {
+            reflectance[face_values * f + k] = object_reflectance[step];
+            emission[face_values * f + k] = object_emission[step];
+        }
+    }
+    float *positions = test_frames_translated(object.positions, object.vertex_count, object_frames,
+                                              (const double (*)[3])offsets);
+    float *normals = test_frames_repeated(object.corner_normals, 3 * (size_t)object.corner_count, object_frames);
+    desc = test_mesh_desc(&object, "object");
+    desc.positions = positions;
+    desc.corner_normals = normals;
+    desc.reflectance = reflectance;
+    desc.emission = emission;
+    desc.positions_per_frame = desc.reflectance_per_frame = desc.emission_per_frame =
+        motion != TEST_OBJECT_STATIC;
+    test_add_mesh(scene, &desc);
+
+    free(offsets);
+    free(reflectance);
+    free(emission);
+    free(positions);
+    free(normals);
+    test_mesh_free(&room);
+    test_mesh_free(&crate);
+    test_mesh_free(&object);
+    return scene;
 }

@@ -62,9 +62,49 @@ void test_mesh_add_grid(test_mesh *mesh, const double origin[3], const double ed
 void test_mesh_add_box(test_mesh *mesh, const double lo[3], const double hi[3], uint32_t n,
                        float reflectance, float emission);
 
+/* Appends the six outward-facing sides of the solid box [lo, hi] (an object inside a room). */
+void test_mesh_add_solid_box(test_mesh *mesh, const double lo[3], const double hi[3], uint32_t n,
+                             float reflectance, float emission);
+
+/* The vertex of every output corner (corner_count entries; malloc'd, the caller frees). */
+uint32_t *test_mesh_corner_vertices(const test_mesh *mesh);
+
 /* A descriptor pointing into the mesh's arrays (static, constant materials). */
 animrad_mesh_desc test_mesh_desc(const test_mesh *mesh, const char *name);
 
 void test_mesh_free(test_mesh *mesh);
+
+/* Per-frame arrays (malloc'd, the caller frees): count floats repeated for every frame, or point
+ * triples moved by offsets[f] in frame f. */
+float *test_frames_repeated(const float *values, size_t count, uint32_t frames);
+float *test_frames_translated(const float *xyz, uint32_t point_count, uint32_t frames,
+                              const double (*offsets)[3]);
+
+/* Scene calls that count a failure and print the scene's message when they do not succeed. */
+animrad_scene *test_scene_create(uint32_t frame_count);
+uint32_t test_add_mesh(animrad_scene *scene, const animrad_mesh_desc *desc); /* UINT32_MAX on failure */
+void test_solve(animrad_scene *scene, const animrad_options *options);
+
+/* Corner radiance of a mesh in a frame (corner_count * 3 floats, malloc'd; *out_count may be NULL). */
+float *test_corner_radiance(const animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
+                            size_t *out_count);
+
+/* Checks that every mesh of scene a in frame_a reads what the same mesh of scene b reads in
+ * frame_b: bitwise when relative is 0, else within relative * max(|a|, |b|) + absolute. */
+void test_check_frames_match(const animrad_scene *a, uint32_t frame_a, const animrad_scene *b,
+                             uint32_t frame_b, double relative, double absolute);
+
+/* The scene of the solver comparisons: mesh 0 a room (inward box [0,4]x[0,4]x[0,3], wall_n x wall_n
+ * faces per wall, reflectance 0.6, the middle of the ceiling emitting 1), mesh 1 a static crate,
+ * mesh 2 a small box that moves, changes reflectance and emits differently in each motion frame
+ * (the motion repeats every 4 frames; motion frame 1 emits nothing). */
+typedef enum test_object_motion {
+    TEST_OBJECT_STATIC, /* motion frame first_frame, given once (a static mesh) */
+    TEST_OBJECT_MOVING, /* motion frame first_frame + f in frame f, given per frame */
+    TEST_OBJECT_STILL   /* motion frame first_frame in every frame, given per frame */
+} test_object_motion;
+
+animrad_scene *test_room_scene(uint32_t wall_n, uint32_t frame_count, test_object_motion motion,
+                               uint32_t first_frame);
 
 #endif

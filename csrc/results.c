@@ -1,0 +1,73 @@
+/*
+ * Results and statistics of the last solve: per-corner radiance, counters and the shot history.
+ * Radiance is kept per receiver (gathered) and per face (emission, reflectance) and only turned
+ * into per-corner values here, when the caller asks for one mesh and one frame.
+ */
+#include <string.h>
+
+#include "internal.h"
+
+/* Common checks of every result query. */
+static animrad_result check_results(const animrad_scene *scene)
+{
+    if (!scene)
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    if (!scene->has_results) {
+        animrad_set_error((animrad_scene *)scene, "no results: animrad_solve has not completed on this scene");
+        return ANIMRAD_ERROR_STATE;
+    }
+    return ANIMRAD_OK;
+}
+
+animrad_result animrad_get_corner_radiance(const animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
+                                           float *out_rgb, size_t out_count)
+{
+    animrad_result result = check_results(scene);
+    if (result != ANIMRAD_OK)
+        return result;
+    /* The error message is part of the scene's observable state, even for a const query. */
+    animrad_scene *mutable_scene = (animrad_scene *)scene;
+    if (mesh_index >= scene->mesh_count) {
+        animrad_set_error(mutable_scene, "mesh index %u out of range (%u meshes)", mesh_index, scene->mesh_count);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    if (frame >= scene->frame_count) {
+        animrad_set_error(mutable_scene, "frame %u out of range (%u frames)", frame, scene->frame_count);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    size_t needed = (size_t)scene->meshes[mesh_index].desc.corner_count * 3;
+    if (!out_rgb || out_count < needed) {
+        animrad_set_error(mutable_scene, "mesh '%s': the output needs %zu floats, %zu given",
+                          scene->meshes[mesh_index].name, needed, out_rgb ? out_count : 0);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    animrad_clear_error(mutable_scene);
+    solver_corner_radiance(scene, mesh_index, frame, out_rgb);
+    return ANIMRAD_OK;
+}
+
+animrad_result animrad_get_stats(const animrad_scene *scene, animrad_stats *out_stats)
+{
+    if (!out_stats)
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    animrad_result result = check_results(scene);
+    if (result != ANIMRAD_OK)
+        return result;
+    *out_stats = scene->stats;
+    return ANIMRAD_OK;
+}
+
+animrad_result animrad_get_history(const animrad_scene *scene, animrad_shot_record *out_records, size_t capacity,
+                                   size_t *out_count)
+{
+    if (!out_count || (capacity > 0 && !out_records))
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    animrad_result result = check_results(scene);
+    if (result != ANIMRAD_OK)
+        return result;
+    size_t copied = capacity < scene->history_count ? capacity : scene->history_count;
+    if (copied)
+        memcpy(out_records, scene->history, copied * sizeof *out_records);
+    *out_count = scene->history_count;
+    return ANIMRAD_OK;
+}

@@ -1,0 +1,654 @@
+/*
+ * scene_file.c — scene files (docs/scene-format.md, version 1), built only on the public API:
+ * the writer reads the scene through animrad_scene_get_mesh/get_light, the reader rebuilds it
+ * through animrad_scene_add_mesh/add_light, so the file can never hold something the API would
+ * not accept, and the API's validation covers every value the reader does not check itself.
+ *
+ * The reader treats the file as hostile: every count is compared with what the header counts
+ * imply and with the bytes left in the file before anything is allocated.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "animrad.h"
+#include "internal.h" /* animrad_set_error and animrad_clear_error only */
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define SCENE_FILE_VERSION 1u
+#define SCENE_FILE_MAX_NAME 4096u
+
+static const uint8_t scene_file_magic[8] = {'A', 'N', 'I', 'M', 'R', 'A', 'D', '\0'};
+
+enum {
+    MESH_POSITIONS_PER_FRAME = 1u << 0,
+    MESH_REFLECTANCE_PER_FRAME = 1u << 1,
+    MESH_EMISSION_PER_FRAME = 1u << 2,
+    MESH_KNOWN_FLAGS = (1u << 3) - 1u
+};
+
+enum {
+    LIGHT_TRANSFORM_PER_FRAME = 1u << 0,
+    LIGHT_INTENSITY_PER_FRAME = 1u << 1,
+    LIGHT_KNOWN_FLAGS = (1u << 2) - 1u
+};
+
+/* The number of elements of a per-frame-or-constant array: per_element * count, times
+ * frame_count when per_frame. UINT64_MAX when that overflows: no file has room for it. */
+static uint64_t array_length(uint64_t per_element, uint32_t count, int per_frame, uint32_t frame_count)
+{
+    uint64_t frames = per_frame ? frame_count : 1u;
+    uint64_t length = per_element * count; /* per_element is at most 3: cannot overflow */
+    if (frames != 0 && length > UINT64_MAX / frames)
+        return UINT64_MAX;
+    return length * frames;
+}
+
+static void errno_text(int error, char *text, size_t capacity)
+{
+    if (strerror_r(error, text, capacity) != 0)
+        snprintf(text, capacity, "error %d", error);
+}
+
+static void encode_u32(uint8_t *bytes, uint32_t value)
+{
+    for (int i = 0; i < 4; i++)
+        bytes[i] = (uint8_t)(value >> (8 * i));
+}
+
+static uint32_t decode_u32(const uint8_t *bytes)
+{
+    return (uint32_t)bytes[0] | (uint32_t)bytes[1] << 8 | (uint32_t)bytes[2] << 16 | (uint32_t)bytes[3] << 24;
+}
+
+static uint64_t decode_u64(const uint8_t *bytes)
+{
+    return (uint64_t)decode_u32(bytes) | (uint64_t)decode_u32(bytes + 4) << 32;
+}
+
+static uint32_t float_bits(float value)
+{
+    uint32_t bits;
+    memcpy(&bits, &value, sizeof bits);
+    return bits;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Writing
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct file_writer {
+    animrad_scene *scene;
+    FILE *file;
+    const char *path; /* the temporary file, for messages */
+} file_writer;
+
+static animrad_result write_bytes(file_writer *w, const void *bytes, size_t size)
+{
+    if (fwrite(bytes, 1, size, w->file) == size)
+        return ANIMRAD_OK;
+    char reason[128];
+    errno_text(errno, reason, sizeof reason);
+    animrad_set_error(w->scene, "cannot write scene file '%s': %s", w->path, reason);
+    return ANIMRAD_ERROR_IO;
+}
+
+static animrad_result write_u32(file_writer *w, uint32_t value)
+{
+    uint8_t bytes[4];
+    encode_u32(bytes, value);
+    return write_bytes(w, bytes, sizeof bytes);
+}
+
+static animrad_result write_u64(file_writer *w, uint64_t value)
+{
+    uint8_t bytes[8];
+    encode_u32(bytes, (uint32_t)value);
+    encode_u32(bytes + 4, (uint32_t)(value >> 32));
+    return write_bytes(w, bytes, sizeof bytes);
+}
+
+/* An array of 4-byte elements (u32 or the bits of f32) preceded by its element count; NULL
+ * writes the count 0. Encoded in chunks so the output is little-endian on every host. */
+static animrad_result write_array32(file_writer *w, const void *elements, uint64_t count, int is_float)
+{
+    if (!elements)
+        return write_u64(w, 0);
+    animrad_result result = write_u64(w, count);
+    uint8_t chunk[4096];
+    const size_t chunk_elements = sizeof chunk / 4;
+    for (uint64_t first = 0; result == ANIMRAD_OK && first < count; first += chunk_elements) {
+        size_t n = count - first < chunk_elements ? (size_t)(count - first) : chunk_elements;
+        for (size_t i = 0; i < n; i++) {
+            uint32_t value = is_float ? float_bits(((const float *)elements)[first + i])
+                                      : ((const uint32_t *)elements)[first + i];
+            encode_u32(chunk + 4 * i, value);
+        }
+        result = write_bytes(w, chunk, 4 * n);
+    }
+    return result;
+}
+
+static animrad_result write_bytes_array(file_writer *w, const uint8_t *elements, uint64_t count)
+{
+    if (!elements)
+        return write_u64(w, 0);
+    animrad_result result = write_u64(w, count);
+    return result != ANIMRAD_OK ? result : write_bytes(w, elements, (size_t)count);
+}
+
+/* A name as length + bytes; NULL and "" both write length 0 (read back as NULL). */
+static animrad_result write_name(file_writer *w, const char *kind, uint32_t index, const char *name)
+{
+    size_t length = name ? strlen(name) : 0;
+    if (length > SCENE_FILE_MAX_NAME) {
+        animrad_set_error(w->scene, "%s %u: name of %zu bytes is longer than the scene file's limit of %u",
+                          kind, index, length, SCENE_FILE_MAX_NAME);
+        return ANIMRAD_ERROR_LIMIT;
+    }
+    animrad_result result = write_u32(w, (uint32_t)length);
+    return result != ANIMRAD_OK || length == 0 ? result : write_bytes(w, name, length);
+}
+
+#define TRY(expr)                                                                          \
+    do {                                                                                   \
+        animrad_result try_result_ = (expr);                                               \
+        if (try_result_ != ANIMRAD_OK)                                                     \
+            return try_result_;                                                            \
+    } while (0)
+
+static animrad_result write_mesh(file_writer *w, uint32_t index, uint32_t frame_count)
+{
+    animrad_mesh_desc m;
+    TRY(animrad_scene_get_mesh(w->scene, index, &m));
+    uint32_t flags = (m.positions_per_frame ? MESH_POSITIONS_PER_FRAME : 0u) |
+                     (m.reflectance_per_frame ? MESH_REFLECTANCE_PER_FRAME : 0u) |
+                     (m.emission && m.emission_per_frame ? MESH_EMISSION_PER_FRAME : 0u);
+    TRY(write_name(w, "mesh", index, m.name));
+    TRY(write_u32(w, m.vertex_count));
+    TRY(write_u32(w, m.triangle_count));
+    TRY(write_u32(w, m.corner_count));
+    TRY(write_u32(w, m.face_count));
+    TRY(write_u32(w, flags));
+    TRY(write_array32(w, m.triangle_vertices, 3ull * m.triangle_count, 0));
+    TRY(write_array32(w, m.triangle_corners, 3ull * m.triangle_count, 0));
+    TRY(write_array32(w, m.triangle_faces, m.triangle_count, 0));
+    TRY(write_array32(w, m.positions, array_length(3, m.vertex_count, m.positions_per_frame, frame_count), 1));
+    TRY(write_array32(w, m.corner_normals, array_length(3, m.corner_count, m.positions_per_frame, frame_count), 1));
+    TRY(write_array32(w, m.reflectance, array_length(3, m.face_count, m.reflectance_per_frame, frame_count), 1));
+    TRY(write_array32(w, m.emission, array_length(3, m.face_count, m.emission_per_frame, frame_count), 1));
+    return write_bytes_array(w, m.presence, frame_count);
+}
+
+static animrad_result write_light(file_writer *w, uint32_t index, uint32_t frame_count)
+{
+    animrad_light_desc l;
+    TRY(animrad_scene_get_light(w->scene, index, &l));
+    uint32_t flags = (l.transform_per_frame ? LIGHT_TRANSFORM_PER_FRAME : 0u) |
+                     (l.intensity_per_frame ? LIGHT_INTENSITY_PER_FRAME : 0u);
+    uint64_t transform_length = array_length(3, 1, l.transform_per_frame, frame_count);
+    TRY(write_name(w, "light", index, l.name));
+    TRY(write_u32(w, (uint32_t)l.type));
+    TRY(write_u32(w, flags));
+    TRY(write_u32(w, float_bits(l.spot_angle)));
+    TRY(write_u32(w, float_bits(l.spot_blend)));
+    TRY(write_array32(w, l.position, transform_length, 1));
+    TRY(write_array32(w, l.direction, transform_length, 1));
+    return write_array32(w, l.intensity, array_length(3, 1, l.intensity_per_frame, frame_count), 1);
+}
+
+static animrad_result write_scene(file_writer *w)
+{
+    uint32_t frame_count = animrad_scene_frame_count(w->scene);
+    uint32_t mesh_count = animrad_scene_mesh_count(w->scene);
+    uint32_t light_count = animrad_scene_light_count(w->scene);
+    TRY(write_bytes(w, scene_file_magic, sizeof scene_file_magic));
+    TRY(write_u32(w, SCENE_FILE_VERSION));
+    TRY(write_u32(w, frame_count));
+    TRY(write_u32(w, mesh_count));
+    TRY(write_u32(w, light_count));
+    for (uint32_t i = 0; i < mesh_count; i++)
+        TRY(write_mesh(w, i, frame_count));
+    for (uint32_t i = 0; i < light_count; i++)
+        TRY(write_light(w, i, frame_count));
+    return ANIMRAD_OK;
+}
+
+/* Makes the written bytes durable and closes the file; the file is closed whatever happens. */
+static animrad_result finish_file(file_writer *w)
+{
+    int error = 0;
+    if (fflush(w->file) != 0 || fsync(fileno(w->file)) != 0)
+        error = errno;
+    if (fclose(w->file) != 0 && error == 0)
+        error = errno;
+    w->file = NULL;
+    if (error == 0)
+        return ANIMRAD_OK;
+    char reason[128];
+    errno_text(error, reason, sizeof reason);
+    animrad_set_error(w->scene, "cannot write scene file '%s': %s", w->path, reason);
+    return ANIMRAD_ERROR_IO;
+}
+
+animrad_result animrad_scene_write_file(animrad_scene *scene, const char *path)
+{
+    if (!scene)
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    animrad_clear_error(scene);
+    if (!path || !*path) {
+        animrad_set_error(scene, "animrad_scene_write_file: path is NULL or empty");
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    /* A temporary name of this process in the same directory, so rename() replaces the file
+     * atomically and a crash never leaves a half-written scene under the real name. */
+    size_t temp_capacity = strlen(path) + 32;
+    char *temp_path = malloc(temp_capacity);
+    if (!temp_path) {
+        animrad_set_error(scene, "animrad_scene_write_file: out of memory");
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
+    snprintf(temp_path, temp_capacity, "%s.tmp-%ld", path, (long)getpid());
+
+    file_writer w = {scene, fopen(temp_path, "wb"), temp_path};
+    animrad_result result;
+    if (!w.file) {
+        char reason[128];
+        errno_text(errno, reason, sizeof reason);
+        animrad_set_error(scene, "cannot create scene file '%s': %s", temp_path, reason);
+        free(temp_path);
+        return ANIMRAD_ERROR_IO;
+    }
+    result = write_scene(&w);
+    if (result == ANIMRAD_OK)
+        result = finish_file(&w);
+    else
+        fclose(w.file);
+    if (result == ANIMRAD_OK && rename(temp_path, path) != 0) {
+        char reason[128];
+        errno_text(errno, reason, sizeof reason);
+        animrad_set_error(scene, "cannot rename '%s' to '%s': %s", temp_path, path, reason);
+        result = ANIMRAD_ERROR_IO;
+    }
+    if (result != ANIMRAD_OK)
+        remove(temp_path);
+    free(temp_path);
+    return result;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Reading
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct file_reader {
+    FILE *file;
+    const char *path;
+    uint64_t size;         /* of the file */
+    uint64_t offset;       /* bytes consumed */
+    uint64_t field_offset; /* where the field being read starts: messages point there */
+    uint32_t frame_count;
+    char context[96];      /* "mesh 2 'Cube'": the record being read, for messages */
+    char *message;
+    size_t message_capacity;
+} file_reader;
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static animrad_result read_fail(file_reader *r, animrad_result code, const char *format, ...)
+{
+    if (!r->message || r->message_capacity == 0)
+        return code;
+    /* Offsets only once the file is open: before that there is nothing to point into. */
+    int prefix = r->file ? snprintf(r->message, r->message_capacity, "scene file '%s', offset %llu: ", r->path,
+                                    (unsigned long long)r->field_offset)
+                         : snprintf(r->message, r->message_capacity, "scene file '%s': ", r->path);
+    if (prefix >= 0 && (size_t)prefix < r->message_capacity) {
+        va_list args;
+        va_start(args, format);
+        vsnprintf(r->message + prefix, r->message_capacity - (size_t)prefix, format, args);
+        va_end(args);
+    }
+    return code;
+}
+
+static animrad_result read_raw(file_reader *r, void *bytes, uint64_t size, const char *field)
+{
+    if (size > r->size - r->offset)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s%s%s needs %llu bytes but only %llu remain", r->context,
+                         *r->context ? " " : "", field, (unsigned long long)size,
+                         (unsigned long long)(r->size - r->offset));
+    if (size != 0 && fread(bytes, 1, (size_t)size, r->file) != size) {
+        if (ferror(r->file)) {
+            char reason[128];
+            errno_text(errno, reason, sizeof reason);
+            return read_fail(r, ANIMRAD_ERROR_IO, "cannot read %s: %s", field, reason);
+        }
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "file shrank while reading %s", field);
+    }
+    r->offset += size;
+    return ANIMRAD_OK;
+}
+
+static animrad_result read_u32(file_reader *r, const char *field, uint32_t *out)
+{
+    uint8_t bytes[4];
+    r->field_offset = r->offset;
+    TRY(read_raw(r, bytes, sizeof bytes, field));
+    *out = decode_u32(bytes);
+    return ANIMRAD_OK;
+}
+
+static animrad_result read_f32(file_reader *r, const char *field, float *out)
+{
+    uint32_t bits;
+    TRY(read_u32(r, field, &bits));
+    memcpy(out, &bits, sizeof *out);
+    return ANIMRAD_OK;
+}
+
+static animrad_result read_name(file_reader *r, char **out_name)
+{
+    uint32_t length;
+    *out_name = NULL;
+    TRY(read_u32(r, "name length", &length));
+    if (length > SCENE_FILE_MAX_NAME)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s name length %u exceeds the limit of %u", r->context,
+                         length, SCENE_FILE_MAX_NAME);
+    if (length == 0)
+        return ANIMRAD_OK;
+    if (length > r->size - r->offset)
+        return read_raw(r, NULL, length, "name"); /* reports the truncation */
+    char *name = malloc((size_t)length + 1);
+    if (!name)
+        return read_fail(r, ANIMRAD_ERROR_OUT_OF_MEMORY, "out of memory for a name");
+    r->field_offset = r->offset;
+    animrad_result result = read_raw(r, name, length, "name");
+    name[length] = '\0';
+    if (result == ANIMRAD_OK && strlen(name) != length)
+        result = read_fail(r, ANIMRAD_ERROR_FORMAT, "%s name contains a NUL byte", r->context);
+    if (result != ANIMRAD_OK) {
+        free(name);
+        return result;
+    }
+    *out_name = name;
+    return ANIMRAD_OK;
+}
+
+/* Reads an array's element count and elements into a new allocation (*out stays NULL for an
+ * absent optional array, whose count is 0). The count must equal expected_count, which the
+ * record's counts and flags determine, and must fit in the rest of the file. */
+static animrad_result read_array(file_reader *r, const char *field, size_t element_size, uint64_t expected_count,
+                                 int optional, void **out)
+{
+    uint8_t count_bytes[8];
+    *out = NULL;
+    r->field_offset = r->offset;
+    TRY(read_raw(r, count_bytes, sizeof count_bytes, field));
+    uint64_t count = decode_u64(count_bytes);
+    if (count == 0 && (optional || expected_count == 0))
+        return ANIMRAD_OK;
+    if (count != expected_count)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s %s has %llu elements; its counts and flags need %llu%s",
+                         r->context, field, (unsigned long long)count, (unsigned long long)expected_count,
+                         optional ? " (or 0 for none)" : "");
+    uint64_t remaining = r->size - r->offset;
+    if (count > remaining / element_size)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s %s needs %llu elements of %zu bytes but only %llu bytes remain",
+                         r->context, field, (unsigned long long)count, element_size,
+                         (unsigned long long)remaining);
+    size_t size = (size_t)count * element_size; /* <= remaining, so it fits in memory terms */
+    uint8_t *bytes = malloc(size);
+    if (!bytes)
+        return read_fail(r, ANIMRAD_ERROR_OUT_OF_MEMORY, "%s %s: out of memory for %zu bytes", r->context, field,
+                         size);
+    r->field_offset = r->offset;
+    animrad_result result = read_raw(r, bytes, size, field);
+    if (result != ANIMRAD_OK) {
+        free(bytes);
+        return result;
+    }
+    if (element_size == 4) { /* little-endian file to host order, in place */
+        for (size_t i = 0; i < (size_t)count; i++) {
+            uint32_t value = decode_u32(bytes + 4 * i);
+            memcpy(bytes + 4 * i, &value, sizeof value);
+        }
+    }
+    *out = bytes;
+    return ANIMRAD_OK;
+}
+
+static void set_context(file_reader *r, const char *kind, uint32_t index, const char *name)
+{
+    if (name)
+        snprintf(r->context, sizeof r->context, "%s %u '%s'", kind, index, name);
+    else
+        snprintf(r->context, sizeof r->context, "%s %u", kind, index);
+}
+
+/* A mesh or light failed the API's validation: the API's message names the element. */
+static animrad_result read_rejected(file_reader *r, animrad_scene *scene, animrad_result code, const char *kind,
+                                    uint32_t index, uint64_t record_offset)
+{
+    r->field_offset = record_offset;
+    return read_fail(r, code, "%s %u rejected: %s", kind, index, animrad_scene_last_error(scene));
+}
+
+typedef struct mesh_arrays {
+    char *name;
+    void *triangle_vertices, *triangle_corners, *triangle_faces;
+    void *positions, *corner_normals, *reflectance, *emission, *presence;
+} mesh_arrays;
+
+static void mesh_arrays_free(mesh_arrays *a)
+{
+    free(a->name);
+    free(a->triangle_vertices);
+    free(a->triangle_corners);
+    free(a->triangle_faces);
+    free(a->positions);
+    free(a->corner_normals);
+    free(a->reflectance);
+    free(a->emission);
+    free(a->presence);
+}
+
+static animrad_result read_mesh_arrays(file_reader *r, uint32_t index, animrad_mesh_desc *m, mesh_arrays *a)
+{
+    uint32_t flags, frames = r->frame_count;
+    TRY(read_name(r, &a->name));
+    m->name = a->name;
+    set_context(r, "mesh", index, a->name);
+    TRY(read_u32(r, "vertex count", &m->vertex_count));
+    TRY(read_u32(r, "triangle count", &m->triangle_count));
+    TRY(read_u32(r, "corner count", &m->corner_count));
+    TRY(read_u32(r, "face count", &m->face_count));
+    TRY(read_u32(r, "flags", &flags));
+    if (flags & ~(uint32_t)MESH_KNOWN_FLAGS)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s has unknown flags 0x%x", r->context, flags);
+    m->positions_per_frame = (flags & MESH_POSITIONS_PER_FRAME) != 0;
+    m->reflectance_per_frame = (flags & MESH_REFLECTANCE_PER_FRAME) != 0;
+    m->emission_per_frame = (flags & MESH_EMISSION_PER_FRAME) != 0;
+    uint64_t triangles = m->triangle_count;
+    TRY(read_array(r, "triangle_vertices", 4, 3 * triangles, 0, &a->triangle_vertices));
+    TRY(read_array(r, "triangle_corners", 4, 3 * triangles, 0, &a->triangle_corners));
+    TRY(read_array(r, "triangle_faces", 4, triangles, 0, &a->triangle_faces));
+    TRY(read_array(r, "positions", 4, array_length(3, m->vertex_count, m->positions_per_frame, frames), 0,
+                   &a->positions));
+    TRY(read_array(r, "corner_normals", 4, array_length(3, m->corner_count, m->positions_per_frame, frames), 0,
+                   &a->corner_normals));
+    TRY(read_array(r, "reflectance", 4, array_length(3, m->face_count, m->reflectance_per_frame, frames), 0,
+                   &a->reflectance));
+    TRY(read_array(r, "emission", 4, array_length(3, m->face_count, m->emission_per_frame, frames), 1,
+                   &a->emission));
+    TRY(read_array(r, "presence", 1, frames, 1, &a->presence));
+    m->triangle_vertices = a->triangle_vertices;
+    m->triangle_corners = a->triangle_corners;
+    m->triangle_faces = a->triangle_faces;
+    m->positions = a->positions;
+    m->corner_normals = a->corner_normals;
+    m->reflectance = a->reflectance;
+    m->emission = a->emission;
+    m->presence = a->presence;
+    return ANIMRAD_OK;
+}
+
+static animrad_result read_mesh(file_reader *r, animrad_scene *scene, uint32_t index)
+{
+    animrad_mesh_desc m;
+    mesh_arrays a;
+    memset(&m, 0, sizeof m);
+    memset(&a, 0, sizeof a);
+    uint64_t record_offset = r->offset;
+    set_context(r, "mesh", index, NULL);
+    animrad_result result = read_mesh_arrays(r, index, &m, &a);
+    if (result == ANIMRAD_OK) {
+        result = animrad_scene_add_mesh(scene, &m, NULL);
+        if (result != ANIMRAD_OK)
+            result = read_rejected(r, scene, result, "mesh", index, record_offset);
+    }
+    mesh_arrays_free(&a);
+    return result;
+}
+
+typedef struct light_arrays {
+    char *name;
+    void *position, *direction, *intensity;
+} light_arrays;
+
+static void light_arrays_free(light_arrays *a)
+{
+    free(a->name);
+    free(a->position);
+    free(a->direction);
+    free(a->intensity);
+}
+
+static animrad_result read_light_arrays(file_reader *r, uint32_t index, animrad_light_desc *l, light_arrays *a)
+{
+    uint32_t type, flags;
+    TRY(read_name(r, &a->name));
+    l->name = a->name;
+    set_context(r, "light", index, a->name);
+    TRY(read_u32(r, "type", &type));
+    if (type > ANIMRAD_LIGHT_SUN)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s has unknown type %u", r->context, type);
+    l->type = (animrad_light_type)type;
+    TRY(read_u32(r, "flags", &flags));
+    if (flags & ~(uint32_t)LIGHT_KNOWN_FLAGS)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s has unknown flags 0x%x", r->context, flags);
+    l->transform_per_frame = (flags & LIGHT_TRANSFORM_PER_FRAME) != 0;
+    l->intensity_per_frame = (flags & LIGHT_INTENSITY_PER_FRAME) != 0;
+    TRY(read_f32(r, "spot angle", &l->spot_angle));
+    TRY(read_f32(r, "spot blend", &l->spot_blend));
+    uint64_t transform_length = array_length(3, 1, l->transform_per_frame, r->frame_count);
+    TRY(read_array(r, "position", 4, transform_length, 1, &a->position));
+    TRY(read_array(r, "direction", 4, transform_length, 1, &a->direction));
+    TRY(read_array(r, "intensity", 4, array_length(3, 1, l->intensity_per_frame, r->frame_count), 0,
+                   &a->intensity));
+    l->position = a->position;
+    l->direction = a->direction;
+    l->intensity = a->intensity;
+    return ANIMRAD_OK;
+}
+
+static animrad_result read_light(file_reader *r, animrad_scene *scene, uint32_t index)
+{
+    animrad_light_desc l;
+    light_arrays a;
+    memset(&l, 0, sizeof l);
+    memset(&a, 0, sizeof a);
+    uint64_t record_offset = r->offset;
+    set_context(r, "light", index, NULL);
+    animrad_result result = read_light_arrays(r, index, &l, &a);
+    if (result == ANIMRAD_OK) {
+        result = animrad_scene_add_light(scene, &l, NULL);
+        if (result != ANIMRAD_OK)
+            result = read_rejected(r, scene, result, "light", index, record_offset);
+    }
+    light_arrays_free(&a);
+    return result;
+}
+
+/* Header and records; *scene is created once the header is valid. */
+static animrad_result read_scene(file_reader *r, animrad_scene **scene)
+{
+    uint8_t magic[sizeof scene_file_magic];
+    uint32_t version, mesh_count, light_count;
+    r->field_offset = 0;
+    TRY(read_raw(r, magic, sizeof magic, "magic"));
+    if (memcmp(magic, scene_file_magic, sizeof magic) != 0)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "not an animrad scene file (bad magic)");
+    TRY(read_u32(r, "format version", &version));
+    if (version != SCENE_FILE_VERSION)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "format version %u; this library reads version %u", version,
+                         SCENE_FILE_VERSION);
+    TRY(read_u32(r, "frame count", &r->frame_count));
+    if (r->frame_count < 1 || r->frame_count > ANIMRAD_MAX_FRAMES)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "frame count %u outside 1..%u", r->frame_count,
+                         ANIMRAD_MAX_FRAMES);
+    TRY(read_u32(r, "mesh count", &mesh_count));
+    TRY(read_u32(r, "light count", &light_count));
+    animrad_result result = animrad_scene_create(r->frame_count, scene);
+    if (result != ANIMRAD_OK)
+        return read_fail(r, result, "cannot create a scene of %u frames: %s", r->frame_count,
+                         animrad_result_string(result));
+    for (uint32_t i = 0; i < mesh_count; i++)
+        TRY(read_mesh(r, *scene, i));
+    for (uint32_t i = 0; i < light_count; i++)
+        TRY(read_light(r, *scene, i));
+    r->context[0] = '\0';
+    r->field_offset = r->offset;
+    if (r->offset != r->size)
+        return read_fail(r, ANIMRAD_ERROR_FORMAT, "trailing data (%llu bytes) after the last record",
+                         (unsigned long long)(r->size - r->offset));
+    return ANIMRAD_OK;
+}
+
+animrad_result animrad_scene_read_file(const char *path, animrad_scene **out_scene, char *error_message,
+                                       size_t error_capacity)
+{
+    file_reader r;
+    memset(&r, 0, sizeof r);
+    r.path = path ? path : "(null)";
+    r.message = error_message;
+    r.message_capacity = error_capacity;
+    if (error_message && error_capacity > 0)
+        error_message[0] = '\0';
+    if (out_scene)
+        *out_scene = NULL;
+    if (!out_scene || !path)
+        return read_fail(&r, ANIMRAD_ERROR_INVALID_ARGUMENT, "animrad_scene_read_file: %s is NULL",
+                         out_scene ? "path" : "out_scene");
+
+    r.file = fopen(path, "rb");
+    struct stat status;
+    int error = !r.file ? errno : fstat(fileno(r.file), &status) != 0 ? errno : 0;
+    if (error || !S_ISREG(status.st_mode)) {
+        char reason[128];
+        if (error)
+            errno_text(error, reason, sizeof reason);
+        else
+            snprintf(reason, sizeof reason, "not a regular file");
+        if (r.file)
+            fclose(r.file);
+        r.file = NULL;
+        return read_fail(&r, ANIMRAD_ERROR_IO, "cannot open: %s", reason);
+    }
+    r.size = (uint64_t)status.st_size;
+
+    animrad_scene *scene = NULL;
+    animrad_result result = read_scene(&r, &scene);
+    fclose(r.file);
+    if (result != ANIMRAD_OK) {
+        animrad_scene_destroy(scene);
+        return result;
+    }
+    *out_scene = scene;
+    return ANIMRAD_OK;
+}

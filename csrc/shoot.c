@@ -1,0 +1,1417 @@
+/*
+ * Simultaneous progressive refinement (Müller, Stamminger & Purgathofer, restated in
+ * ALGORITHM.md): Wallace-style ray-traced progressive refinement for every frame at once.
+ *
+ * Shooters are output faces, receivers are mesh vertices grouped by corner normal. Each step picks
+ * the face whose unshot power is largest in any frame (the paper's eq. 1) and shoots it in every
+ * frame where it has unshot power, so every frame sees the same shooter sequence. A static shooter
+ * and a static receiver share one form factor and one set of rays whose frame masks say where the
+ * light gets through; a dynamic shooter or receiver is handled frame by frame.
+ *
+ * Receivers accumulate gathered radiance G (corner radiance = emission + reflectance * G), so
+ * corners of different materials can share a receiver. A face's unshot radiance grows by its
+ * reflectance times the area-weighted gathered radiance of its corners.
+ *
+ * Determinism: every parallel loop writes only its own receiver or face; every sum over many
+ * items runs in a fixed order (fixed chunks, summed in order), so results do not depend on the
+ * number of threads.
+ */
+#include <float.h>
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "formfactor.h"
+#include "internal.h"
+#include "visibility.h"
+
+#define PI 3.14159265358979323846
+#define DEFAULT_SAMPLES 16u
+#define MAX_SAMPLES 1024u
+#define DEFAULT_TOLERANCE 1e-3
+/* Faces summed together in the residual reduction: fixed, so sums do not depend on threads. */
+#define REDUCTION_CHUNK 256u
+/* Receivers sit this fraction of the way from their vertex towards the centroid of their corners'
+ * triangles: a vertex on a wall's edge would otherwise lie in the plane of the adjacent wall and
+ * see it edge-on (form factor 0), losing the light of every corner of a room. */
+#define RECEIVER_INSET 1e-4
+/* Ray ends leave their surface by this fraction of the local patch size (plus float rounding of
+ * the coordinates), so no ray hits the face it starts or ends on, at any scene scale. */
+#define RAY_OFFSET 1e-4
+
+typedef struct face_ref {
+    uint32_t mesh, local;          /* mesh index and face index within it */
+    uint32_t first_tri, tri_count;  /* into solver.face_tris (valid triangles only) */
+    uint32_t first_corner, corner_count; /* into solver.face_corners */
+} face_ref;
+
+typedef struct sample_ref {
+    uint32_t tri;      /* mesh-local triangle */
+    double wa, wb, wc; /* barycentric weights, fixed for every frame */
+} sample_ref;
+
+typedef struct receiver_ref {
+    uint32_t mesh, vertex;
+    uint32_t first_corner, corner_count; /* into solver.receiver_corners (mesh-local corners) */
+} receiver_ref;
+
+typedef struct mesh_solver {
+    uint32_t first_face, first_receiver;
+    uint32_t geo_frames;       /* 1 for positions given once, else frame_count */
+    uint32_t *corner_receiver; /* global receiver of each corner, or ANIMRAD_NO_RECEIVER */
+    uint32_t *corner_face;     /* face of each corner, or UINT32_MAX when no triangle uses it */
+    double *corner_area;       /* a third of each using triangle's area; per geo frame */
+    double *face_area;         /* per face and geo frame */
+} mesh_solver;
+
+/* Geometry of a shooter in one frame, prepared once per shot. */
+typedef struct shooter_frame {
+    uint32_t frame;
+    double *tris;    /* tri_count * 9 */
+    double *points;  /* samples * 3: sample positions */
+    double *normals; /* samples * 3: their triangle's unit normal */
+    float *targets;  /* samples * 3: ray targets, offset off the shooter */
+    double area;
+} shooter_frame;
+
+struct solver {
+    uint32_t frames, mesh_count;
+    mesh_solver *meshes;
+    uint32_t face_count, receiver_count;
+    face_ref *faces;
+    uint32_t *face_tris, *face_corners;
+    uint32_t max_face_tris;
+    receiver_ref *receivers;
+    uint32_t *receiver_corners;
+    /* Receiver geometry, per geo frame: slot r * geo_frames(mesh) + frame, via receiver_slot. */
+    size_t *receiver_slot;
+    double *receiver_point, *receiver_normal, *receiver_area, *receiver_rho_area;
+    double *receiver_offset;
+    bool *receiver_static;
+    visibility *vis;
+    double scene_extent; /* bounding box diagonal, for sun rays */
+
+    /* Per solve. */
+    uint32_t samples;
+    sample_ref *face_samples; /* face_count * samples */
+    double *gathered;         /* receiver_count * frames * 3 */
+    double *unshot;           /* face_count * frames * 3 */
+    double *max_power;        /* face_count: largest unshot power over frames */
+    double *residual;         /* frames: unshot power */
+    double *initial;          /* frames: unshot power after the lights */
+    double *unshot_sum;       /* frames * 3: sum of unshot radiance * area (ambient) */
+    double *area_total;       /* frames */
+    double *rho_average;      /* frames * 3 */
+    double *partial;          /* chunks * frames * 4: residual reduction */
+    double *contrib;          /* receiver_count * frames: form factor times visibility */
+    uint32_t *active_frames;  /* frames shot in this step */
+    uint64_t *frame_mask;     /* the same as a mask */
+    double *shot_radiance;    /* frames * 3 */
+    double *scale;            /* frames: energy bound per active frame */
+    shooter_frame *shooter;   /* frames */
+    bool ambient;
+};
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static inline double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void triangle_corners_double(const mesh *m, uint32_t frame, uint32_t t, double out[9])
+{
+    const float *positions = mesh_positions(m, frame);
+    for (int k = 0; k < 3; k++)
+        for (int a = 0; a < 3; a++)
+            out[3 * k + a] = positions[3 * (size_t)m->triangle_vertices[3 * (size_t)t + k] + a];
+}
+
+/* Unit geometric normal and area of a triangle given as 9 doubles. */
+static double triangle_normal(const double v[9], double normal[3])
+{
+    double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
+    double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
+    normal[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    normal[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    normal[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    double length = sqrt(dot3(normal, normal));
+    if (length > 0)
+        for (int a = 0; a < 3; a++)
+            normal[a] /= length;
+    return 0.5 * length;
+}
+
+/* The size-aware distance by which a ray end at point x leaves a patch of the given area. */
+static double ray_offset(const double x[3], double area)
+{
+    double magnitude = fmax(fabs(x[0]), fmax(fabs(x[1]), fabs(x[2])));
+    return RAY_OFFSET * sqrt(area) + 16 * FLT_EPSILON * magnitude;
+}
+
+void solver_destroy(solver *s)
+{
+    if (!s)
+        return;
+    visibility_destroy(s->vis);
+    for (uint32_t i = 0; s->meshes && i < s->mesh_count; i++) {
+        free(s->meshes[i].corner_receiver);
+        free(s->meshes[i].corner_face);
+        free(s->meshes[i].corner_area);
+        free(s->meshes[i].face_area);
+    }
+    free(s->meshes);
+    free(s->faces);
+    free(s->face_tris);
+    free(s->face_corners);
+    free(s->receivers);
+    free(s->receiver_corners);
+    free(s->receiver_slot);
+    free(s->receiver_point);
+    free(s->receiver_normal);
+    free(s->receiver_area);
+    free(s->receiver_rho_area);
+    free(s->receiver_offset);
+    free(s->receiver_static);
+    free(s->face_samples);
+    free(s->gathered);
+    free(s->unshot);
+    free(s->max_power);
+    free(s->residual);
+    free(s->initial);
+    free(s->unshot_sum);
+    free(s->area_total);
+    free(s->rho_average);
+    free(s->partial);
+    free(s->contrib);
+    free(s->active_frames);
+    free(s->frame_mask);
+    free(s->shot_radiance);
+    free(s->scale);
+    if (s->shooter) {
+        for (uint32_t f = 0; f < s->frames; f++) {
+            free(s->shooter[f].tris);
+            free(s->shooter[f].points);
+            free(s->shooter[f].normals);
+            free(s->shooter[f].targets);
+        }
+        free(s->shooter);
+    }
+    free(s);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Building: faces, receivers and their geometry, once per scene (the scene is frozen by then).
+ * ------------------------------------------------------------------------------------------- */
+
+/* Areas of corners and faces per geo frame, and each corner's face. */
+static bool build_mesh_areas(const animrad_scene *scene, const mesh *m, mesh_solver *ms)
+{
+    const animrad_mesh_desc *d = &m->desc;
+    ms->geo_frames = d->positions_per_frame ? scene->frame_count : 1;
+    ms->corner_face = malloc((size_t)d->corner_count * sizeof *ms->corner_face);
+    ms->corner_area = animrad_calloc((size_t)d->corner_count * ms->geo_frames, sizeof *ms->corner_area);
+    ms->face_area = animrad_calloc((size_t)d->face_count * ms->geo_frames, sizeof *ms->face_area);
+    ms->corner_receiver = malloc((size_t)d->corner_count * sizeof *ms->corner_receiver);
+    if (!ms->corner_face || !ms->corner_area || !ms->face_area || !ms->corner_receiver)
+        return false;
+    for (uint32_t c = 0; c < d->corner_count; c++) {
+        ms->corner_face[c] = UINT32_MAX;
+        ms->corner_receiver[c] = ANIMRAD_NO_RECEIVER;
+    }
+    for (uint32_t t = 0; t < d->triangle_count; t++) {
+        for (int k = 0; k < 3; k++)
+            ms->corner_face[m->triangle_corners[3 * (size_t)t + k]] = m->triangle_faces[t];
+        if (!m->triangle_valid[t])
+            continue;
+        for (uint32_t g = 0; g < ms->geo_frames; g++) {
+            double v[9], normal[3];
+            triangle_corners_double(m, g, t, v);
+            double area = triangle_normal(v, normal);
+            for (int k = 0; k < 3; k++)
+                ms->corner_area[(size_t)g * d->corner_count + m->triangle_corners[3 * (size_t)t + k]] += area / 3;
+            ms->face_area[(size_t)g * d->face_count + m->triangle_faces[t]] += area;
+        }
+    }
+    return true;
+}
+
+/* Global faces with their valid triangles and their corners (counting sort into CSR arrays). */
+static bool build_faces(const animrad_scene *scene, solver *s)
+{
+    size_t total_tris = 0, total_corners = 0;
+    s->face_count = 0;
+    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+        s->meshes[i].first_face = s->face_count;
+        s->face_count += scene->meshes[i].desc.face_count;
+        total_tris += scene->meshes[i].desc.triangle_count;
+        total_corners += scene->meshes[i].desc.corner_count;
+    }
+    s->faces = animrad_calloc(s->face_count, sizeof *s->faces);
+    s->face_tris = animrad_calloc(total_tris, sizeof *s->face_tris);
+    s->face_corners = animrad_calloc(total_corners, sizeof *s->face_corners);
+    if (!s->faces || !s->face_tris || !s->face_corners)
+        return false;
+    uint32_t next_tri = 0, next_corner = 0;
+    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+        const mesh *m = &scene->meshes[i];
+        const mesh_solver *ms = &s->meshes[i];
+        face_ref *faces = s->faces + ms->first_face;
+        for (uint32_t f = 0; f < m->desc.face_count; f++) {
+            faces[f].mesh = i;
+            faces[f].local = f;
+        }
+        for (uint32_t t = 0; t < m->desc.triangle_count; t++)
+            faces[m->triangle_faces[t]].tri_count += m->triangle_valid[t];
+        for (uint32_t c = 0; c < m->desc.corner_count; c++)
+            if (ms->corner_face[c] != UINT32_MAX)
+                faces[ms->corner_face[c]].corner_count++;
+        for (uint32_t f = 0; f < m->desc.face_count; f++) {
+            faces[f].first_tri = next_tri;
+            faces[f].first_corner = next_corner;
+            next_tri += faces[f].tri_count;
+            next_corner += faces[f].corner_count;
+            if (faces[f].tri_count > s->max_face_tris)
+                s->max_face_tris = faces[f].tri_count;
+            faces[f].tri_count = faces[f].corner_count = 0; /* refilled below */
+        }
+        for (uint32_t t = 0; t < m->desc.triangle_count; t++) {
+            if (m->triangle_valid[t]) {
+                face_ref *face = &faces[m->triangle_faces[t]];
+                s->face_tris[face->first_tri + face->tri_count++] = t;
+            }
+        }
+        for (uint32_t c = 0; c < m->desc.corner_count; c++) {
+            if (ms->corner_face[c] != UINT32_MAX) {
+                face_ref *face = &faces[ms->corner_face[c]];
+                s->face_corners[face->first_corner + face->corner_count++] = c;
+            }
+        }
+    }
+    return true;
+}
+
+static bool normals_equal(const float *a, const float *b)
+{
+    double la = sqrt((double)a[0] * a[0] + (double)a[1] * a[1] + (double)a[2] * a[2]);
+    double lb = sqrt((double)b[0] * b[0] + (double)b[1] * b[1] + (double)b[2] * b[2]);
+    for (int k = 0; k < 3; k++)
+        if (fabs(a[k] / la - b[k] / lb) > 1e-5)
+            return false;
+    return true;
+}
+
+/* Groups the corners of valid triangles by vertex and first-frame normal into receivers. */
+static bool build_receivers(const animrad_scene *scene, solver *s)
+{
+    size_t total_corners = 0;
+    for (uint32_t i = 0; i < scene->mesh_count; i++)
+        total_corners += scene->meshes[i].desc.corner_count;
+    s->receivers = animrad_calloc(total_corners, sizeof *s->receivers); /* at most one per corner */
+    s->receiver_corners = animrad_calloc(total_corners, sizeof *s->receiver_corners);
+    if (!s->receivers || !s->receiver_corners)
+        return false;
+    s->receiver_count = 0;
+    uint32_t next_corner = 0;
+    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+        const mesh *m = &scene->meshes[i];
+        mesh_solver *ms = &s->meshes[i];
+        const animrad_mesh_desc *d = &m->desc;
+        ms->first_receiver = s->receiver_count;
+        /* Corners of each vertex (used by a valid triangle), in corner order. */
+        uint32_t *vertex_start = animrad_calloc((size_t)d->vertex_count + 1, sizeof *vertex_start);
+        uint32_t *vertex_corners = animrad_calloc(d->corner_count, sizeof *vertex_corners);
+        uint8_t *used = animrad_calloc(d->corner_count, 1);
+        uint32_t *corner_vertex = animrad_calloc(d->corner_count, sizeof *corner_vertex);
+        if (!vertex_start || !vertex_corners || !used || !corner_vertex) {
+            free(vertex_start);
+            free(vertex_corners);
+            free(used);
+            free(corner_vertex);
+            return false;
+        }
+        for (uint32_t t = 0; t < d->triangle_count; t++) {
+            if (!m->triangle_valid[t])
+                continue;
+            for (int k = 0; k < 3; k++) {
+                uint32_t c = m->triangle_corners[3 * (size_t)t + k];
+                used[c] = 1;
+                corner_vertex[c] = m->triangle_vertices[3 * (size_t)t + k];
+            }
+        }
+        for (uint32_t c = 0; c < d->corner_count; c++)
+            if (used[c])
+                vertex_start[corner_vertex[c] + 1]++;
+        for (uint32_t v = 0; v < d->vertex_count; v++)
+            vertex_start[v + 1] += vertex_start[v];
+        uint32_t *fill = animrad_calloc(d->vertex_count, sizeof *fill);
+        if (!fill) {
+            free(vertex_start);
+            free(vertex_corners);
+            free(used);
+            free(corner_vertex);
+            return false;
+        }
+        for (uint32_t c = 0; c < d->corner_count; c++)
+            if (used[c])
+                vertex_corners[vertex_start[corner_vertex[c]] + fill[corner_vertex[c]]++] = c;
+        const float *normals = mesh_corner_normals(m, 0);
+        for (uint32_t v = 0; v < d->vertex_count; v++) {
+            for (uint32_t j = vertex_start[v]; j < vertex_start[v + 1]; j++) {
+                uint32_t c = vertex_corners[j];
+                if (ms->corner_receiver[c] != ANIMRAD_NO_RECEIVER)
+                    continue;
+                /* A new receiver: this corner and every later corner of the vertex with its normal. */
+                receiver_ref *r = &s->receivers[s->receiver_count];
+                r->mesh = i;
+                r->vertex = v;
+                r->first_corner = next_corner;
+                for (uint32_t k = j; k < vertex_start[v + 1]; k++) {
+                    uint32_t other = vertex_corners[k];
+                    if (ms->corner_receiver[other] == ANIMRAD_NO_RECEIVER &&
+                        normals_equal(normals + 3 * (size_t)c, normals + 3 * (size_t)other)) {
+                        ms->corner_receiver[other] = s->receiver_count;
+                        s->receiver_corners[next_corner++] = other;
+                        r->corner_count++;
+                    }
+                }
+                s->receiver_count++;
+            }
+        }
+        free(vertex_start);
+        free(vertex_corners);
+        free(used);
+        free(corner_vertex);
+        free(fill);
+    }
+    return true;
+}
+
+/* Largest reflectance of a face over channels and frames: bounds what its corners reflect. */
+static double face_max_reflectance(const animrad_scene *scene, const mesh *m, uint32_t face)
+{
+    uint32_t frames = m->desc.reflectance_per_frame ? scene->frame_count : 1;
+    double largest = 0;
+    for (uint32_t f = 0; f < frames; f++)
+        for (int k = 0; k < 3; k++)
+            largest = fmax(largest, mesh_reflectance(m, f)[3 * (size_t)face + k]);
+    return largest;
+}
+
+/* Receiver point (inset from the vertex), normal, area, reflecting area and ray offset per geo frame. */
+static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
+{
+    s->receiver_slot = animrad_calloc(s->receiver_count, sizeof *s->receiver_slot);
+    s->receiver_static = animrad_calloc(s->receiver_count, sizeof *s->receiver_static);
+    if (!s->receiver_slot || !s->receiver_static)
+        return false;
+    size_t slots = 0;
+    for (uint32_t r = 0; r < s->receiver_count; r++) {
+        const mesh_solver *ms = &s->meshes[s->receivers[r].mesh];
+        s->receiver_slot[r] = slots;
+        slots += ms->geo_frames;
+        s->receiver_static[r] = scene->meshes[s->receivers[r].mesh].info.is_static;
+    }
+    s->receiver_point = animrad_calloc(slots * 3, sizeof(double));
+    s->receiver_normal = animrad_calloc(slots * 3, sizeof(double));
+    s->receiver_area = animrad_calloc(slots, sizeof(double));
+    s->receiver_rho_area = animrad_calloc(slots, sizeof(double));
+    s->receiver_offset = animrad_calloc(slots, sizeof(double));
+    /* Area-weighted centroid of the triangles around each receiver: x, y, z, weight. */
+    double *centroid = animrad_calloc((size_t)s->receiver_count * 4, sizeof(double));
+    bool ok = s->receiver_point && s->receiver_normal && s->receiver_area && s->receiver_rho_area &&
+              s->receiver_offset && centroid;
+    for (uint32_t i = 0; ok && i < scene->mesh_count; i++) {
+        const mesh *m = &scene->meshes[i];
+        const mesh_solver *ms = &s->meshes[i];
+        uint32_t first = ms->first_receiver;
+        uint32_t last = i + 1 < scene->mesh_count ? s->meshes[i + 1].first_receiver : s->receiver_count;
+        for (uint32_t g = 0; g < ms->geo_frames; g++) {
+            memset(centroid + 4 * (size_t)first, 0, (size_t)(last - first) * 4 * sizeof(double));
+            for (uint32_t t = 0; t < m->desc.triangle_count; t++) {
+                if (!m->triangle_valid[t])
+                    continue;
+                double v[9], tn[3];
+                triangle_corners_double(m, g, t, v);
+                double tri_area = triangle_normal(v, tn);
+                for (int k = 0; k < 3; k++) {
+                    double *acc = centroid + 4 * (size_t)ms->corner_receiver[m->triangle_corners[3 * (size_t)t + k]];
+                    for (int a = 0; a < 3; a++)
+                        acc[a] += tri_area * (v[a] + v[3 + a] + v[6 + a]) / 3;
+                    acc[3] += tri_area;
+                }
+            }
+            const float *positions = mesh_positions(m, g);
+            const float *normals = mesh_corner_normals(m, g);
+            for (uint32_t r = first; r < last; r++) {
+                const receiver_ref *rr = &s->receivers[r];
+                size_t slot = s->receiver_slot[r] + g;
+                double normal[3] = {0, 0, 0}, area = 0, rho_area = 0;
+                for (uint32_t j = 0; j < rr->corner_count; j++) {
+                    uint32_t c = s->receiver_corners[rr->first_corner + j];
+                    const float *n = normals + 3 * (size_t)c;
+                    double n_length = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+                    for (int a = 0; a < 3; a++)
+                        normal[a] += n[a] / n_length;
+                    double corner_area = ms->corner_area[(size_t)g * m->desc.corner_count + c];
+                    area += corner_area;
+                    rho_area += corner_area * face_max_reflectance(scene, m, ms->corner_face[c]);
+                }
+                double length = sqrt(dot3(normal, normal));
+                if (!(length > 0)) { /* opposite corner normals cancel: take the first one */
+                    const float *n = normals + 3 * (size_t)s->receiver_corners[rr->first_corner];
+                    for (int a = 0; a < 3; a++)
+                        normal[a] = n[a];
+                    length = sqrt(dot3(normal, normal));
+                }
+                const double *acc = centroid + 4 * (size_t)r;
+                double *point = s->receiver_point + 3 * slot;
+                for (int a = 0; a < 3; a++) {
+                    double vertex = positions[3 * (size_t)rr->vertex + a];
+                    point[a] = vertex + (acc[3] > 0 ? RECEIVER_INSET * (acc[a] / acc[3] - vertex) : 0);
+                    s->receiver_normal[3 * slot + a] = normal[a] / length;
+                }
+                s->receiver_area[slot] = area;
+                s->receiver_rho_area[slot] = rho_area;
+                s->receiver_offset[slot] = ray_offset(point, area);
+            }
+        }
+    }
+    free(centroid);
+    return ok;
+}
+
+static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solver **out)
+{
+    *out = NULL;
+    solver *s = calloc(1, sizeof *s);
+    if (!s) {
+        animrad_set_error(scene, "out of memory for the solver");
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
+    s->frames = scene->frame_count;
+    s->mesh_count = scene->mesh_count;
+    s->meshes = animrad_calloc(scene->mesh_count, sizeof *s->meshes);
+    bool ok = s->meshes != NULL;
+    for (uint32_t i = 0; ok && i < scene->mesh_count; i++)
+        ok = build_mesh_areas(scene, &scene->meshes[i], &s->meshes[i]);
+    ok = ok && build_faces(scene, s) && build_receivers(scene, s) && build_receiver_geometry(scene, s);
+    if (!ok) {
+        animrad_set_error(scene, "out of memory while building receivers and faces");
+        solver_destroy(s);
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
+    /* Scene extent: sun rays must leave the scene. */
+    double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
+    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+        const mesh *m = &scene->meshes[i];
+        size_t values = (size_t)m->desc.vertex_count * 3 * s->meshes[i].geo_frames;
+        for (size_t k = 0; k < values; k++) {
+            lo[k % 3] = fmin(lo[k % 3], m->positions[k]);
+            hi[k % 3] = fmax(hi[k % 3], m->positions[k]);
+        }
+    }
+    double diagonal[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+    s->scene_extent = sqrt(dot3(diagonal, diagonal)) + fmax(fabs(lo[0]), fmax(fabs(lo[1]), fabs(lo[2]))) +
+                      fmax(fabs(hi[0]), fmax(fabs(hi[1]), fabs(hi[2])));
+    animrad_result result = visibility_build(scene, threads, &s->vis);
+    if (result != ANIMRAD_OK) {
+        solver_destroy(s);
+        return result;
+    }
+    *out = s;
+    return ANIMRAD_OK;
+}
+
+static uint64_t splitmix64(uint64_t x)
+{
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+/* The stratified samples of every face: barycentric, from the first frame's triangle areas, so
+ * the same points of a face are used in every frame. */
+static bool build_samples(const animrad_scene *scene, solver *s, uint32_t samples, uint32_t seed)
+{
+    free(s->face_samples);
+    s->samples = samples;
+    s->face_samples = animrad_calloc((size_t)s->face_count * samples, sizeof *s->face_samples);
+    if (!s->face_samples)
+        return false;
+    for (uint32_t f = 0; f < s->face_count; f++) {
+        const face_ref *face = &s->faces[f];
+        if (face->tri_count == 0)
+            continue;
+        const mesh *m = &scene->meshes[face->mesh];
+        double total = s->meshes[face->mesh].face_area[face->local];
+        uint64_t h = splitmix64(((uint64_t)seed << 32) ^ f);
+        double shift_u = (double)(h >> 11) * 0x1.0p-53;
+        double shift_v = (double)(splitmix64(h) >> 11) * 0x1.0p-53;
+        for (uint32_t k = 0; k < samples; k++) {
+            double u, v, below = 0, area = 0;
+            ff_sample_point(k, samples, shift_u, shift_v, &u, &v);
+            uint32_t j = 0;
+            for (; j < face->tri_count; j++) { /* the triangle whose share of the area holds u */
+                double vtx[9], normal[3];
+                triangle_corners_double(m, 0, s->face_tris[face->first_tri + j], vtx);
+                area = triangle_normal(vtx, normal) / total;
+                if (u < below + area || j + 1 == face->tri_count)
+                    break;
+                below += area;
+            }
+            sample_ref *sample = &s->face_samples[(size_t)f * samples + k];
+            sample->tri = s->face_tris[face->first_tri + j];
+            double local_u = area > 0 ? fmin(1, fmax(0, (u - below) / area)) : 0.5;
+            ff_square_to_triangle(local_u, v, &sample->wa, &sample->wb, &sample->wc);
+        }
+    }
+    return true;
+}
+
+/* Allocates the per-solve state (first solve) and resets it to the initial emission. */
+static bool reset_state(const animrad_scene *scene, solver *s)
+{
+    size_t frames = s->frames;
+    size_t chunks = (s->face_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
+#define ALLOCATE(field, count)                                   \
+    if (!s->field && !(s->field = animrad_calloc(count, sizeof *s->field))) \
+        return false;
+    ALLOCATE(gathered, (size_t)s->receiver_count * frames * 3)
+    ALLOCATE(unshot, (size_t)s->face_count * frames * 3)
+    ALLOCATE(max_power, s->face_count)
+    ALLOCATE(residual, frames)
+    ALLOCATE(initial, frames)
+    ALLOCATE(unshot_sum, frames * 3)
+    ALLOCATE(area_total, frames)
+    ALLOCATE(rho_average, frames * 3)
+    ALLOCATE(partial, (chunks ? chunks : 1) * frames * 4)
+    ALLOCATE(contrib, (size_t)s->receiver_count * frames)
+    ALLOCATE(active_frames, frames)
+    ALLOCATE(frame_mask, (frames + 63) / 64)
+    ALLOCATE(shot_radiance, frames * 3)
+    ALLOCATE(scale, frames)
+    ALLOCATE(shooter, frames)
+#undef ALLOCATE
+    for (size_t f = 0; f < frames; f++) {
+        shooter_frame *sf = &s->shooter[f];
+        free(sf->points);
+        free(sf->normals);
+        free(sf->targets);
+        if (!sf->tris && !(sf->tris = animrad_calloc((size_t)(s->max_face_tris ? s->max_face_tris : 1) * 9, sizeof(double))))
+            return false;
+        sf->points = animrad_calloc((size_t)s->samples * 3, sizeof(double));
+        sf->normals = animrad_calloc((size_t)s->samples * 3, sizeof(double));
+        sf->targets = animrad_calloc((size_t)s->samples * 3, sizeof(float));
+        if (!sf->points || !sf->normals || !sf->targets)
+            return false;
+    }
+    memset(s->gathered, 0, (size_t)s->receiver_count * frames * 3 * sizeof(double));
+    memset(s->partial, 0, (chunks ? chunks : 1) * frames * 4 * sizeof(double));
+    memset(s->area_total, 0, frames * sizeof(double));
+    memset(s->rho_average, 0, frames * 3 * sizeof(double));
+    for (uint32_t face = 0; face < s->face_count; face++) {
+        const face_ref *fr = &s->faces[face];
+        const mesh *m = &scene->meshes[fr->mesh];
+        const mesh_solver *ms = &s->meshes[fr->mesh];
+        for (uint32_t f = 0; f < s->frames; f++) {
+            double *dl = s->unshot + ((size_t)face * frames + f) * 3;
+            const float *emission = mesh_emission(m, f);
+            bool present = mesh_present(m, f) && fr->tri_count > 0;
+            for (int c = 0; c < 3; c++)
+                dl[c] = present && emission ? emission[3 * (size_t)fr->local + c] : 0;
+            if (present) {
+                double area = ms->face_area[(size_t)(ms->geo_frames > 1 ? f : 0) * m->desc.face_count + fr->local];
+                s->area_total[f] += area;
+                for (int c = 0; c < 3; c++)
+                    s->rho_average[3 * f + c] += area * mesh_reflectance(m, f)[3 * (size_t)fr->local + c];
+            }
+        }
+    }
+    for (uint32_t f = 0; f < s->frames; f++)
+        for (int c = 0; c < 3; c++)
+            s->rho_average[3 * f + c] = s->area_total[f] > 0 ? s->rho_average[3 * f + c] / s->area_total[f] : 0;
+    return true;
+}
+
+static inline size_t receiver_slot(const solver *s, uint32_t r, uint32_t frame)
+{
+    return s->receiver_slot[r] + (s->receiver_static[r] || s->meshes[s->receivers[r].mesh].geo_frames == 1 ? 0 : frame);
+}
+
+static inline double face_area(const solver *s, const animrad_scene *scene, uint32_t face, uint32_t frame)
+{
+    const face_ref *fr = &s->faces[face];
+    const mesh_solver *ms = &s->meshes[fr->mesh];
+    return ms->face_area[(size_t)(ms->geo_frames > 1 ? frame : 0) * scene->meshes[fr->mesh].desc.face_count + fr->local];
+}
+
+/* The shooter's triangles, samples and ray targets in one frame. */
+static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_t face, uint32_t frame,
+                            shooter_frame *sf)
+{
+    const face_ref *fr = &s->faces[face];
+    const mesh *m = &scene->meshes[fr->mesh];
+    uint32_t geo = s->meshes[fr->mesh].geo_frames > 1 ? frame : 0;
+    sf->frame = frame;
+    sf->area = face_area(s, scene, face, frame);
+    for (uint32_t j = 0; j < fr->tri_count; j++)
+        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + j], sf->tris + 9 * (size_t)j);
+    for (uint32_t k = 0; k < s->samples; k++) {
+        const sample_ref *sample = &s->face_samples[(size_t)face * s->samples + k];
+        double v[9];
+        triangle_corners_double(m, geo, sample->tri, v);
+        double *point = sf->points + 3 * (size_t)k, *normal = sf->normals + 3 * (size_t)k;
+        triangle_normal(v, normal);
+        for (int a = 0; a < 3; a++)
+            point[a] = sample->wa * v[a] + sample->wb * v[3 + a] + sample->wc * v[6 + a];
+        double offset = ray_offset(point, sf->area);
+        for (int a = 0; a < 3; a++)
+            sf->targets[3 * (size_t)k + a] = (float)(point[a] + offset * normal[a]);
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * One shot: form factors, visibility, energy bound, transfer.
+ * ------------------------------------------------------------------------------------------- */
+
+/* What is being shot: a face, or a light, into the frames s->active_frames[0 .. active_count). */
+typedef struct shot {
+    uint32_t face;        /* UINT32_MAX for a light */
+    const light *light;
+    bool shooter_static;  /* same geometry in every frame: one form factor per static receiver */
+    uint32_t active_count;
+    const uint64_t *frames; /* the active frames as a mask */
+    double *radiance;     /* active_count * 3: unshot radiance (or light intensity) shot per frame */
+} shot;
+
+typedef struct thread_state {
+    visibility_query query;
+    uint64_t *single_frame; /* mask_words */
+    double *visible;        /* frames */
+    double *weights;        /* samples */
+    float *targets;         /* samples * 3 */
+    uint64_t form_factors;
+} thread_state;
+
+static double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double extent,
+                           float target[3])
+{
+    uint32_t t = l->desc.transform_per_frame ? frame : 0;
+    if (l->desc.type == ANIMRAD_LIGHT_SUN) {
+        const float *dir = l->direction + 3 * (size_t)t;
+        double cos_receiver = -(n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]);
+        for (int a = 0; a < 3; a++)
+            target[a] = (float)(p[a] - 2 * extent * dir[a]);
+        return cos_receiver > 0 ? cos_receiver / PI : 0;
+    }
+    const float *position = l->position + 3 * (size_t)t;
+    double d[3] = {position[0] - p[0], position[1] - p[1], position[2] - p[2]};
+    double r2 = dot3(d, d);
+    for (int a = 0; a < 3; a++)
+        target[a] = position[a];
+    if (!(r2 > 0))
+        return 0;
+    double r = sqrt(r2);
+    double cos_receiver = dot3(n, d) / r;
+    if (cos_receiver <= 0)
+        return 0;
+    double spot = 1;
+    if (l->desc.type == ANIMRAD_LIGHT_SPOT) {
+        /* Blender's spot: smoothstep over blend * (1 - cos(half angle)) inside the cone edge. */
+        const float *dir = l->direction + 3 * (size_t)t;
+        double x = -(d[0] * dir[0] + d[1] * dir[1] + d[2] * dir[2]) / r;
+        double edge = cos(0.5 * l->desc.spot_angle);
+        if (x <= edge)
+            return 0;
+        double spread = (1 - edge) * l->desc.spot_blend;
+        if (spread > 0 && x - edge < spread) {
+            double u = (x - edge) / spread;
+            spot = u * u * (3 - 2 * u);
+        }
+    }
+    return spot * cos_receiver / (PI * r2);
+}
+
+/* Pass 1: the unoccluded form factor of every receiver in every active frame. */
+static void form_factor_pass(const animrad_scene *scene, solver *s, const shot *sh, thread_state *ts, uint32_t threads)
+{
+    uint32_t n = sh->active_count;
+    const face_ref *shooter = sh->face != UINT32_MAX ? &s->faces[sh->face] : NULL;
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
+    for (uint32_t r = 0; r < s->receiver_count; r++) {
+        thread_state *t = &ts[omp_get_thread_num()];
+        const mesh *m = &scene->meshes[s->receivers[r].mesh];
+        double *contrib = s->contrib + (size_t)r * n;
+        bool once = s->receiver_static[r] && sh->shooter_static;
+        for (uint32_t j = 0; j < n; j++) {
+            uint32_t frame = s->active_frames[j];
+            if (once && j > 0) {
+                contrib[j] = contrib[0];
+                continue;
+            }
+            if (!mesh_present(m, frame)) {
+                contrib[j] = 0;
+                continue;
+            }
+            size_t slot = receiver_slot(s, r, frame);
+            const double *p = s->receiver_point + 3 * slot, *normal = s->receiver_normal + 3 * slot;
+            double factor = 0;
+            if (shooter) {
+                const shooter_frame *sf = &s->shooter[sh->shooter_static ? 0 : j];
+                for (uint32_t k = 0; k < shooter->tri_count; k++) {
+                    const double *v = sf->tris + 9 * (size_t)k;
+                    factor += ff_point_triangle(p, normal, v, v + 3, v + 6);
+                }
+                factor = fmin(factor, 1.0);
+            } else {
+                float target[3];
+                factor = light_factor(sh->light, frame, p, normal, s->scene_extent, target);
+            }
+            contrib[j] = factor;
+            t->form_factors++;
+        }
+    }
+}
+
+/* Traces weighted rays from origin to targets in the given frames; adds each ray's weight to
+ * visible[j] for every active frame j (frames[j] its frame number) in which it gets through. */
+static void trace_weighted(const solver *s, thread_state *t, const float origin[3], const float *targets,
+                           const double *weights, uint32_t count, const uint64_t *frames, uint32_t n,
+                           const uint32_t *frame_numbers, double *visible)
+{
+    uint32_t words = t->query.mask_words;
+    float packet[VISIBILITY_PACKET][3];
+    double packet_weight[VISIBILITY_PACKET];
+    double everywhere = 0;
+    for (uint32_t j = 0; j < n; j++)
+        visible[j] = 0;
+    uint32_t k = 0;
+    while (k < count) {
+        uint32_t in_packet = 0;
+        for (; k < count && in_packet < VISIBILITY_PACKET; k++) {
+            if (!(weights[k] > 0))
+                continue;
+            memcpy(packet[in_packet], targets + 3 * (size_t)k, sizeof packet[0]);
+            packet_weight[in_packet++] = weights[k];
+        }
+        if (in_packet == 0)
+            break;
+        visibility_trace(s->vis, &t->query, origin, (const float(*)[3])packet, in_packet, frames);
+        for (uint32_t i = 0; i < in_packet; i++) {
+            const uint64_t *mask = t->query.masks + (size_t)i * words;
+            if (memcmp(mask, frames, words * sizeof *mask) == 0) {
+                everywhere += packet_weight[i];
+                continue;
+            }
+            for (uint32_t j = 0; j < n; j++)
+                if (mask[frame_numbers[j] >> 6] >> (frame_numbers[j] & 63) & 1)
+                    visible[j] += packet_weight[i];
+        }
+    }
+    for (uint32_t j = 0; j < n; j++)
+        visible[j] += everywhere;
+}
+
+/* The visibility weights and ray targets of one receiver towards a face shooter in one frame;
+ * returns their sum. */
+static double sample_weights(const solver *s, const shooter_frame *sf, const double p[3], const double n[3],
+                             thread_state *t)
+{
+    double total = 0, sample_area = sf->area / s->samples;
+    for (uint32_t k = 0; k < s->samples; k++) {
+        t->weights[k] = ff_disk_sample(p, n, sf->points + 3 * (size_t)k, sf->normals + 3 * (size_t)k, sample_area);
+        total += t->weights[k];
+    }
+    return total;
+}
+
+static void set_single_frame(thread_state *t, uint32_t frame)
+{
+    memset(t->single_frame, 0, t->query.mask_words * sizeof *t->single_frame);
+    t->single_frame[frame >> 6] = (uint64_t)1 << (frame & 63);
+}
+
+/* Pass 2: multiplies each form factor by the visible fraction of its rays in its frame. */
+static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_t threads)
+{
+    uint32_t n = sh->active_count;
+#pragma omp parallel for schedule(dynamic, 32) num_threads(threads)
+    for (uint32_t r = 0; r < s->receiver_count; r++) {
+        thread_state *t = &ts[omp_get_thread_num()];
+        double *contrib = s->contrib + (size_t)r * n;
+        bool any = false;
+        for (uint32_t j = 0; j < n && !any; j++)
+            any = contrib[j] > 0;
+        if (!any)
+            continue;
+        bool once = s->receiver_static[r] && sh->shooter_static;
+        /* Static pair: one ray set for all frames. Otherwise one per frame. */
+        for (uint32_t j = 0; j < (once ? 1 : n); j++) {
+            if (!(contrib[j] > 0))
+                continue;
+            uint32_t frame = s->active_frames[j];
+            size_t slot = receiver_slot(s, r, frame);
+            const double *p = s->receiver_point + 3 * slot, *normal = s->receiver_normal + 3 * slot;
+            double offset = s->receiver_offset[slot];
+            float origin[3] = {(float)(p[0] + offset * normal[0]), (float)(p[1] + offset * normal[1]),
+                               (float)(p[2] + offset * normal[2])};
+            const uint64_t *frames = sh->frames;
+            uint32_t frame_count = n;
+            const uint32_t *frame_numbers = s->active_frames;
+            if (!once) {
+                set_single_frame(t, frame);
+                frames = t->single_frame;
+                frame_count = 1;
+                frame_numbers = &s->active_frames[j];
+            }
+            double total;
+            const float *targets;
+            uint32_t target_count;
+            if (sh->face != UINT32_MAX) {
+                const shooter_frame *sf = &s->shooter[sh->shooter_static ? 0 : j];
+                total = sample_weights(s, sf, p, normal, t);
+                targets = sf->targets;
+                target_count = s->samples;
+            } else {
+                light_factor(sh->light, frame, p, normal, s->scene_extent, t->targets);
+                t->weights[0] = total = 1;
+                targets = t->targets;
+                target_count = 1;
+            }
+            if (!(total > 0)) {
+                for (uint32_t i = 0; i < frame_count; i++)
+                    contrib[once ? i : j] = 0;
+                continue;
+            }
+            trace_weighted(s, t, origin, targets, t->weights, target_count, frames, frame_count, frame_numbers,
+                           t->visible);
+            for (uint32_t i = 0; i < frame_count; i++)
+                contrib[once ? i : j] *= t->visible[i] / total;
+        }
+    }
+}
+
+/* Scales each frame's transfer down where the receivers would reflect more power than the shooter
+ * sends (vertex sampling near a small shooter can over-estimate): per frame, the reflected power
+ * sum(rho_max A_r F_rs) never exceeds ANIMRAD_MAX_REFLECTANCE A_s, so the residual always shrinks.
+ * Summed in receiver order: deterministic. */
+static void bound_energy(const animrad_scene *scene, const solver *s, const shot *sh, double *scale)
+{
+    uint32_t n = sh->active_count;
+    for (uint32_t j = 0; j < n; j++) {
+        scale[j] = 1;
+        if (sh->face == UINT32_MAX)
+            continue;
+        uint32_t frame = s->active_frames[j];
+        double reflected = 0;
+        for (uint32_t r = 0; r < s->receiver_count; r++) {
+            double c = s->contrib[(size_t)r * n + j];
+            if (c > 0)
+                reflected += c * s->receiver_rho_area[receiver_slot(s, r, frame)];
+        }
+        double bound = ANIMRAD_MAX_REFLECTANCE * face_area(s, scene, sh->face, frame);
+        if (reflected > bound)
+            scale[j] = bound / reflected;
+    }
+}
+
+static inline double face_power(const double *dl, double area)
+{
+    return (fabs(dl[0]) + fabs(dl[1]) + fabs(dl[2])) * area;
+}
+
+/* Transfers the shot: receivers gather, faces gain reflected unshot radiance, and the residual
+ * reduction is refreshed for the active frames. */
+static void transfer(const animrad_scene *scene, solver *s, const shot *sh, const double *scale, uint32_t threads,
+                     bool update_max_power)
+{
+    uint32_t n = sh->active_count, frames = s->frames;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (uint32_t r = 0; r < s->receiver_count; r++) {
+        const double *contrib = s->contrib + (size_t)r * n;
+        for (uint32_t j = 0; j < n; j++) {
+            if (!(contrib[j] > 0))
+                continue;
+            double *g = s->gathered + ((size_t)r * frames + s->active_frames[j]) * 3;
+            for (int c = 0; c < 3; c++)
+                g[c] += scale[j] * contrib[j] * sh->radiance[3 * j + c];
+        }
+    }
+    uint32_t chunks = (s->face_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+    for (uint32_t chunk = 0; chunk < chunks; chunk++) {
+        uint32_t end = (chunk + 1) * REDUCTION_CHUNK < s->face_count ? (chunk + 1) * REDUCTION_CHUNK : s->face_count;
+        for (uint32_t j = 0; j < n; j++) {
+            uint32_t frame = s->active_frames[j];
+            double *partial = s->partial + ((size_t)chunk * frames + frame) * 4;
+            memset(partial, 0, 4 * sizeof *partial);
+            for (uint32_t face = chunk * REDUCTION_CHUNK; face < end; face++) {
+                const face_ref *fr = &s->faces[face];
+                const mesh *m = &scene->meshes[fr->mesh];
+                const mesh_solver *ms = &s->meshes[fr->mesh];
+                double area = face_area(s, scene, face, frame);
+                double *dl = s->unshot + ((size_t)face * frames + frame) * 3;
+                if (area > 0 && mesh_present(m, frame)) {
+                    size_t corner_base = (size_t)(ms->geo_frames > 1 ? frame : 0) * m->desc.corner_count;
+                    double incoming = 0;
+                    for (uint32_t k = 0; k < fr->corner_count; k++) {
+                        uint32_t c = s->face_corners[fr->first_corner + k];
+                        uint32_t r = ms->corner_receiver[c];
+                        if (r != ANIMRAD_NO_RECEIVER)
+                            incoming += ms->corner_area[corner_base + c] * s->contrib[(size_t)r * n + j];
+                    }
+                    if (incoming > 0) {
+                        const float *rho = mesh_reflectance(m, frame) + 3 * (size_t)fr->local;
+                        for (int c = 0; c < 3; c++)
+                            dl[c] += rho[c] * scale[j] * (incoming / area) * sh->radiance[3 * j + c];
+                    }
+                }
+                partial[0] += face_power(dl, area);
+                for (int c = 0; c < 3; c++)
+                    partial[1 + c] += dl[c] * area;
+            }
+        }
+        if (update_max_power) {
+            for (uint32_t face = chunk * REDUCTION_CHUNK; face < end; face++) {
+                double largest = 0;
+                for (uint32_t f = 0; f < frames; f++)
+                    largest = fmax(largest, face_power(s->unshot + ((size_t)face * frames + f) * 3,
+                                                       face_area(s, scene, face, f)));
+                s->max_power[face] = largest;
+            }
+        }
+    }
+    for (uint32_t j = 0; j < n; j++) {
+        uint32_t frame = s->active_frames[j];
+        double sums[4] = {0, 0, 0, 0};
+        for (uint32_t chunk = 0; chunk < chunks; chunk++)
+            for (int k = 0; k < 4; k++)
+                sums[k] += s->partial[((size_t)chunk * frames + frame) * 4 + k];
+        s->residual[frame] = sums[0];
+        for (int c = 0; c < 3; c++)
+            s->unshot_sum[3 * frame + c] = sums[1 + c];
+    }
+}
+
+/* The ambient estimate of Cohen, Chen, Wallace & Greenberg (1988): the unshot power spread
+ * uniformly and reflected by an average surface, per frame and channel. */
+static double ambient_term(const solver *s, uint32_t frame, int channel)
+{
+    double area = s->area_total[frame];
+    if (!(area > 0))
+        return 0;
+    double rho = s->rho_average[3 * frame + channel];
+    return s->unshot_sum[3 * frame + channel] / area / (1 - rho);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The solve loop.
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct solve_run {
+    animrad_scene *scene;
+    solver *s;
+    thread_state *threads;
+    uint32_t thread_count;
+    animrad_options options;
+    double start;
+} solve_run;
+
+static void set_active_mask(solver *s, uint32_t n)
+{
+    memset(s->frame_mask, 0, (s->frames + 63) / 64 * sizeof *s->frame_mask);
+    for (uint32_t j = 0; j < n; j++)
+        s->frame_mask[s->active_frames[j] >> 6] |= (uint64_t)1 << (s->active_frames[j] & 63);
+}
+
+/* Runs both passes, the energy bound and the transfer of a prepared shot. */
+static void run_shot(solve_run *run, shot *sh)
+{
+    solver *s = run->s;
+    animrad_stats *stats = &run->scene->stats;
+    set_active_mask(s, sh->active_count);
+    sh->frames = s->frame_mask;
+    double t0 = now_seconds();
+    form_factor_pass(run->scene, s, sh, run->threads, run->thread_count);
+    double t1 = now_seconds();
+    visibility_pass(s, sh, run->threads, run->thread_count);
+    double t2 = now_seconds();
+    bound_energy(run->scene, s, sh, s->scale);
+    transfer(run->scene, s, sh, s->scale, run->thread_count, run->options.mode == ANIMRAD_MODE_SIMULTANEOUS);
+    double t3 = now_seconds();
+    stats->seconds_form_factors += t1 - t0;
+    stats->seconds_visibility += t2 - t1;
+    stats->seconds_bookkeeping += t3 - t2;
+}
+
+/* Shoots face into the given frames (those in which it has unshot radiance). */
+static void shoot_face(solve_run *run, uint32_t face, const uint32_t *frames, uint32_t frame_count)
+{
+    solver *s = run->s;
+    const animrad_scene *scene = run->scene;
+    const face_ref *fr = &s->faces[face];
+    const mesh *m = &scene->meshes[fr->mesh];
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < frame_count; i++) {
+        const double *dl = s->unshot + ((size_t)face * s->frames + frames[i]) * 3;
+        if (mesh_present(m, frames[i]) && (dl[0] != 0 || dl[1] != 0 || dl[2] != 0))
+            s->active_frames[n++] = frames[i];
+    }
+    if (n == 0)
+        return;
+    shot sh = {.face = face, .shooter_static = m->info.is_static, .active_count = n, .radiance = s->shot_radiance};
+    for (uint32_t j = 0; j < n; j++) {
+        uint32_t frame = s->active_frames[j];
+        double *dl = s->unshot + ((size_t)face * s->frames + frame) * 3;
+        const float *rho = mesh_reflectance(m, frame) + 3 * (size_t)fr->local;
+        for (int c = 0; c < 3; c++) {
+            /* Overshooting (Feda & Purgathofer 1992) also shoots the ambient light the face is
+             * expected to receive, and keeps its negative as unshot. */
+            double over = run->options.overshoot ? rho[c] * ambient_term(s, frame, c) : 0;
+            sh.radiance[3 * j + c] = dl[c] + over;
+            dl[c] = -over;
+        }
+        if (!sh.shooter_static || j == 0)
+            prepare_shooter(scene, s, face, frame, &s->shooter[sh.shooter_static ? 0 : j]);
+    }
+    run_shot(run, &sh);
+}
+
+static void shoot_light(solve_run *run, const light *l)
+{
+    solver *s = run->s;
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < s->frames; f++) {
+        const float *intensity = l->intensity + (l->desc.intensity_per_frame ? 3 * (size_t)f : 0);
+        if (intensity[0] > 0 || intensity[1] > 0 || intensity[2] > 0) {
+            for (int c = 0; c < 3; c++)
+                s->shot_radiance[3 * n + c] = intensity[c];
+            s->active_frames[n++] = f;
+        }
+    }
+    if (n == 0)
+        return;
+    shot sh = {.face = UINT32_MAX, .light = l, .shooter_static = !l->desc.transform_per_frame, .active_count = n,
+               .radiance = s->shot_radiance};
+    run_shot(run, &sh);
+    run->scene->stats.light_shots++;
+}
+
+/* Recomputes every frame's residual from scratch (a transfer of nothing into all frames). */
+static void refresh_residuals(solve_run *run)
+{
+    solver *s = run->s;
+    for (uint32_t f = 0; f < s->frames; f++)
+        s->active_frames[f] = f;
+    memset(s->contrib, 0, (size_t)s->receiver_count * s->frames * sizeof *s->contrib);
+    memset(s->shot_radiance, 0, (size_t)s->frames * 3 * sizeof *s->shot_radiance);
+    for (uint32_t f = 0; f < s->frames; f++)
+        s->scale[f] = 1;
+    shot sh = {.face = UINT32_MAX, .active_count = s->frames, .radiance = s->shot_radiance};
+    transfer(run->scene, s, &sh, s->scale, run->thread_count, true);
+}
+
+static double relative_residual(const solver *s, uint32_t frame)
+{
+    return s->initial[frame] > 0 ? s->residual[frame] / s->initial[frame] : 0;
+}
+
+static double largest_relative_residual(const solver *s)
+{
+    double largest = 0;
+    for (uint32_t f = 0; f < s->frames; f++)
+        largest = fmax(largest, relative_residual(s, f));
+    return largest;
+}
+
+static double total_residual(const solver *s)
+{
+    double total = 0;
+    for (uint32_t f = 0; f < s->frames; f++)
+        total += s->residual[f];
+    return total;
+}
+
+static bool record_shot(animrad_scene *scene, uint64_t shooter, uint32_t frame, double seconds, double residual,
+                        double relative)
+{
+    if (scene->history_count == scene->history_capacity) {
+        size_t capacity = scene->history_capacity ? 2 * scene->history_capacity : 1024;
+        animrad_shot_record *grown = realloc(scene->history, capacity * sizeof *grown);
+        if (!grown)
+            return false;
+        scene->history = grown;
+        scene->history_capacity = capacity;
+    }
+    scene->history[scene->history_count++] =
+        (animrad_shot_record){.shooter = shooter, .frame = frame, .seconds = seconds, .residual = residual,
+                              .relative = relative};
+    return true;
+}
+
+static uint64_t global_face_id(const solver *s, uint32_t face)
+{
+    return animrad_face_id(s->faces[face].mesh, s->faces[face].local);
+}
+
+/* After a shot: history, stats and the progress callback. Returns a code other than OK to stop. */
+static animrad_result after_shot(solve_run *run, uint32_t face, uint32_t frame, double progress_shots)
+{
+    animrad_scene *scene = run->scene;
+    solver *s = run->s;
+    scene->stats.shots++;
+    double relative = frame == UINT32_MAX ? largest_relative_residual(s) : relative_residual(s, frame);
+    if (!record_shot(scene, global_face_id(s, face), frame, now_seconds() - run->start, total_residual(s),
+                     largest_relative_residual(s))) {
+        animrad_set_error(scene, "out of memory for the shot history");
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
+    if (run->options.progress) {
+        double fraction = progress_shots;
+        if (run->options.tolerance > 0 && relative > 0)
+            fraction = fmax(fraction, log(relative) / log(run->options.tolerance));
+        fraction = fmin(1.0, fmax(0.0, fraction));
+        if (run->options.progress(run->options.progress_user_data, fraction, scene->stats.shots,
+                                  largest_relative_residual(s)) != 0) {
+            animrad_set_error(scene, "cancelled after %llu shots", (unsigned long long)scene->stats.shots);
+            return ANIMRAD_ERROR_CANCELLED;
+        }
+    }
+    return ANIMRAD_OK;
+}
+
+static animrad_result solve_simultaneous(solve_run *run)
+{
+    solver *s = run->s;
+    uint32_t *all = malloc((size_t)s->frames * sizeof *all);
+    if (!all) {
+        animrad_set_error(run->scene, "out of memory");
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
+    for (uint32_t f = 0; f < s->frames; f++)
+        all[f] = f;
+    animrad_result result = ANIMRAD_OK;
+    const animrad_options *o = &run->options;
+    if (o->shooter_sequence_length > 0) {
+        for (uint64_t i = 0; i < o->shooter_sequence_length && result == ANIMRAD_OK; i++) {
+            uint32_t mesh_index = (uint32_t)(o->shooter_sequence[i] >> 32);
+            uint32_t face = s->meshes[mesh_index].first_face + (uint32_t)o->shooter_sequence[i];
+            shoot_face(run, face, all, s->frames);
+            result = after_shot(run, face, UINT32_MAX, (double)(i + 1) / (double)o->shooter_sequence_length);
+        }
+        free(all);
+        return result;
+    }
+    while (result == ANIMRAD_OK) {
+        if (o->max_shots && run->scene->stats.shots >= o->max_shots)
+            break;
+        if (o->tolerance > 0 && largest_relative_residual(s) <= o->tolerance)
+            break;
+        /* The paper's eq. 1: the face with the largest unshot power in any frame; ties to the first. */
+        uint32_t best = UINT32_MAX;
+        double best_power = 0;
+        for (uint32_t face = 0; face < s->face_count; face++) {
+            if (s->max_power[face] > best_power) {
+                best_power = s->max_power[face];
+                best = face;
+            }
+        }
+        if (best == UINT32_MAX)
+            break; /* nothing left to shoot */
+        shoot_face(run, best, all, s->frames);
+        result = after_shot(run, best, UINT32_MAX,
+                            o->max_shots ? (double)run->scene->stats.shots / (double)o->max_shots : 0);
+    }
+    free(all);
+    return result;
+}
+
+static animrad_result solve_per_frame(solve_run *run)
+{
+    solver *s = run->s;
+    const animrad_scene *scene = run->scene;
+    const animrad_options *o = &run->options;
+    animrad_result result = ANIMRAD_OK;
+    for (uint32_t frame = 0; frame < s->frames && result == ANIMRAD_OK; frame++) {
+        uint64_t shots = 0;
+        while (result == ANIMRAD_OK) {
+            if (o->max_shots && shots >= o->max_shots)
+                break;
+            if (o->tolerance > 0 && relative_residual(s, frame) <= o->tolerance)
+                break;
+            uint32_t best = UINT32_MAX;
+            double best_power = 0;
+            for (uint32_t face = 0; face < s->face_count; face++) {
+                double power = face_power(s->unshot + ((size_t)face * s->frames + frame) * 3,
+                                          face_area(s, scene, face, frame));
+                if (power > best_power) {
+                    best_power = power;
+                    best = face;
+                }
+            }
+            if (best == UINT32_MAX)
+                break;
+            shoot_face(run, best, &frame, 1);
+            shots++;
+            double done = (frame + (o->max_shots ? (double)shots / (double)o->max_shots : 0)) / s->frames;
+            result = after_shot(run, best, frame, done);
+        }
+    }
+    return result;
+}
+
+static animrad_result check_options(animrad_scene *scene, const animrad_options *o)
+{
+    if (o->mode != ANIMRAD_MODE_SIMULTANEOUS && o->mode != ANIMRAD_MODE_PER_FRAME) {
+        animrad_set_error(scene, "options: unknown mode %d", (int)o->mode);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    if (!(o->tolerance >= 0) || !isfinite(o->tolerance)) {
+        animrad_set_error(scene, "options: tolerance %g must be a finite number >= 0", o->tolerance);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    if (o->samples > MAX_SAMPLES) {
+        animrad_set_error(scene, "options: %u samples is more than the maximum %u", o->samples, MAX_SAMPLES);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    if (o->shooter_sequence_length > 0 && !o->shooter_sequence) {
+        animrad_set_error(scene, "options: shooter_sequence is NULL but its length is %llu",
+                          (unsigned long long)o->shooter_sequence_length);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    for (uint64_t i = 0; i < o->shooter_sequence_length; i++) {
+        uint32_t mesh_index = (uint32_t)(o->shooter_sequence[i] >> 32), face = (uint32_t)o->shooter_sequence[i];
+        if (mesh_index >= scene->mesh_count || face >= scene->meshes[mesh_index].desc.face_count) {
+            animrad_set_error(scene, "options: shooter_sequence[%llu] names mesh %u face %u, which does not exist",
+                              (unsigned long long)i, mesh_index, face);
+            return ANIMRAD_ERROR_INVALID_ARGUMENT;
+        }
+    }
+    return ANIMRAD_OK;
+}
+
+animrad_result animrad_solve(animrad_scene *scene, const animrad_options *options)
+{
+    if (!scene)
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    animrad_clear_error(scene);
+    solve_run run;
+    memset(&run, 0, sizeof run);
+    run.scene = scene;
+    if (options)
+        run.options = *options;
+    animrad_result result = check_options(scene, &run.options);
+    if (result != ANIMRAD_OK)
+        return result;
+    if (scene->mesh_count == 0) {
+        animrad_set_error(scene, "the scene has no meshes");
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    if (run.options.samples == 0)
+        run.options.samples = DEFAULT_SAMPLES;
+    if (run.options.tolerance == 0 && run.options.max_shots == 0 && run.options.shooter_sequence_length == 0)
+        run.options.tolerance = DEFAULT_TOLERANCE;
+    run.thread_count = run.options.threads ? run.options.threads : (uint32_t)omp_get_num_procs();
+
+    scene->has_results = false;
+    scene->solve_started = true;
+    memset(&scene->stats, 0, sizeof scene->stats);
+    scene->history_count = 0;
+    run.start = now_seconds();
+    if (!scene->solver) {
+        result = solver_build(scene, run.thread_count, &scene->solver);
+        if (result != ANIMRAD_OK)
+            return result;
+    }
+    solver *s = run.s = scene->solver;
+    if (!build_samples(scene, s, run.options.samples, run.options.seed) || !reset_state(scene, s)) {
+        animrad_set_error(scene, "out of memory for the solver state");
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
+    s->ambient = run.options.ambient != 0;
+    run.threads = animrad_calloc(run.thread_count, sizeof *run.threads);
+    bool ok = run.threads != NULL;
+    for (uint32_t t = 0; ok && t < run.thread_count; t++) {
+        thread_state *ts = &run.threads[t];
+        ok = visibility_query_init(&ts->query, s->frames) == ANIMRAD_OK;
+        ts->single_frame = animrad_calloc(ts->query.mask_words ? ts->query.mask_words : 1, sizeof(uint64_t));
+        ts->visible = animrad_calloc(s->frames, sizeof(double));
+        ts->weights = animrad_calloc(s->samples, sizeof(double));
+        ts->targets = animrad_calloc((size_t)s->samples * 3, sizeof(float));
+        ok = ok && ts->single_frame && ts->visible && ts->weights && ts->targets;
+    }
+    if (!ok) {
+        animrad_set_error(scene, "out of memory for the worker threads");
+        result = ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
+    scene->stats.seconds_build = now_seconds() - run.start;
+
+    if (result == ANIMRAD_OK) {
+        refresh_residuals(&run);
+        for (uint32_t i = 0; i < scene->light_count; i++)
+            shoot_light(&run, &scene->lights[i]);
+        memcpy(s->initial, s->residual, s->frames * sizeof *s->initial);
+        result = run.options.mode == ANIMRAD_MODE_SIMULTANEOUS ? solve_simultaneous(&run) : solve_per_frame(&run);
+    }
+
+    animrad_stats *stats = &scene->stats;
+    for (uint32_t t = 0; run.threads && t < run.thread_count; t++) {
+        thread_state *ts = &run.threads[t];
+        stats->rays += ts->query.rays;
+        stats->dynamic_rays += ts->query.dynamic_rays;
+        stats->filter_calls += ts->query.filter_calls;
+        stats->form_factors += ts->form_factors;
+        visibility_query_free(&ts->query);
+        free(ts->single_frame);
+        free(ts->visible);
+        free(ts->weights);
+        free(ts->targets);
+    }
+    free(run.threads);
+    stats->residual = largest_relative_residual(s);
+    stats->seconds_total = now_seconds() - run.start;
+    stats->frames = s->frames;
+    stats->receivers = s->receiver_count;
+    stats->faces = s->face_count;
+    stats->threads = run.thread_count;
+    stats->cancelled = result == ANIMRAD_ERROR_CANCELLED;
+    scene->has_results = result == ANIMRAD_OK || result == ANIMRAD_ERROR_CANCELLED;
+    return result;
+}
+
+void solver_corner_radiance(const animrad_scene *scene, uint32_t mesh_index, uint32_t frame, float *out_rgb)
+{
+    const solver *s = scene->solver;
+    const mesh *m = &scene->meshes[mesh_index];
+    const mesh_solver *ms = &s->meshes[mesh_index];
+    bool present = mesh_present(m, frame);
+    const float *rho_all = mesh_reflectance(m, frame), *emission_all = mesh_emission(m, frame);
+    double ambient[3] = {0, 0, 0};
+    if (s->ambient)
+        for (int c = 0; c < 3; c++)
+            ambient[c] = ambient_term(s, frame, c);
+    for (uint32_t corner = 0; corner < m->desc.corner_count; corner++) {
+        float *out = out_rgb + 3 * (size_t)corner;
+        uint32_t face = ms->corner_face[corner];
+        if (!present || face == UINT32_MAX) {
+            out[0] = out[1] = out[2] = 0;
+            continue;
+        }
+        uint32_t r = ms->corner_receiver[corner];
+        const double *g = r != ANIMRAD_NO_RECEIVER ? s->gathered + ((size_t)r * s->frames + frame) * 3 : NULL;
+        for (int c = 0; c < 3; c++) {
+            double emitted = emission_all ? emission_all[3 * (size_t)face + c] : 0;
+            double gathered = (g ? g[c] : 0) + ambient[c];
+            out[c] = (float)(emitted + rho_all[3 * (size_t)face + c] * gathered);
+        }
+    }
+}

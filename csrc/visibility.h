@@ -1,0 +1,42 @@
+/* Visibility between points for every frame at once, on Embree 3 (visibility.c). */
+#ifndef ANIMRAD_VISIBILITY_H
+#define ANIMRAD_VISIBILITY_H
+
+#include <stdint.h>
+
+#include "internal.h"
+
+/* Rays traced together: one receiver to up to this many samples of one shooter. */
+#define VISIBILITY_PACKET 16
+
+typedef struct visibility visibility;
+
+/* Per-thread state of visibility queries: frame masks of the rays in flight and counters. */
+typedef struct visibility_query {
+    uint32_t mask_words;   /* 64-bit words per frame mask */
+    uint64_t *masks;       /* VISIBILITY_PACKET masks */
+    uint32_t *remaining;   /* frames still unblocked, per ray (the filter stops at 0) */
+    uint64_t rays, dynamic_rays, filter_calls;
+} visibility_query;
+
+/* Builds the Embree device, the static scene (every static mesh, traced with plain occlusion
+ * queries) and the dynamic scene (every frame's copy of every other mesh, one geometry per mesh
+ * and frame with the frame in its user data and an occlusion filter that clears that frame's bit
+ * of the ray's mask). threads limits Embree's build threads (0: all). On failure sets the scene's
+ * error and returns a code. */
+animrad_result visibility_build(animrad_scene *scene, uint32_t threads, visibility **out);
+void visibility_destroy(visibility *v);
+/* Whether any mesh is dynamic (rays need the second, masked query). */
+bool visibility_has_dynamic(const visibility *v);
+
+animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count);
+void visibility_query_free(visibility_query *q);
+
+/* Traces count (1..VISIBILITY_PACKET) segments from origin to targets[i] (both already offset off
+ * their surfaces) in the frames set in frames (mask_words words). On return q->masks holds for ray
+ * i (at i * mask_words) the frames in which nothing blocks it. Static geometry blocks every frame
+ * and is tested once; dynamic geometry only the frames in which it is there. */
+void visibility_trace(const visibility *v, visibility_query *q, const float origin[3], const float (*targets)[3],
+                      uint32_t count, const uint64_t *frames);
+
+#endif

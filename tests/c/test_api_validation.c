@@ -1,0 +1,510 @@
+/* Invalid input through the public API: every bad call returns its documented code, leaves the
+ * scene unchanged and usable, and its message names the mesh and the offending element; warnings
+ * (clamped reflectance, degenerate triangles, zero normals) name them too and the solve still
+ * works; calls in the wrong order return ANIMRAD_ERROR_STATE; cancelling leaves a scene that solves
+ * again to the same result as an uncancelled solve. Run under ASan to also prove "no crash". */
+#include <ctype.h>
+#include <math.h>
+#include <string.h>
+
+#include "test_util.h"
+
+#define MESH_NAME "probe_mesh"
+enum { GRID = 5, PROBE_FRAMES = 3 }; /* 36 vertices, 50 triangles, 100 corners, 25 faces */
+
+/* Whether text holds the decimal number as a whole (not inside a longer number). */
+static int contains_number(const char *text, uint32_t number)
+{
+    char digits[16];
+    snprintf(digits, sizeof digits, "%u", number);
+    size_t length = strlen(digits);
+    for (const char *at = strstr(text, digits); at; at = strstr(at + 1, digits)) {
+        int digit_before = at > text && isdigit((unsigned char)at[-1]);
+        if (!digit_before && !isdigit((unsigned char)at[length]))
+            return 1;
+    }
+    return 0;
+}
+
+static void probe_mesh(test_mesh *mesh)
+{
+    const double origin[3] = {0, 0, 0}, edge_u[3] = {1, 0, 0}, edge_v[3] = {0, 1, 0};
+    memset(mesh, 0, sizeof *mesh);
+    test_mesh_add_grid(mesh, origin, edge_u, edge_v, GRID, 0.5f, 0.0f);
+}
+
+/* A corruption of the probe mesh, and the element numbers of which the message must name one. */
+typedef struct bad_input {
+    const char *label;
+    void (*corrupt)(test_mesh *mesh, animrad_mesh_desc *desc, float *per_frame);
+    uint32_t elements[3];
+    uint32_t element_count;
+} bad_input;
+
+static void vertex_out_of_range(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->triangle_vertices[3 * 41 + 1] = m->vertex_count;
+}
+static void corner_out_of_range(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->triangle_corners[3 * 43 + 2] = m->corner_count;
+}
+static void face_out_of_range(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->triangle_faces[47] = m->face_count;
+}
+static void nan_position(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->positions[3 * 29 + 0] = NAN;
+}
+static void inf_position(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->positions[3 * 31 + 2] = -INFINITY;
+}
+static void nan_normal(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->corner_normals[3 * 57 + 1] = NAN;
+}
+static void negative_emission(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->emission[3 * 17 + 1] = -0.5f;
+}
+static void inf_emission(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->emission[3 * 11 + 0] = INFINITY;
+}
+static void negative_reflectance(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->reflectance[3 * 19 + 2] = -0.1f;
+}
+static void nan_reflectance(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->reflectance[3 * 23 + 0] = NAN;
+}
+/* Quad 14 is triangles 28 (corners 56 57 58 on its vertices 0 1 2) and 29 (corners 56 58 59 on its
+ * vertices 0 2 3). Swapping triangle 29's last two corners puts corner 58 on two vertices. */
+static void corner_on_two_vertices(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->triangle_corners[3 * 29 + 1] = 59;
+    m->triangle_corners[3 * 29 + 2] = 58;
+}
+static void corner_on_two_faces(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)d, (void)p;
+    m->triangle_faces[29] = 15;
+}
+static void no_vertices(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)m, (void)p;
+    d->vertex_count = 0;
+}
+static void no_positions(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)m, (void)p;
+    d->positions = NULL;
+}
+static void no_triangle_vertices(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)m, (void)p;
+    d->triangle_vertices = NULL;
+}
+static void no_normals(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)m, (void)p;
+    d->corner_normals = NULL;
+}
+static void no_reflectance(test_mesh *m, animrad_mesh_desc *d, float *p)
+{
+    (void)m, (void)p;
+    d->reflectance = NULL;
+}
+/* Per-frame positions: valid in frames 0 and 1, NaN at vertex 29 in the last frame only. */
+static void nan_position_last_frame(test_mesh *m, animrad_mesh_desc *d, float *per_frame)
+{
+    size_t count = 3 * (size_t)m->vertex_count;
+    for (uint32_t f = 0; f < PROBE_FRAMES; f++)
+        memcpy(per_frame + count * f, m->positions, count * sizeof(float));
+    per_frame[count * (PROBE_FRAMES - 1) + 3 * 29 + 1] = NAN;
+    d->positions = per_frame;
+    d->positions_per_frame = 1; /* the caller gives per-frame normals to match */
+}
+/* Per-frame emission: negative at face 17 in frame 1 only. */
+static void negative_emission_frame_1(test_mesh *m, animrad_mesh_desc *d, float *per_frame)
+{
+    size_t count = 3 * (size_t)m->face_count;
+    for (uint32_t f = 0; f < PROBE_FRAMES; f++)
+        memcpy(per_frame + count * f, m->emission, count * sizeof(float));
+    per_frame[count * 1 + 3 * 17 + 2] = -1.0f;
+    d->emission = per_frame;
+    d->emission_per_frame = 1;
+}
+
+static const bad_input bad_inputs[] = {
+    {"vertex index out of range", vertex_out_of_range, {41}, 1},
+    {"corner index out of range", corner_out_of_range, {43}, 1},
+    {"face index out of range", face_out_of_range, {47}, 1},
+    {"NaN position", nan_position, {29}, 1},
+    {"Inf position", inf_position, {31}, 1},
+    {"NaN normal", nan_normal, {57}, 1},
+    {"negative emission", negative_emission, {17}, 1},
+    {"Inf emission", inf_emission, {11}, 1},
+    {"negative reflectance", negative_reflectance, {19}, 1},
+    {"NaN reflectance", nan_reflectance, {23}, 1},
+    {"corner on two vertices", corner_on_two_vertices, {58, 29}, 2},
+    {"corner on two faces", corner_on_two_faces, {56, 58, 29}, 3},
+    {"no vertices", no_vertices, {0}, 0},
+    {"NULL positions", no_positions, {0}, 0},
+    {"NULL triangle_vertices", no_triangle_vertices, {0}, 0},
+    {"NULL corner_normals", no_normals, {0}, 0},
+    {"NULL reflectance", no_reflectance, {0}, 0},
+    {"NaN position in the last frame", nan_position_last_frame, {29}, 1},
+    {"negative emission in frame 1", negative_emission_frame_1, {17}, 1},
+};
+
+static void check_bad_input(const bad_input *bad)
+{
+    animrad_scene *scene = test_scene_create(PROBE_FRAMES);
+    test_mesh mesh;
+    probe_mesh(&mesh);
+    animrad_mesh_desc desc = test_mesh_desc(&mesh, MESH_NAME);
+    float *per_frame = calloc(3 * (size_t)mesh.corner_count * PROBE_FRAMES, sizeof(float));
+    float *per_frame_normals = test_frames_repeated(mesh.corner_normals, 3 * (size_t)mesh.corner_count, PROBE_FRAMES);
+    bad->corrupt(&mesh, &desc, per_frame);
+    if (desc.positions_per_frame)
+        desc.corner_normals = per_frame_normals;
+
+    uint32_t index = 12345;
+    animrad_result result = animrad_scene_add_mesh(scene, &desc, &index);
+    const char *message = animrad_scene_last_error(scene);
+    int named = bad->element_count == 0;
+    for (uint32_t k = 0; k < bad->element_count; k++)
+        named |= contains_number(message, bad->elements[k]);
+    if (result != ANIMRAD_ERROR_INVALID_ARGUMENT || !strstr(message, MESH_NAME) || !named) {
+        fprintf(stderr, "%s: add_mesh returned %s, message \"%s\" (expected invalid argument naming %s",
+                bad->label, animrad_result_string(result), message, MESH_NAME);
+        for (uint32_t k = 0; k < bad->element_count; k++)
+            fprintf(stderr, "%s%u", k ? " or " : " and ", bad->elements[k]);
+        fprintf(stderr, ")\n");
+        test_failures++;
+    }
+    CHECK(animrad_scene_mesh_count(scene) == 0);
+
+    /* The scene is unchanged: the intact mesh goes in as mesh 0 and the message clears. */
+    test_mesh intact;
+    probe_mesh(&intact);
+    animrad_mesh_desc intact_desc = test_mesh_desc(&intact, MESH_NAME);
+    CHECK(test_add_mesh(scene, &intact_desc) == 0);
+    CHECK(strcmp(animrad_scene_last_error(scene), "") == 0);
+
+    free(per_frame);
+    free(per_frame_normals);
+    test_mesh_free(&intact);
+    test_mesh_free(&mesh);
+    animrad_scene_destroy(scene);
+}
+
+static void check_scene_arguments(void)
+{
+    animrad_scene *scene = (animrad_scene *)&scene; /* any non-NULL value: must be overwritten */
+    CHECK(animrad_scene_create(0, &scene) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(scene == NULL);
+    CHECK(animrad_scene_create(ANIMRAD_MAX_FRAMES + 1, &scene) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(scene == NULL);
+    CHECK(animrad_scene_create(1, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK_OK(animrad_scene_create(ANIMRAD_MAX_FRAMES, &scene));
+    CHECK(animrad_scene_frame_count(scene) == ANIMRAD_MAX_FRAMES);
+    animrad_scene_destroy(scene);
+
+    animrad_scene_destroy(NULL);
+    CHECK(animrad_scene_frame_count(NULL) == 0);
+    CHECK(animrad_scene_last_error(NULL) != NULL);
+
+    for (int code = ANIMRAD_OK; code <= ANIMRAD_ERROR_FORMAT; code++) {
+        const char *text = animrad_result_string((animrad_result)code);
+        CHECK(text != NULL && text[0] != '\0');
+        for (int other = ANIMRAD_OK; other < code; other++)
+            CHECK(text && strcmp(text, animrad_result_string((animrad_result)other)) != 0);
+    }
+    CHECK(animrad_result_string((animrad_result)99) != NULL);
+    CHECK(animrad_version() ==
+          ANIMRAD_VERSION_MAJOR * 10000u + ANIMRAD_VERSION_MINOR * 100u + ANIMRAD_VERSION_PATCH);
+
+    scene = test_scene_create(2);
+    test_mesh mesh;
+    probe_mesh(&mesh);
+    animrad_mesh_desc desc = test_mesh_desc(&mesh, MESH_NAME);
+    CHECK(animrad_scene_add_mesh(NULL, &desc, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_scene_add_mesh(scene, NULL, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_scene_last_error(scene)[0] != '\0');
+    CHECK(animrad_solve(NULL, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    animrad_result result = animrad_solve(scene, NULL); /* no mesh yet */
+    CHECK(result != ANIMRAD_OK && result != ANIMRAD_ERROR_CANCELLED);
+    CHECK(animrad_scene_last_error(scene)[0] != '\0');
+
+    /* Indices are given in order; an unnamed mesh is called "mesh N" in messages. */
+    uint32_t index = 12345;
+    CHECK_OK(animrad_scene_add_mesh(scene, &desc, &index));
+    CHECK(index == 0);
+    CHECK_OK(animrad_scene_add_mesh(scene, &desc, NULL));
+    desc.name = NULL;
+    mesh.positions[3 * 5] = NAN;
+    CHECK(animrad_scene_add_mesh(scene, &desc, &index) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(animrad_scene_last_error(scene), "mesh 2") != NULL);
+    CHECK(animrad_scene_mesh_count(scene) == 2);
+
+    animrad_mesh_desc stored;
+    animrad_mesh_info info;
+    CHECK(animrad_scene_get_mesh(scene, 2, &stored) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_scene_get_mesh(scene, 0, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_scene_get_mesh_info(scene, 2, &info) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK_OK(animrad_scene_get_mesh(scene, 1, &stored));
+    CHECK(stored.corner_count == mesh.corner_count && strcmp(stored.name, MESH_NAME) == 0);
+
+    test_mesh_free(&mesh);
+    animrad_scene_destroy(scene);
+}
+
+static void check_warnings(void)
+{
+    animrad_scene *scene = test_scene_create(1);
+    test_mesh mesh;
+    probe_mesh(&mesh);
+    mesh.reflectance[3 * 20 + 0] = 0.998f; /* below the maximum: kept */
+    mesh.reflectance[3 * 21 + 0] = 1.0f;
+    mesh.reflectance[3 * 22 + 1] = 7.0f;
+    animrad_mesh_desc desc = test_mesh_desc(&mesh, MESH_NAME);
+    uint32_t clamped_index = test_add_mesh(scene, &desc);
+    uint32_t warnings_after_clamp = animrad_scene_warning_count(scene);
+    CHECK(warnings_after_clamp >= 1);
+    CHECK(animrad_scene_warning(scene, warnings_after_clamp) == NULL);
+    const char *warning = animrad_scene_warning(scene, 0);
+    CHECK(warning && strstr(warning, MESH_NAME) && contains_number(warning, 21));
+
+    animrad_mesh_info info;
+    CHECK_OK(animrad_scene_get_mesh_info(scene, clamped_index, &info));
+    CHECK(info.clamped_reflectances == 2);
+    CHECK(info.degenerate_triangles == 0);
+    CHECK(info.is_static);
+    animrad_mesh_desc stored;
+    CHECK_OK(animrad_scene_get_mesh(scene, clamped_index, &stored));
+    CHECK(stored.reflectance[3 * 20 + 0] == 0.998f);
+    CHECK(stored.reflectance[3 * 21 + 0] == ANIMRAD_MAX_REFLECTANCE);
+    CHECK(stored.reflectance[3 * 22 + 1] == ANIMRAD_MAX_REFLECTANCE);
+
+    /* Triangle 28 collapses onto two vertices (zero area), corner 61 has a zero normal. */
+    test_mesh flawed;
+    probe_mesh(&flawed);
+    for (size_t k = 0; k < 3 * (size_t)flawed.face_count; k++)
+        flawed.emission[k] = 0.0f;
+    flawed.triangle_vertices[3 * 28 + 1] = flawed.triangle_vertices[3 * 28 + 0];
+    memset(flawed.corner_normals + 3 * 61, 0, 3 * sizeof(float));
+    const char *flawed_name = "flawed_mesh";
+    desc = test_mesh_desc(&flawed, flawed_name);
+    uint32_t flawed_index = test_add_mesh(scene, &desc);
+    uint32_t warning_count = animrad_scene_warning_count(scene);
+    CHECK(warning_count >= warnings_after_clamp + 2);
+    int names_degenerate = 0, names_normal = 0;
+    for (uint32_t w = warnings_after_clamp; w < warning_count; w++) {
+        warning = animrad_scene_warning(scene, w);
+        CHECK(warning && strstr(warning, flawed_name));
+        names_degenerate |= warning && contains_number(warning, 28);
+        names_normal |= warning && contains_number(warning, 61);
+    }
+    CHECK(names_degenerate && names_normal);
+    CHECK_OK(animrad_scene_get_mesh_info(scene, flawed_index, &info));
+    CHECK(info.degenerate_triangles == 1);
+    CHECK(info.clamped_reflectances == 0);
+
+    /* A lamp over the flawed mesh: the solve works and every value is finite and lit. */
+    const double lamp_origin[3] = {0, 0, 1}, lamp_u[3] = {0, 1, 0}, lamp_v[3] = {1, 0, 0};
+    test_mesh lamp = {0};
+    test_mesh_add_grid(&lamp, lamp_origin, lamp_u, lamp_v, 1, 0.0f, 1.0f);
+    desc = test_mesh_desc(&lamp, "lamp");
+    test_add_mesh(scene, &desc);
+    test_solve(scene, NULL);
+    size_t count = 0;
+    float *rgb = test_corner_radiance(scene, flawed_index, 0, &count);
+    for (size_t k = 0; k < count; k++) {
+        /* Corner 57 lost its vertex to the collapse: its value is not specified beyond finite. */
+        CHECK(isfinite(rgb[k]) && rgb[k] >= 0.0f);
+        if (k / 3 != 57)
+            CHECK(rgb[k] > 0.0f);
+    }
+    free(rgb);
+    test_mesh_free(&lamp);
+    test_mesh_free(&flawed);
+    test_mesh_free(&mesh);
+    animrad_scene_destroy(scene);
+}
+
+/* A lamp over the probe mesh in two frames, for the solve and result calls. */
+static animrad_scene *lit_probe_scene(test_mesh *mesh)
+{
+    const double lamp_origin[3] = {0, 0, 1}, lamp_u[3] = {0, 1, 0}, lamp_v[3] = {1, 0, 0};
+    test_mesh lamp = {0};
+    test_mesh_add_grid(&lamp, lamp_origin, lamp_u, lamp_v, 1, 0.3f, 1.0f);
+    probe_mesh(mesh);
+    animrad_scene *scene = test_scene_create(2);
+    animrad_mesh_desc desc = test_mesh_desc(mesh, MESH_NAME);
+    test_add_mesh(scene, &desc);
+    desc = test_mesh_desc(&lamp, "lamp");
+    test_add_mesh(scene, &desc);
+    test_mesh_free(&lamp);
+    return scene;
+}
+
+static void check_results_unavailable(animrad_scene *scene, const test_mesh *mesh)
+{
+    float rgb[3 * 100];
+    animrad_stats stats;
+    size_t count = 0;
+    CHECK(animrad_get_corner_radiance(scene, 0, 0, rgb, 3 * (size_t)mesh->corner_count) == ANIMRAD_ERROR_STATE);
+    CHECK(animrad_scene_last_error(scene)[0] != '\0');
+    CHECK(animrad_get_stats(scene, &stats) == ANIMRAD_ERROR_STATE);
+    CHECK(animrad_get_history(scene, NULL, 0, &count) == ANIMRAD_ERROR_STATE);
+}
+
+static void check_solve_and_results(void)
+{
+    test_mesh mesh;
+    animrad_scene *scene = lit_probe_scene(&mesh);
+    check_results_unavailable(scene, &mesh);
+
+    animrad_options options;
+    memset(&options, 0, sizeof options);
+    options.samples = 1025;
+    CHECK(animrad_solve(scene, &options) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    options.samples = 0;
+    options.tolerance = NAN;
+    CHECK(animrad_solve(scene, &options) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    options.tolerance = -1.0;
+    CHECK(animrad_solve(scene, &options) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    options.tolerance = 0.0;
+    options.shooter_sequence_length = 3;
+    CHECK(animrad_solve(scene, &options) == ANIMRAD_ERROR_INVALID_ARGUMENT); /* NULL sequence */
+    const uint64_t bad_mesh[2] = {animrad_face_id(1, 0), animrad_face_id(2, 0)};
+    const uint64_t bad_face[2] = {animrad_face_id(1, 0), animrad_face_id(0, mesh.face_count)};
+    options.shooter_sequence = bad_mesh;
+    options.shooter_sequence_length = 2;
+    CHECK(animrad_solve(scene, &options) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    options.shooter_sequence = bad_face;
+    CHECK(animrad_solve(scene, &options) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(contains_number(animrad_scene_last_error(scene), mesh.face_count));
+    check_results_unavailable(scene, &mesh);
+
+    test_solve(scene, NULL);
+    size_t floats = 3 * (size_t)mesh.corner_count;
+    float rgb[3 * 100];
+    CHECK_OK(animrad_get_corner_radiance(scene, 0, 1, rgb, floats));
+    CHECK(animrad_get_corner_radiance(scene, 2, 0, rgb, floats) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(contains_number(animrad_scene_last_error(scene), 2));
+    CHECK(animrad_get_corner_radiance(scene, 0, 2, rgb, floats) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_get_corner_radiance(scene, 0, 0, rgb, floats - 1) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_get_corner_radiance(scene, 0, 0, NULL, floats) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_get_corner_radiance(NULL, 0, 0, rgb, floats) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_get_stats(scene, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    size_t count = 0;
+    CHECK(animrad_get_history(scene, NULL, 5, &count) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_get_history(scene, NULL, 0, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    /* A short buffer gets the first records and the full count. */
+    animrad_shot_record first;
+    CHECK_OK(animrad_get_history(scene, &first, 1, &count));
+    CHECK(count >= 2);
+
+    /* After a solve no mesh can be added, and the failed call changes nothing. */
+    animrad_mesh_desc desc = test_mesh_desc(&mesh, "late_mesh");
+    CHECK(animrad_scene_add_mesh(scene, &desc, NULL) == ANIMRAD_ERROR_STATE);
+    CHECK(animrad_scene_mesh_count(scene) == 2);
+    CHECK_OK(animrad_get_corner_radiance(scene, 0, 1, rgb, floats));
+
+    test_mesh_free(&mesh);
+    animrad_scene_destroy(scene);
+}
+
+typedef struct progress_log {
+    uint64_t cancel_at;  /* cancel when this many shots are done; 0 = never */
+    uint64_t calls;
+    uint64_t last_shots;
+    int out_of_order;    /* shots not 1, 2, 3, ... or values out of range */
+} progress_log;
+
+static int log_progress(void *user_data, double fraction, uint64_t shots, double residual)
+{
+    progress_log *log = user_data;
+    log->calls++;
+    if (shots != log->last_shots + 1 || !(fraction >= 0.0 && fraction <= 1.0) || !(residual >= 0.0))
+        log->out_of_order = 1;
+    log->last_shots = shots;
+    return log->cancel_at != 0 && shots >= log->cancel_at;
+}
+
+static animrad_result solve_logged(animrad_scene *scene, progress_log *log)
+{
+    animrad_options options;
+    memset(&options, 0, sizeof options);
+    options.max_shots = 30;
+    options.progress = log_progress;
+    options.progress_user_data = log;
+    log->calls = log->last_shots = 0;
+    log->out_of_order = 0;
+    return animrad_solve(scene, &options);
+}
+
+static void check_cancel(void)
+{
+    test_mesh mesh;
+    animrad_scene *cancelled = lit_probe_scene(&mesh);
+    animrad_scene *reference = lit_probe_scene(&mesh);
+
+    progress_log log = {3, 0, 0, 0};
+    CHECK(solve_logged(cancelled, &log) == ANIMRAD_ERROR_CANCELLED);
+    CHECK(log.calls == 3 && !log.out_of_order);
+    animrad_stats stats;
+    CHECK_OK(animrad_get_stats(cancelled, &stats));
+    CHECK(stats.cancelled == 1);
+    CHECK(stats.shots == 3);
+    size_t count = 0;
+    CHECK_OK(animrad_get_history(cancelled, NULL, 0, &count));
+    CHECK(count == 3);
+    size_t floats = 0;
+    float *partial = test_corner_radiance(cancelled, 0, 1, &floats);
+    for (size_t k = 0; k < floats; k++)
+        CHECK(isfinite(partial[k]) && partial[k] >= 0.0f);
+    free(partial);
+
+    log.cancel_at = 0;
+    CHECK_OK(solve_logged(cancelled, &log));
+    CHECK(log.calls == 30 && !log.out_of_order);
+    CHECK_OK(animrad_get_stats(cancelled, &stats));
+    CHECK(stats.cancelled == 0);
+    CHECK(stats.shots == 30);
+    CHECK_OK(solve_logged(reference, &log));
+    for (uint32_t f = 0; f < 2; f++)
+        test_check_frames_match(cancelled, f, reference, f, 0.0, 0.0);
+
+    test_mesh_free(&mesh);
+    animrad_scene_destroy(cancelled);
+    animrad_scene_destroy(reference);
+}
+
+int main(void)
+{
+    for (size_t k = 0; k < sizeof bad_inputs / sizeof bad_inputs[0]; k++)
+        check_bad_input(&bad_inputs[k]);
+    check_scene_arguments();
+    check_warnings();
+    check_solve_and_results();
+    check_cancel();
+    return test_finish("test_api_validation");
+}

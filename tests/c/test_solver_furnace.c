@@ -1,0 +1,126 @@
+/* White furnace: in a closed box where every face emits E and reflects rho, every point sees the
+ * whole box, so L = E + rho * L and every corner reads E / (1 - rho). Also checks that the total
+ * unshot power never grows from one shot to the next (the convergence proof of ALGORITHM.md), in
+ * the closed box and in an open scene with a shooter close to its receiver. */
+#include <math.h>
+#include <string.h>
+
+#include "test_util.h"
+
+/* Checks the solve's history: the total unshot power never increases, and it did decrease. */
+static void check_residual_never_grows(const animrad_scene *scene, const char *label)
+{
+    size_t count = 0;
+    CHECK_OK(animrad_get_history(scene, NULL, 0, &count));
+    CHECK(count > 1);
+    animrad_shot_record *history = calloc(count ? count : 1, sizeof *history);
+    size_t copied = 0;
+    CHECK_OK(animrad_get_history(scene, history, count, &copied));
+    CHECK(copied == count);
+    size_t increases = 0;
+    for (size_t k = 1; k < copied; k++) {
+        /* A shot moves at most rho (<= 0.9 here) of the shot power: growth cannot be rounding. */
+        if (!(history[k].residual <= history[k - 1].residual * (1.0 + 1e-9)) && increases++ == 0)
+            fprintf(stderr, "%s: residual grew at shot %zu: %.12g -> %.12g\n", label, k,
+                    history[k - 1].residual, history[k].residual);
+    }
+    CHECK(increases == 0);
+    if (copied > 1)
+        CHECK(history[copied - 1].residual < history[0].residual);
+    free(history);
+}
+
+static void furnace(float reflectance, uint32_t n)
+{
+    const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    const float emission = 1.0f;
+    test_mesh box = {0};
+    test_mesh_add_box(&box, lo, hi, n, reflectance, emission);
+    animrad_mesh_desc desc = test_mesh_desc(&box, "furnace");
+
+    animrad_scene *scene = test_scene_create(1);
+    uint32_t mesh = test_add_mesh(scene, &desc);
+    animrad_options options;
+    memset(&options, 0, sizeof options);
+    options.tolerance = 1e-5;
+    test_solve(scene, &options);
+
+    animrad_stats stats;
+    CHECK_OK(animrad_get_stats(scene, &stats));
+    CHECK(stats.residual <= 1e-5);
+    CHECK(stats.shots > box.face_count);
+
+    size_t count = 0;
+    float *rgb = test_corner_radiance(scene, mesh, 0, &count);
+    CHECK(count == 3 * (size_t)box.corner_count);
+    double expected = emission / (1.0 - reflectance);
+    double worst = 0.0;
+    size_t outside = 0;
+    for (size_t k = 0; k < count; k++) {
+        double error = fabs(rgb[k] - expected) / expected;
+        if (error > worst)
+            worst = error;
+        if (!(error <= 0.01) && outside++ == 0) /* !(<=) also catches NaN */
+            fprintf(stderr, "corner %zu channel %zu reads %.7g, expected %.7g\n", k / 3, k % 3, rgb[k], expected);
+    }
+    printf("furnace rho %.2f n %u: %llu shots, worst relative error %.3g%%\n", (double)reflectance, n,
+           (unsigned long long)stats.shots, 100.0 * worst);
+    CHECK(outside == 0);
+
+    check_residual_never_grows(scene, "furnace");
+    free(rgb);
+    animrad_scene_destroy(scene);
+    test_mesh_free(&box);
+}
+
+/* An emitting quad facing down at the given height over a larger floor facing up; both reflect. */
+static void open_scene(double height)
+{
+    const double floor_origin[3] = {-1, -1, 0}, floor_u[3] = {3, 0, 0}, floor_v[3] = {0, 3, 0};
+    const double lamp_origin[3] = {0, 0, height}, lamp_u[3] = {0, 1, 0}, lamp_v[3] = {1, 0, 0};
+    const float floor_reflectance = 0.8f, lamp_reflectance = 0.5f, lamp_emission = 1.0f;
+    test_mesh floor = {0}, lamp = {0};
+    test_mesh_add_grid(&floor, floor_origin, floor_u, floor_v, 9, floor_reflectance, 0.0f);
+    test_mesh_add_grid(&lamp, lamp_origin, lamp_u, lamp_v, 3, lamp_reflectance, lamp_emission);
+    animrad_mesh_desc floor_desc = test_mesh_desc(&floor, "floor");
+    animrad_mesh_desc lamp_desc = test_mesh_desc(&lamp, "lamp");
+
+    animrad_scene *scene = test_scene_create(1);
+    uint32_t floor_index = test_add_mesh(scene, &floor_desc);
+    test_add_mesh(scene, &lamp_desc);
+    animrad_options options;
+    memset(&options, 0, sizeof options);
+    options.tolerance = 1e-6;
+    test_solve(scene, &options);
+
+    char label[64];
+    snprintf(label, sizeof label, "open scene, height %g", height);
+    check_residual_never_grows(scene, label);
+
+    /* Energy: with the lamp at most E + rho_lamp * L_floor and the floor at most rho_floor times
+     * the lamp, no floor corner exceeds rho_floor * E / (1 - rho_floor * rho_lamp). */
+    const double bound = floor_reflectance * lamp_emission / (1.0 - floor_reflectance * lamp_reflectance);
+    size_t count = 0;
+    float *rgb = test_corner_radiance(scene, floor_index, 0, &count);
+    double brightest = 0.0;
+    for (size_t k = 0; k < count; k++) {
+        CHECK(rgb[k] >= 0.0f && rgb[k] <= 1.01 * bound);
+        if (rgb[k] > brightest)
+            brightest = rgb[k];
+    }
+    CHECK(brightest > 0.1);
+    free(rgb);
+    animrad_scene_destroy(scene);
+    test_mesh_free(&floor);
+    test_mesh_free(&lamp);
+}
+
+int main(void)
+{
+    furnace(0.5f, 6);
+    furnace(0.9f, 6);
+    furnace(0.5f, 8);
+    open_scene(0.5);
+    open_scene(0.05);
+    return test_finish("test_solver_furnace");
+}
