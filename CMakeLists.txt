@@ -45,4 +45,8 @@ target_link_libraries(animrad_cli PRIVATE animrad m)
 if(ANIMRAD_TESTS)
   enable_testing()
   add_subdirectory(tests/c)
+  # Benchmarks share the tests' scene builders.
+  add_executable(bench_solver bench/bench_solver.c tests/c/test_util.c)
+  target_include_directories(bench_solver PRIVATE tests/c)
+  target_link_libraries(bench_solver PRIVATE animrad m)
 endif()

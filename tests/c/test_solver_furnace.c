@@ -73,15 +73,27 @@ static void furnace(float reflectance, uint32_t n)
     test_mesh_free(&box);
 }
 
-/* An emitting quad facing down at the given height over a larger floor facing up; both reflect. */
-static void open_scene(double height)
+/* An open scene: an emitting quad (lamp) facing down over a floor facing up, both reflecting. */
+typedef struct open_scene {
+    double floor_size;    /* the floor spans [-floor_size/2, floor_size/2]^2 around the lamp */
+    uint32_t floor_n;     /* quads per floor side */
+    double lamp_size;
+    uint32_t lamp_n;
+    double height;
+    double min_brightest; /* lower bound on the brightest floor corner */
+} open_scene;
+
+static void check_open_scene(const open_scene *o)
 {
-    const double floor_origin[3] = {-1, -1, 0}, floor_u[3] = {3, 0, 0}, floor_v[3] = {0, 3, 0};
-    const double lamp_origin[3] = {0, 0, height}, lamp_u[3] = {0, 1, 0}, lamp_v[3] = {1, 0, 0};
+    const double half = o->floor_size / 2, lamp_half = o->lamp_size / 2;
+    const double floor_origin[3] = {-half, -half, 0}, floor_u[3] = {o->floor_size, 0, 0},
+                 floor_v[3] = {0, o->floor_size, 0};
+    const double lamp_origin[3] = {-lamp_half, -lamp_half, o->height}, lamp_u[3] = {0, o->lamp_size, 0},
+                 lamp_v[3] = {o->lamp_size, 0, 0};
     const float floor_reflectance = 0.8f, lamp_reflectance = 0.5f, lamp_emission = 1.0f;
     test_mesh floor = {0}, lamp = {0};
-    test_mesh_add_grid(&floor, floor_origin, floor_u, floor_v, 9, floor_reflectance, 0.0f);
-    test_mesh_add_grid(&lamp, lamp_origin, lamp_u, lamp_v, 3, lamp_reflectance, lamp_emission);
+    test_mesh_add_grid(&floor, floor_origin, floor_u, floor_v, o->floor_n, floor_reflectance, 0.0f);
+    test_mesh_add_grid(&lamp, lamp_origin, lamp_u, lamp_v, o->lamp_n, lamp_reflectance, lamp_emission);
     animrad_mesh_desc floor_desc = test_mesh_desc(&floor, "floor");
     animrad_mesh_desc lamp_desc = test_mesh_desc(&lamp, "lamp");
 
@@ -93,8 +105,8 @@ static void open_scene(double height)
     options.tolerance = 1e-6;
     test_solve(scene, &options);
 
-    char label[64];
-    snprintf(label, sizeof label, "open scene, height %g", height);
+    char label[96];
+    snprintf(label, sizeof label, "open scene, lamp %g at height %g", o->lamp_size, o->height);
     check_residual_never_grows(scene, label);
 
     /* Energy: with the lamp at most E + rho_lamp * L_floor and the floor at most rho_floor times
@@ -108,7 +120,7 @@ static void open_scene(double height)
         if (rgb[k] > brightest)
             brightest = rgb[k];
     }
-    CHECK(brightest > 0.1);
+    CHECK(brightest > o->min_brightest);
     free(rgb);
     animrad_scene_destroy(scene);
     test_mesh_free(&floor);
@@ -120,7 +132,13 @@ int main(void)
     furnace(0.5f, 6);
     furnace(0.9f, 6);
     furnace(0.5f, 8);
-    open_scene(0.5);
-    open_scene(0.05);
+    /* A lamp of 3 x 3 faces over a 3 x 3 floor of 9 x 9 faces, at a usual height and very close. */
+    const open_scene lamp_far = {3.0, 9, 1.0, 3, 0.5, 0.1}, lamp_near = {3.0, 9, 1.0, 3, 0.05, 0.5};
+    /* A tiny lamp hovering over the middle vertex of a coarse floor: vertex sampling would send
+     * the floor far more power than the lamp emits unless the transfer is kept energy-conserving. */
+    const open_scene lamp_tiny = {2.0, 2, 0.1, 1, 0.01, 0.0};
+    check_open_scene(&lamp_far);
+    check_open_scene(&lamp_near);
+    check_open_scene(&lamp_tiny);
     return test_finish("test_solver_furnace");
 }
