@@ -49,4 +49,6 @@ if(ANIMRAD_TESTS)
   add_executable(bench_solver bench/bench_solver.c tests/c/test_util.c)
   target_include_directories(bench_solver PRIVATE tests/c)
   target_link_libraries(bench_solver PRIVATE animrad m)
+  add_test(NAME test_cli COMMAND sh ${PROJECT_SOURCE_DIR}/tests/c/test_cli.sh $<TARGET_FILE:bench_solver>
+           $<TARGET_FILE:animrad_cli>)
 endif()
