@@ -31,7 +31,8 @@ static animrad_scene *door_scene(uint32_t wall, uint32_t frames)
     test_add_mesh(scene, &desc);
 
     test_mesh door = {0};
-    test_mesh_add_solid_box(&door, (double[3]){0.5, 1.9, 0}, (double[3]){1.5, 2.1, 2.2}, 4, 0.5f, 0.0f);
+    /* Subdivided like the walls, so its faces are not favoured as shooters by their size alone. */
+    test_mesh_add_solid_box(&door, (double[3]){0.5, 1.9, 0}, (double[3]){1.5, 2.1, 2.2}, wall > 4 ? wall / 2 : 2, 0.5f, 0.0f);
     double (*offsets)[3] = calloc(frames, sizeof *offsets);
     for (uint32_t f = 0; f < frames; f++)
         offsets[f][0] = frames > 1 ? 2.0 * f / (frames - 1) : 0;
@@ -106,12 +107,24 @@ int main(int argc, char **argv)
     }
     animrad_stats st;
     animrad_get_stats(scene, &st);
+    /* Shots of dynamic faces cost a full shot per frame. */
+    size_t history_count = 0;
+    animrad_get_history(scene, NULL, 0, &history_count);
+    animrad_shot_record *history = calloc(history_count ? history_count : 1, sizeof *history);
+    animrad_get_history(scene, history, history_count, &history_count);
+    uint64_t dynamic_shots = 0;
+    for (size_t i = 0; i < history_count; i++) {
+        animrad_mesh_info info;
+        animrad_scene_get_mesh_info(scene, (uint32_t)(history[i].shooter >> 32), &info);
+        dynamic_shots += !info.is_static;
+    }
+    free(history);
     printf("{\"triangles\": %u, \"frames\": %u, \"threads\": %u, \"shots\": %llu, \"rays\": %llu, "
-           "\"dynamic_rays\": %llu, \"filter_calls\": %llu, \"form_factors\": %llu, \"seconds_build\": %.4f, "
+           "\"dynamic_shots\": %llu, \"dynamic_rays\": %llu, \"filter_calls\": %llu, \"form_factors\": %llu, \"seconds_build\": %.4f, "
            "\"seconds_form_factors\": %.4f, \"seconds_visibility\": %.4f, \"seconds_bookkeeping\": %.4f, "
            "\"seconds_total\": %.4f, \"rays_per_second\": %.0f, \"residual\": %.6g}\n",
            triangles, st.frames, st.threads, (unsigned long long)st.shots, (unsigned long long)st.rays,
-           (unsigned long long)st.dynamic_rays, (unsigned long long)st.filter_calls,
+           (unsigned long long)dynamic_shots, (unsigned long long)st.dynamic_rays, (unsigned long long)st.filter_calls,
            (unsigned long long)st.form_factors, st.seconds_build, st.seconds_form_factors, st.seconds_visibility,
            st.seconds_bookkeeping, st.seconds_total, (double)st.rays / st.seconds_visibility, st.residual);
     animrad_scene_destroy(scene);

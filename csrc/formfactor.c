@@ -102,14 +102,11 @@ double ff_disk_sample(const double p[3], const double n[3], const double x[3], c
     double d[3];
     sub3(x, p, d);
     double r2 = dot3(d, d);
-    if (!(r2 > 0))
+    /* cos(theta_receiver) cos(theta_shooter) = (n.d)(-ns.d) / r^2, without a square root. */
+    double along_receiver = dot3(n, d), along_shooter = -dot3(ns, d);
+    if (!(r2 > 0) || along_receiver <= 0 || along_shooter <= 0)
         return 0;
-    double r = sqrt(r2);
-    double cos_receiver = dot3(n, d) / r;
-    double cos_shooter = -dot3(ns, d) / r;
-    if (cos_receiver <= 0 || cos_shooter <= 0)
-        return 0;
-    return sample_area * cos_receiver * cos_shooter / (PI * r2 + sample_area);
+    return sample_area * along_receiver * along_shooter / (r2 * (PI * r2 + sample_area));
 }
 
 /* Van der Corput radical inverse in base 2. */
