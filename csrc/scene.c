@@ -3,6 +3,7 @@
  * API boundary. Everything the caller passes is checked and copied here, so the solver can trust
  * its input: finite numbers, indices in range, reflectance below ANIMRAD_MAX_REFLECTANCE.
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -229,21 +230,25 @@ static bool array_count(size_t items, size_t width, bool per_frame, uint32_t fra
     return animrad_mul_size(n, per_frame ? frames : 1, out);
 }
 
-/* Checks an array of finite floats; with nonnegative, also >= 0. Names the item and frame. */
+/* Checks an array of floats: finite, |v| <= limit, and with nonnegative also >= 0. Names the item
+ * and the frame. */
 static animrad_result check_floats(animrad_scene *scene, const char *mesh_name, const char *item,
                                    const float *values, size_t items, size_t width, uint32_t frames,
-                                   bool nonnegative)
+                                   bool nonnegative, float limit)
 {
     for (uint32_t f = 0; f < frames; f++) {
         const float *frame_values = values + (size_t)f * items * width;
         for (size_t i = 0; i < items * width; i++) {
             float v = frame_values[i];
-            if (!isfinite(v) || (nonnegative && v < 0)) {
+            const char *problem = !isfinite(v) ? "a non-finite" : nonnegative && v < 0 ? "a negative"
+                                                                 : fabsf(v) > limit    ? "an out-of-range"
+                                                                                       : NULL;
+            if (problem) {
                 char where[32] = "";
                 if (frames > 1)
                     snprintf(where, sizeof where, " in frame %u", f);
-                animrad_set_error(scene, "mesh '%s': %s %zu has %s value %g%s", mesh_name, item, i / width,
-                                  isfinite(v) ? "a negative" : "a non-finite", (double)v, where);
+                animrad_set_error(scene, "mesh '%s': %s %zu has %s value %g%s (limit %g)", mesh_name, item,
+                                  i / width, problem, (double)v, where, (double)limit);
                 return ANIMRAD_ERROR_INVALID_ARGUMENT;
             }
         }
@@ -348,9 +353,11 @@ static animrad_result validate_mesh(animrad_scene *scene, mesh *m)
                         e1[a] = (double)positions[3 * (size_t)tv[1] + a] - positions[3 * (size_t)tv[0] + a];
                         e2[a] = (double)positions[3 * (size_t)tv[2] + a] - positions[3 * (size_t)tv[0] + a];
                     }
-                    n[0] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
-                    n[1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
-                    n[2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
+                    double g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                   e1[0] * e2[1] - e1[1] * e2[0]};
+                    double length = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+                    for (int a = 0; a < 3; a++) /* unit length: the raw cross product may not fit a float */
+                        n[a] = length > 0 ? (float)(g[a] / length) : (a == 2 ? 1.0f : 0.0f);
                 }
             }
         }
@@ -432,16 +439,17 @@ animrad_result animrad_scene_add_mesh(animrad_scene *scene, const animrad_mesh_d
     }
     uint32_t position_frames = desc->positions_per_frame ? frames : 1;
     if (result == ANIMRAD_OK)
-        result = check_floats(scene, m.name, "vertex", desc->positions, desc->vertex_count, 3, position_frames, false);
+        result = check_floats(scene, m.name, "vertex", desc->positions, desc->vertex_count, 3, position_frames, false,
+                              ANIMRAD_MAX_COORDINATE);
     if (result == ANIMRAD_OK)
         result = check_floats(scene, m.name, "corner normal", desc->corner_normals, desc->corner_count, 3,
-                              position_frames, false);
+                              position_frames, false, FLT_MAX);
     if (result == ANIMRAD_OK)
         result = check_floats(scene, m.name, "face reflectance", desc->reflectance, desc->face_count, 3,
-                              desc->reflectance_per_frame ? frames : 1, true);
+                              desc->reflectance_per_frame ? frames : 1, true, FLT_MAX);
     if (result == ANIMRAD_OK && desc->emission)
         result = check_floats(scene, m.name, "face emission", desc->emission, desc->face_count, 3,
-                              desc->emission_per_frame ? frames : 1, true);
+                              desc->emission_per_frame ? frames : 1, true, ANIMRAD_MAX_RADIANCE);
 
     void *copy;
 #define COPY(field, source, count, type)                                                         \
@@ -519,7 +527,7 @@ animrad_result animrad_scene_get_mesh_info(const animrad_scene *scene, uint32_t 
 
 /* Validates count vec3s (finite; nonzero when direction) of a light. */
 static animrad_result check_light_vectors(animrad_scene *scene, const char *name, const char *what, const float *v,
-                                          uint32_t count, bool direction)
+                                          uint32_t count, bool direction, float limit)
 {
     if (!v) {
         animrad_set_error(scene, "light '%s': %s is NULL", name, what);
@@ -528,9 +536,10 @@ static animrad_result check_light_vectors(animrad_scene *scene, const char *name
     for (uint32_t i = 0; i < count; i++) {
         const float *x = v + 3 * (size_t)i;
         bool finite = isfinite(x[0]) && isfinite(x[1]) && isfinite(x[2]);
-        if (!finite || (direction && x[0] == 0 && x[1] == 0 && x[2] == 0)) {
+        bool in_range = fabsf(x[0]) <= limit && fabsf(x[1]) <= limit && fabsf(x[2]) <= limit;
+        if (!finite || !in_range || (direction && x[0] == 0 && x[1] == 0 && x[2] == 0)) {
             animrad_set_error(scene, "light '%s': %s in frame %u is %s", name, what, i,
-                              finite ? "zero" : "not finite");
+                              !finite ? "not finite" : !in_range ? "out of range" : "zero");
             return ANIMRAD_ERROR_INVALID_ARGUMENT;
         }
     }
@@ -567,11 +576,13 @@ animrad_result animrad_scene_add_light(animrad_scene *scene, const animrad_light
         result = ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
     if (result == ANIMRAD_OK && has_position)
-        result = check_light_vectors(scene, l.name, "position", desc->position, transforms, false);
+        result = check_light_vectors(scene, l.name, "position", desc->position, transforms, false,
+                                     ANIMRAD_MAX_COORDINATE);
     if (result == ANIMRAD_OK && has_direction)
-        result = check_light_vectors(scene, l.name, "direction", desc->direction, transforms, true);
+        result = check_light_vectors(scene, l.name, "direction", desc->direction, transforms, true, FLT_MAX);
     if (result == ANIMRAD_OK)
-        result = check_light_vectors(scene, l.name, "intensity", desc->intensity, intensities, false);
+        result = check_light_vectors(scene, l.name, "intensity", desc->intensity, intensities, false,
+                                     ANIMRAD_MAX_RADIANCE);
     for (uint32_t i = 0; result == ANIMRAD_OK && i < 3 * intensities; i++) {
         if (desc->intensity[i] < 0) {
             animrad_set_error(scene, "light '%s': negative intensity %g in frame %u", l.name,

@@ -13,6 +13,7 @@
 #include "internal.h" /* animrad_set_error and animrad_clear_error only */
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -626,10 +627,19 @@ animrad_result animrad_scene_read_file(const char *path, animrad_scene **out_sce
         return read_fail(&r, ANIMRAD_ERROR_INVALID_ARGUMENT, "animrad_scene_read_file: %s is NULL",
                          out_scene ? "path" : "out_scene");
 
-    r.file = fopen(path, "rb");
+    /* Opened without blocking and checked before reading: a named pipe or a device would
+     * otherwise wait forever (and freeze the application). */
+    int descriptor = open(path, O_RDONLY | O_NONBLOCK);
     struct stat status;
-    int error = !r.file ? errno : fstat(fileno(r.file), &status) != 0 ? errno : 0;
-    if (error || !S_ISREG(status.st_mode)) {
+    int error = descriptor < 0 ? errno : fstat(descriptor, &status) != 0 ? errno : 0;
+    if (!error && S_ISREG(status.st_mode)) {
+        r.file = fdopen(descriptor, "rb");
+        if (!r.file)
+            error = errno;
+    }
+    if (!r.file && descriptor >= 0)
+        close(descriptor);
+    if (error || !r.file) {
         char reason[128];
         if (error)
             errno_text(error, reason, sizeof reason);

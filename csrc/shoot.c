@@ -16,6 +16,8 @@
  * items runs in a fixed order (fixed chunks, summed in order), so results do not depend on the
  * number of threads.
  */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+
 #include <float.h>
 #include <math.h>
 #include <omp.h>
@@ -246,14 +248,17 @@ static bool build_mesh_areas(const animrad_scene *scene, const mesh *m, mesh_sol
 /* Global faces with their valid triangles and their corners (counting sort into CSR arrays). */
 static bool build_faces(const animrad_scene *scene, solver *s)
 {
-    size_t total_tris = 0, total_corners = 0;
-    s->face_count = 0;
+    size_t total_tris = 0, total_corners = 0, total_faces = 0;
     for (uint32_t i = 0; i < scene->mesh_count; i++) {
-        s->meshes[i].first_face = s->face_count;
-        s->face_count += scene->meshes[i].desc.face_count;
+        s->meshes[i].first_face = (uint32_t)total_faces;
+        total_faces += scene->meshes[i].desc.face_count;
         total_tris += scene->meshes[i].desc.triangle_count;
         total_corners += scene->meshes[i].desc.corner_count;
     }
+    /* Faces, triangles and corners of all meshes are indexed with 32 bits (receivers <= corners). */
+    if (total_faces >= UINT32_MAX || total_tris >= UINT32_MAX || total_corners >= UINT32_MAX)
+        return false;
+    s->face_count = (uint32_t)total_faces;
     s->faces = animrad_calloc(s->face_count, sizeof *s->faces);
     s->face_tris = animrad_calloc(total_tris, sizeof *s->face_tris);
     s->face_corners = animrad_calloc(total_corners, sizeof *s->face_corners);
@@ -504,7 +509,8 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
         ok = build_mesh_areas(scene, &scene->meshes[i], &s->meshes[i]);
     ok = ok && build_faces(scene, s) && build_receivers(scene, s) && build_receiver_geometry(scene, s);
     if (!ok) {
-        animrad_set_error(scene, "out of memory while building receivers and faces");
+        animrad_set_error(scene, "out of memory (or more than 2^32 faces, triangles or corners in all meshes) "
+                                 "while building receivers and faces");
         solver_destroy(s);
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
     }
@@ -900,11 +906,13 @@ static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_
     }
 }
 
-/* Scales each frame's transfer down where the receivers would reflect more power than the shooter
- * sends (vertex sampling near a small shooter can over-estimate): per frame, the reflected power
- * sum(rho_max A_r F_rs) never exceeds ANIMRAD_MAX_REFLECTANCE A_s, so the residual always shrinks.
- * Summed in receiver order: deterministic. */
-static void bound_energy(const animrad_scene *scene, const solver *s, const shot *sh, double *scale)
+/* Keeps every shot from creating energy. Vertex sampling can over-estimate what a receiver takes
+ * near a small shooter (its point value stands for its whole corner area), so per frame:
+ *  - no receiver takes more power than the shooter sends: A_r F_rs <= A_s;
+ *  - the receivers together reflect at most ANIMRAD_MAX_REFLECTANCE of it: where
+ *    sum(rho_max A_r F_rs) is larger, that frame's transfer is scaled down, so the residual always
+ *    shrinks. Summed in receiver order: deterministic. */
+static void bound_energy(const animrad_scene *scene, solver *s, const shot *sh, double *scale)
 {
     uint32_t n = sh->active_count;
     for (uint32_t j = 0; j < n; j++) {
@@ -912,13 +920,17 @@ static void bound_energy(const animrad_scene *scene, const solver *s, const shot
         if (sh->face == UINT32_MAX)
             continue;
         uint32_t frame = s->active_frames[j];
-        double reflected = 0;
+        double shooter_area = face_area(s, scene, sh->face, frame), reflected = 0;
         for (uint32_t r = 0; r < s->receiver_count; r++) {
-            double c = s->contrib[(size_t)r * n + j];
-            if (c > 0)
-                reflected += c * s->receiver_rho_area[receiver_slot(s, r, frame)];
+            double *c = &s->contrib[(size_t)r * n + j];
+            if (!(*c > 0))
+                continue;
+            size_t slot = receiver_slot(s, r, frame);
+            if (*c * s->receiver_area[slot] > shooter_area)
+                *c = shooter_area / s->receiver_area[slot];
+            reflected += *c * s->receiver_rho_area[slot];
         }
-        double bound = ANIMRAD_MAX_REFLECTANCE * face_area(s, scene, sh->face, frame);
+        double bound = ANIMRAD_MAX_REFLECTANCE * shooter_area;
         if (reflected > bound)
             scale[j] = bound / reflected;
     }
@@ -949,7 +961,8 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
     uint32_t chunks = (s->face_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
     for (uint32_t chunk = 0; chunk < chunks; chunk++) {
-        uint32_t end = (chunk + 1) * REDUCTION_CHUNK < s->face_count ? (chunk + 1) * REDUCTION_CHUNK : s->face_count;
+        uint64_t chunk_end = ((uint64_t)chunk + 1) * REDUCTION_CHUNK;
+        uint32_t end = chunk_end < s->face_count ? (uint32_t)chunk_end : s->face_count;
         for (uint32_t j = 0; j < n; j++) {
             uint32_t frame = s->active_frames[j];
             double *partial = s->partial + ((size_t)chunk * frames + frame) * 4;
@@ -1075,8 +1088,11 @@ static void shoot_face(solve_run *run, uint32_t face, const uint32_t *frames, ui
         const float *rho = mesh_reflectance(m, frame) + 3 * (size_t)fr->local;
         for (int c = 0; c < 3; c++) {
             /* Overshooting (Feda & Purgathofer 1992) also shoots the ambient light the face is
-             * expected to receive, and keeps its negative as unshot. */
-            double over = run->options.overshoot ? rho[c] * ambient_term(s, frame, c) : 0;
+             * expected to receive, and keeps its negative as unshot. Capped at half the unshot
+             * radiance: a larger over-relaxation factor than 1.5 diverges on bright closed rooms. */
+            double over = 0;
+            if (run->options.overshoot)
+                over = fmax(-0.5 * fabs(dl[c]), fmin(0.5 * fabs(dl[c]), rho[c] * ambient_term(s, frame, c)));
             sh.radiance[3 * j + c] = dl[c] + over;
             dl[c] = -over;
         }
@@ -1279,6 +1295,10 @@ static animrad_result check_options(animrad_scene *scene, const animrad_options 
         animrad_set_error(scene, "options: tolerance %g must be a finite number >= 0", o->tolerance);
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
+    if (o->threads > ANIMRAD_MAX_THREADS) {
+        animrad_set_error(scene, "options: %u threads is more than the maximum %u", o->threads, ANIMRAD_MAX_THREADS);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
     if (o->samples > MAX_SAMPLES) {
         animrad_set_error(scene, "options: %u samples is more than the maximum %u", o->samples, MAX_SAMPLES);
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
@@ -1304,6 +1324,7 @@ animrad_result animrad_solve(animrad_scene *scene, const animrad_options *option
     if (!scene)
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     animrad_clear_error(scene);
+    scene->has_results = false; /* whatever happens now, results of an earlier solve are gone */
     solve_run run;
     memset(&run, 0, sizeof run);
     run.scene = scene;
@@ -1322,7 +1343,6 @@ animrad_result animrad_solve(animrad_scene *scene, const animrad_options *option
         run.options.tolerance = DEFAULT_TOLERANCE;
     run.thread_count = run.options.threads ? run.options.threads : (uint32_t)omp_get_num_procs();
 
-    scene->has_results = false;
     scene->solve_started = true;
     memset(&scene->stats, 0, sizeof scene->stats);
     scene->history_count = 0;

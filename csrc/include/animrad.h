@@ -44,6 +44,16 @@ extern "C" {
  * convergence needs rho < 1. */
 #define ANIMRAD_MAX_REFLECTANCE 0.999f
 
+/* Largest magnitude of a coordinate (vertex or light position): rays between such points stay
+ * within the range Embree can trace. Larger values are refused. */
+#define ANIMRAD_MAX_COORDINATE 1e15f
+
+/* Largest emitted radiance or light intensity accepted (so no sum of them overflows a float). */
+#define ANIMRAD_MAX_RADIANCE 1e30f
+
+/* Largest number of worker threads accepted in animrad_options. */
+#define ANIMRAD_MAX_THREADS 1024u
+
 /* Largest frame count a scene accepts. */
 #define ANIMRAD_MAX_FRAMES 100000u
 
@@ -121,7 +131,7 @@ typedef struct animrad_mesh_desc {
     const uint32_t *triangle_faces;    /* 1 per triangle, each < face_count */
 
     /* 3 floats per vertex; vertex_count * 3 floats, or frame_count times that when
-     * positions_per_frame is nonzero. Finite. */
+     * positions_per_frame is nonzero. Finite, |x| <= ANIMRAD_MAX_COORDINATE. */
     const float *positions;
     /* 3 floats per output corner, given as often as positions. Finite; a zero normal is replaced
      * by its triangle's geometric normal (warning). */
@@ -133,7 +143,7 @@ typedef struct animrad_mesh_desc {
     const float *reflectance;
     uint8_t reflectance_per_frame;
 
-    /* Emitted radiance, 3 floats (RGB, >= 0, finite) per face, or NULL for none. face_count * 3
+    /* Emitted radiance, 3 floats (RGB, 0 .. ANIMRAD_MAX_RADIANCE) per face, or NULL for none. face_count * 3
      * floats, or frame_count times that when emission_per_frame. */
     const float *emission;
     uint8_t emission_per_frame;
@@ -228,7 +238,8 @@ typedef struct animrad_options {
     double tolerance;           /* stop when in every frame unshot power / initial unshot power
                                    <= tolerance [0 = 1e-3 when max_shots is 0, else no tolerance] */
     uint32_t samples;           /* shooter samples (visibility rays per receiver), 1..1024 [16] */
-    uint32_t threads;           /* worker threads [0 = all cores]; results do not depend on it */
+    uint32_t threads;           /* worker threads, at most ANIMRAD_MAX_THREADS [0 = all cores];
+                                   results do not depend on it */
     uint32_t seed;              /* rotates the stratified sample pattern [0] */
     uint8_t ambient;            /* add the ambient term (Cohen et al. 1988) to results [off] */
     uint8_t overshoot;          /* shoot the ambient estimate too (overshooting) [off] */
@@ -248,7 +259,7 @@ static inline uint64_t animrad_face_id(uint32_t mesh_index, uint32_t face_index)
 
 /* Solves every frame. options may be NULL (defaults). The scene needs at least one mesh. May be
  * called again (it starts from scratch each time). Returns ANIMRAD_OK, ANIMRAD_ERROR_CANCELLED
- * (partial results readable), or an error (no results). */
+ * (partial results readable), or an error (no results, also none of an earlier solve). */
 ANIMRAD_API animrad_result animrad_solve(animrad_scene *scene, const animrad_options *options);
 
 /* ---------------------------------------------------------------------------------------------

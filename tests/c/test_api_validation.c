@@ -33,12 +33,14 @@ static void probe_mesh(test_mesh *mesh)
     test_mesh_add_grid(mesh, origin, edge_u, edge_v, GRID, 0.5f, 0.0f);
 }
 
-/* A corruption of the probe mesh, and the element numbers of which the message must name one. */
+/* A corruption of the probe mesh, the element numbers of which the message must name one, and
+ * text it must hold as well (or NULL). */
 typedef struct bad_input {
     const char *label;
     void (*corrupt)(test_mesh *mesh, animrad_mesh_desc *desc, float *per_frame);
     uint32_t elements[3];
     uint32_t element_count;
+    const char *also;
 } bad_input;
 
 static void vertex_out_of_range(test_mesh *m, animrad_mesh_desc *d, float *p)
@@ -151,25 +153,25 @@ static void negative_emission_frame_1(test_mesh *m, animrad_mesh_desc *d, float 
 }
 
 static const bad_input bad_inputs[] = {
-    {"vertex index out of range", vertex_out_of_range, {41}, 1},
-    {"corner index out of range", corner_out_of_range, {43}, 1},
-    {"face index out of range", face_out_of_range, {47}, 1},
-    {"NaN position", nan_position, {29}, 1},
-    {"Inf position", inf_position, {31}, 1},
-    {"NaN normal", nan_normal, {57}, 1},
-    {"negative emission", negative_emission, {17}, 1},
-    {"Inf emission", inf_emission, {11}, 1},
-    {"negative reflectance", negative_reflectance, {19}, 1},
-    {"NaN reflectance", nan_reflectance, {23}, 1},
-    {"corner on two vertices", corner_on_two_vertices, {58, 29}, 2},
-    {"corner on two faces", corner_on_two_faces, {56, 58, 29}, 3},
-    {"no vertices", no_vertices, {0}, 0},
-    {"NULL positions", no_positions, {0}, 0},
-    {"NULL triangle_vertices", no_triangle_vertices, {0}, 0},
-    {"NULL corner_normals", no_normals, {0}, 0},
-    {"NULL reflectance", no_reflectance, {0}, 0},
-    {"NaN position in the last frame", nan_position_last_frame, {29}, 1},
-    {"negative emission in frame 1", negative_emission_frame_1, {17}, 1},
+    {"vertex index out of range", vertex_out_of_range, {41}, 1, NULL},
+    {"corner index out of range", corner_out_of_range, {43}, 1, NULL},
+    {"face index out of range", face_out_of_range, {47}, 1, NULL},
+    {"NaN position", nan_position, {29}, 1, NULL},
+    {"Inf position", inf_position, {31}, 1, NULL},
+    {"NaN normal", nan_normal, {57}, 1, NULL},
+    {"negative emission", negative_emission, {17}, 1, NULL},
+    {"Inf emission", inf_emission, {11}, 1, NULL},
+    {"negative reflectance", negative_reflectance, {19}, 1, NULL},
+    {"NaN reflectance", nan_reflectance, {23}, 1, NULL},
+    {"corner on two vertices", corner_on_two_vertices, {58, 29}, 2, NULL},
+    {"corner on two faces", corner_on_two_faces, {56, 58, 29}, 3, NULL},
+    {"no vertices", no_vertices, {0}, 0, NULL},
+    {"NULL positions", no_positions, {0}, 0, NULL},
+    {"NULL triangle_vertices", no_triangle_vertices, {0}, 0, NULL},
+    {"NULL corner_normals", no_normals, {0}, 0, NULL},
+    {"NULL reflectance", no_reflectance, {0}, 0, NULL},
+    {"NaN position in the last frame", nan_position_last_frame, {29}, 1, "frame 2"},
+    {"negative emission in frame 1", negative_emission_frame_1, {17}, 1, "frame 1"},
 };
 
 static void check_bad_input(const bad_input *bad)
@@ -190,12 +192,13 @@ static void check_bad_input(const bad_input *bad)
     int named = bad->element_count == 0;
     for (uint32_t k = 0; k < bad->element_count; k++)
         named |= contains_number(message, bad->elements[k]);
+    named &= !bad->also || strstr(message, bad->also) != NULL;
     if (result != ANIMRAD_ERROR_INVALID_ARGUMENT || !strstr(message, MESH_NAME) || !named) {
         fprintf(stderr, "%s: add_mesh returned %s, message \"%s\" (expected invalid argument naming %s",
                 bad->label, animrad_result_string(result), message, MESH_NAME);
         for (uint32_t k = 0; k < bad->element_count; k++)
             fprintf(stderr, "%s%u", k ? " or " : " and ", bad->elements[k]);
-        fprintf(stderr, ")\n");
+        fprintf(stderr, "%s%s)\n", bad->also ? " and " : "", bad->also ? bad->also : "");
         test_failures++;
     }
     CHECK(animrad_scene_mesh_count(scene) == 0);

@@ -317,3 +317,83 @@ animrad_scene *test_room_scene(uint32_t wall_n, uint32_t frame_count, test_objec
     test_mesh_free(&object);
     return scene;
 }
+
+void test_mesh_add_grid_lines(test_mesh *mesh, const double origin[3], const double edge_u[3],
+                              const double edge_v[3], const double *lines, uint32_t n, float reflectance,
+                              float emission)
+{
+    uint32_t first_vertex = mesh->vertex_count;
+    test_mesh_add_grid(mesh, origin, edge_u, edge_v, n, reflectance, emission);
+    for (uint32_t j = 0; j <= n; j++)
+        for (uint32_t i = 0; i <= n; i++)
+            for (int k = 0; k < 3; k++)
+                mesh->positions[3 * (size_t)(first_vertex + j * (n + 1) + i) + k] =
+                    (float)(origin[k] + edge_u[k] * lines[i] + edge_v[k] * lines[j]);
+}
+
+uint32_t test_add_test_mesh(animrad_scene *scene, const test_mesh *mesh, const char *name)
+{
+    animrad_mesh_desc desc = test_mesh_desc(mesh, name);
+    return test_add_mesh(scene, &desc);
+}
+
+uint64_t *test_shooter_sequence(const animrad_scene *scene, size_t *out_length)
+{
+    size_t count = 0;
+    CHECK_OK(animrad_get_history(scene, NULL, 0, &count));
+    animrad_shot_record *records = grow(NULL, count ? count : 1, sizeof *records);
+    CHECK_OK(animrad_get_history(scene, records, count, &count));
+    uint64_t *sequence = grow(NULL, count ? count : 1, sizeof *sequence);
+    for (size_t k = 0; k < count; k++)
+        sequence[k] = records[k].shooter;
+    free(records);
+    *out_length = count;
+    return sequence;
+}
+
+size_t test_residual_increases(const animrad_scene *scene, double relative_slack, const char *label)
+{
+    size_t count = 0;
+    CHECK_OK(animrad_get_history(scene, NULL, 0, &count));
+    animrad_shot_record *history = grow(NULL, count ? count : 1, sizeof *history);
+    CHECK_OK(animrad_get_history(scene, history, count, &count));
+    size_t increases = 0;
+    for (size_t k = 1; k < count; k++) {
+        if (!(history[k].residual <= history[k - 1].residual * (1.0 + relative_slack)) && increases++ == 0)
+            fprintf(stderr, "%s: residual grew at shot %zu: %.12g -> %.12g\n", label, k, history[k - 1].residual,
+                    history[k].residual);
+    }
+    free(history);
+    return increases;
+}
+
+#define TEST_PI 3.14159265358979323846
+
+/* A rectangle [0, x] x [0, y] at unit height over the receiver (odd in x and in y). */
+static double ff_parallel_corner(double x, double y)
+{
+    double a = sqrt(1 + x * x), b = sqrt(1 + y * y);
+    return (x / a * atan(y / a) + y / b * atan(x / b)) / (2 * TEST_PI);
+}
+
+double test_ff_parallel_rectangle(double height, double x0, double x1, double y0, double y1)
+{
+    x0 /= height, x1 /= height, y0 /= height, y1 /= height;
+    return ff_parallel_corner(x1, y1) - ff_parallel_corner(x0, y1) - ff_parallel_corner(x1, y0) +
+           ff_parallel_corner(x0, y0);
+}
+
+/* The rectangle [0, depth] x [0, y] with the receiver opposite its corner (odd in y). */
+static double ff_perpendicular_corner(double c, double depth, double y)
+{
+    if (y == 0)
+        return 0;
+    double sign = y < 0 ? -1 : 1, b = fabs(y);
+    double x = depth / b, z = c / b, s = sqrt(x * x + z * z);
+    return sign * (atan(1 / z) - z / s * atan(1 / s)) / (2 * TEST_PI);
+}
+
+double test_ff_perpendicular_rectangle(double c, double depth, double y0, double y1)
+{
+    return ff_perpendicular_corner(c, depth, y1) - ff_perpendicular_corner(c, depth, y0);
+}

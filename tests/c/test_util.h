@@ -107,4 +107,29 @@ typedef enum test_object_motion {
 animrad_scene *test_room_scene(uint32_t wall_n, uint32_t frame_count, test_object_motion motion,
                                uint32_t first_frame);
 
+/* Appends an n x n grid like test_mesh_add_grid with its lines at lines[0..n] (fractions of both
+ * edges, increasing from 0 to 1), for receivers at chosen distances from an edge. */
+void test_mesh_add_grid_lines(test_mesh *mesh, const double origin[3], const double edge_u[3],
+                              const double edge_v[3], const double *lines, uint32_t n, float reflectance,
+                              float emission);
+
+/* Adds a static mesh with constant materials; UINT32_MAX on failure (counted). */
+uint32_t test_add_test_mesh(animrad_scene *scene, const test_mesh *mesh, const char *name);
+
+/* The shooters of the last solve in order (malloc'd, the caller frees); *out_length their number. */
+uint64_t *test_shooter_sequence(const animrad_scene *scene, size_t *out_length);
+
+/* The number of shots after which the total unshot power (animrad_shot_record.residual) grew by
+ * more than relative_slack; prints the first. */
+size_t test_residual_increases(const animrad_scene *scene, double relative_slack, const char *label);
+
+/* Closed-form point-to-rectangle form factors (Howell's catalogue), independent of the library.
+ * Parallel: a receiver facing a rectangle at distance height, the rectangle spanning
+ * [x0, x1] x [y0, y1] in the receiver's frame (the receiver at the origin).
+ * Perpendicular: a receiver at distance c from the line where its plane meets the rectangle's
+ * plane, facing along the rectangle's plane; the rectangle spans [0, depth] away from that line
+ * and [y0, y1] along it (the receiver at y = 0). */
+double test_ff_parallel_rectangle(double height, double x0, double x1, double y0, double y1);
+double test_ff_perpendicular_rectangle(double c, double depth, double y0, double y1);
+
 #endif
