@@ -421,11 +421,18 @@ animrad_result animrad_scene_add_mesh(animrad_scene *scene, const animrad_mesh_d
         animrad_set_error(scene, "mesh '%s': empty (%u vertices, %u triangles, %u corners, %u faces)", m.name,
                           desc->vertex_count, desc->triangle_count, desc->corner_count, desc->face_count);
         result = ANIMRAD_ERROR_INVALID_ARGUMENT;
-    } else if (!desc->triangle_vertices || !desc->triangle_corners || !desc->triangle_faces || !desc->positions ||
-               !desc->corner_normals || !desc->reflectance) {
-        animrad_set_error(scene, "mesh '%s': a required array is NULL (triangles, positions, normals, reflectance)",
-                          m.name);
-        result = ANIMRAD_ERROR_INVALID_ARGUMENT;
+    } else {
+        const char *missing = !desc->triangle_vertices ? "triangle_vertices"
+                              : !desc->triangle_corners ? "triangle_corners"
+                              : !desc->triangle_faces   ? "triangle_faces"
+                              : !desc->positions        ? "positions"
+                              : !desc->corner_normals   ? "corner_normals"
+                              : !desc->reflectance      ? "reflectance"
+                                                        : NULL;
+        if (missing) {
+            animrad_set_error(scene, "mesh '%s': the required array %s is NULL", m.name, missing);
+            result = ANIMRAD_ERROR_INVALID_ARGUMENT;
+        }
     }
     size_t n_positions = 0, n_normals = 0, n_reflectance = 0, n_emission = 0, n_triangle_indices = 0;
     if (result == ANIMRAD_OK &&

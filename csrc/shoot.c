@@ -35,6 +35,9 @@
 #define DEFAULT_TOLERANCE 1e-3
 /* Faces summed together in the residual reduction: fixed, so sums do not depend on threads. */
 #define REDUCTION_CHUNK 256u
+/* Loops over fewer items run on the calling thread: waking the team costs more than they take
+ * (and on a busy machine spinning workers slow everything down). Results do not depend on it. */
+#define PARALLEL_MINIMUM 1024u
 /* Receivers sit this fraction of the way from their vertex towards the centroid of their corners'
  * triangles: a vertex on a wall's edge would otherwise lie in the plane of the adjacent wall and
  * see it edge-on (form factor 0), losing the light of every corner of a room. */
@@ -752,7 +755,7 @@ static void form_factor_pass(const animrad_scene *scene, solver *s, const shot *
 {
     uint32_t n = sh->active_count;
     const face_ref *shooter = sh->face != UINT32_MAX ? &s->faces[sh->face] : NULL;
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (s->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < s->receiver_count; r++) {
         thread_state *t = &ts[omp_get_thread_num()];
         const mesh *m = &scene->meshes[s->receivers[r].mesh];
@@ -850,7 +853,7 @@ static void set_single_frame(thread_state *t, uint32_t frame)
 static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_t threads)
 {
     uint32_t n = sh->active_count;
-#pragma omp parallel for schedule(dynamic, 32) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 32) num_threads(threads) if (s->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < s->receiver_count; r++) {
         thread_state *t = &ts[omp_get_thread_num()];
         double *contrib = s->contrib + (size_t)r * n;
@@ -947,7 +950,7 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
                      bool update_max_power)
 {
     uint32_t n = sh->active_count, frames = s->frames;
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads) if (s->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < s->receiver_count; r++) {
         const double *contrib = s->contrib + (size_t)r * n;
         for (uint32_t j = 0; j < n; j++) {
@@ -959,7 +962,7 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
         }
     }
     uint32_t chunks = (s->face_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (s->face_count >= PARALLEL_MINIMUM)
     for (uint32_t chunk = 0; chunk < chunks; chunk++) {
         uint64_t chunk_end = ((uint64_t)chunk + 1) * REDUCTION_CHUNK;
         uint32_t end = chunk_end < s->face_count ? (uint32_t)chunk_end : s->face_count;
