@@ -517,6 +517,10 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
         solver_destroy(s);
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
     }
+    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+        uint32_t end = i + 1 < scene->mesh_count ? s->meshes[i + 1].first_receiver : s->receiver_count;
+        scene->meshes[i].info.receiver_count = end - s->meshes[i].first_receiver;
+    }
     /* Scene extent: sun rays must leave the scene. */
     double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
     for (uint32_t i = 0; i < scene->mesh_count; i++) {

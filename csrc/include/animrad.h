@@ -171,7 +171,7 @@ ANIMRAD_API animrad_result animrad_scene_get_mesh(const animrad_scene *scene, ui
 
 typedef struct animrad_mesh_info {
     uint8_t is_static;              /* traced once for all frames */
-    uint32_t receiver_count;        /* receivers after grouping corners */
+    uint32_t receiver_count;        /* receivers after grouping corners (0 until the first solve) */
     uint32_t degenerate_triangles;  /* kept out of the solve */
     uint32_t clamped_reflectances;  /* face values clamped to ANIMRAD_MAX_REFLECTANCE */
 } animrad_mesh_info;
