@@ -111,6 +111,7 @@ struct solver {
     double *rho_average;      /* frames * 3 */
     double *partial;          /* chunks * frames * 4: residual reduction */
     double *contrib;          /* receiver_count * frames: form factor times visibility */
+    bool *receiver_uniform;   /* receiver_count: the same contribution in every active frame */
     uint32_t *active_frames;  /* frames shot in this step */
     uint64_t *frame_mask;     /* the same as a mask */
     double *shot_radiance;    /* frames * 3 */
@@ -196,6 +197,7 @@ void solver_destroy(solver *s)
     free(s->rho_average);
     free(s->partial);
     free(s->contrib);
+    free(s->receiver_uniform);
     free(s->active_frames);
     free(s->frame_mask);
     free(s->shot_radiance);
@@ -608,6 +610,7 @@ static bool reset_state(const animrad_scene *scene, solver *s)
     ALLOCATE(rho_average, frames * 3)
     ALLOCATE(partial, (chunks ? chunks : 1) * frames * 4)
     ALLOCATE(contrib, (size_t)s->receiver_count * frames)
+    ALLOCATE(receiver_uniform, s->receiver_count)
     ALLOCATE(active_frames, frames)
     ALLOCATE(frame_mask, (frames + 63) / 64)
     ALLOCATE(shot_radiance, frames * 3)
@@ -948,66 +951,93 @@ static inline double face_power(const double *dl, double area)
     return (fabs(dl[0]) + fabs(dl[1]) + fabs(dl[2])) * area;
 }
 
+/* A face's gain from the shot in active frame j: the corner-area-weighted contributions of its
+ * corners' receivers (area times the face's average of F * visibility). */
+static double face_incoming(const solver *s, const mesh *m, const mesh_solver *ms, const face_ref *fr, uint32_t frame,
+                            uint32_t n, uint32_t j)
+{
+    size_t corner_base = (size_t)(ms->geo_frames > 1 ? frame : 0) * m->desc.corner_count;
+    double incoming = 0;
+    for (uint32_t k = 0; k < fr->corner_count; k++) {
+        uint32_t c = s->face_corners[fr->first_corner + k];
+        uint32_t r = ms->corner_receiver[c];
+        if (r != ANIMRAD_NO_RECEIVER)
+            incoming += ms->corner_area[corner_base + c] * s->contrib[(size_t)r * n + j];
+    }
+    return incoming;
+}
+
 /* Transfers the shot: receivers gather, faces gain reflected unshot radiance, and the residual
- * reduction is refreshed for the active frames. */
+ * reduction and the faces' largest powers are refreshed for the active frames. monotone says that
+ * no unshot value of a face other than the shooter decreased (no overshooting), so its largest
+ * power over frames can only have grown in the active frames. */
 static void transfer(const animrad_scene *scene, solver *s, const shot *sh, const double *scale, uint32_t threads,
-                     bool update_max_power)
+                     bool update_max_power, bool monotone)
 {
     uint32_t n = sh->active_count, frames = s->frames;
 #pragma omp parallel for schedule(static) num_threads(threads) if (s->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < s->receiver_count; r++) {
         const double *contrib = s->contrib + (size_t)r * n;
+        bool uniform = true;
         for (uint32_t j = 0; j < n; j++) {
+            uniform = uniform && contrib[j] == contrib[0];
             if (!(contrib[j] > 0))
                 continue;
             double *g = s->gathered + ((size_t)r * frames + s->active_frames[j]) * 3;
             for (int c = 0; c < 3; c++)
                 g[c] += scale[j] * contrib[j] * sh->radiance[3 * j + c];
         }
+        s->receiver_uniform[r] = uniform;
     }
     uint32_t chunks = (s->face_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (s->face_count >= PARALLEL_MINIMUM)
     for (uint32_t chunk = 0; chunk < chunks; chunk++) {
         uint64_t chunk_end = ((uint64_t)chunk + 1) * REDUCTION_CHUNK;
         uint32_t end = chunk_end < s->face_count ? (uint32_t)chunk_end : s->face_count;
-        for (uint32_t j = 0; j < n; j++) {
-            uint32_t frame = s->active_frames[j];
-            double *partial = s->partial + ((size_t)chunk * frames + frame) * 4;
-            memset(partial, 0, 4 * sizeof *partial);
-            for (uint32_t face = chunk * REDUCTION_CHUNK; face < end; face++) {
-                const face_ref *fr = &s->faces[face];
-                const mesh *m = &scene->meshes[fr->mesh];
-                const mesh_solver *ms = &s->meshes[fr->mesh];
+        for (uint32_t j = 0; j < n; j++)
+            memset(s->partial + ((size_t)chunk * frames + s->active_frames[j]) * 4, 0, 4 * sizeof(double));
+        for (uint32_t face = chunk * REDUCTION_CHUNK; face < end; face++) {
+            const face_ref *fr = &s->faces[face];
+            const mesh *m = &scene->meshes[fr->mesh];
+            const mesh_solver *ms = &s->meshes[fr->mesh];
+            /* Static geometry whose receivers got the same in every frame: one sum for all frames. */
+            bool same_every_frame = ms->geo_frames == 1;
+            for (uint32_t k = 0; k < fr->corner_count && same_every_frame; k++) {
+                uint32_t r = ms->corner_receiver[s->face_corners[fr->first_corner + k]];
+                same_every_frame = r == ANIMRAD_NO_RECEIVER || s->receiver_uniform[r];
+            }
+            double shared_incoming = same_every_frame ? face_incoming(s, m, ms, fr, 0, n, 0) : 0;
+            double active_max = 0;
+            for (uint32_t j = 0; j < n; j++) {
+                uint32_t frame = s->active_frames[j];
                 double area = face_area(s, scene, face, frame);
                 double *dl = s->unshot + ((size_t)face * frames + frame) * 3;
                 if (area > 0 && mesh_present(m, frame)) {
-                    size_t corner_base = (size_t)(ms->geo_frames > 1 ? frame : 0) * m->desc.corner_count;
-                    double incoming = 0;
-                    for (uint32_t k = 0; k < fr->corner_count; k++) {
-                        uint32_t c = s->face_corners[fr->first_corner + k];
-                        uint32_t r = ms->corner_receiver[c];
-                        if (r != ANIMRAD_NO_RECEIVER)
-                            incoming += ms->corner_area[corner_base + c] * s->contrib[(size_t)r * n + j];
-                    }
+                    double incoming = same_every_frame ? shared_incoming : face_incoming(s, m, ms, fr, frame, n, j);
                     if (incoming > 0) {
                         const float *rho = mesh_reflectance(m, frame) + 3 * (size_t)fr->local;
                         for (int c = 0; c < 3; c++)
                             dl[c] += rho[c] * scale[j] * (incoming / area) * sh->radiance[3 * j + c];
                     }
                 }
-                partial[0] += face_power(dl, area);
+                double power = face_power(dl, area);
+                active_max = fmax(active_max, power);
+                double *partial = s->partial + ((size_t)chunk * frames + frame) * 4;
+                partial[0] += power;
                 for (int c = 0; c < 3; c++)
                     partial[1 + c] += dl[c] * area;
             }
-        }
-        if (update_max_power) {
-            for (uint32_t face = chunk * REDUCTION_CHUNK; face < end; face++) {
-                double largest = 0;
-                for (uint32_t f = 0; f < frames; f++)
-                    largest = fmax(largest, face_power(s->unshot + ((size_t)face * frames + f) * 3,
-                                                       face_area(s, scene, face, f)));
-                s->max_power[face] = largest;
+            if (!update_max_power)
+                continue;
+            if (monotone && face != sh->face) {
+                s->max_power[face] = fmax(s->max_power[face], active_max);
+                continue;
             }
+            double largest = 0;
+            for (uint32_t f = 0; f < frames; f++)
+                largest = fmax(largest, face_power(s->unshot + ((size_t)face * frames + f) * 3,
+                                                   face_area(s, scene, face, f)));
+            s->max_power[face] = largest;
         }
     }
     for (uint32_t j = 0; j < n; j++) {
@@ -1066,7 +1096,8 @@ static void run_shot(solve_run *run, shot *sh)
     visibility_pass(s, sh, run->threads, run->thread_count);
     double t2 = now_seconds();
     bound_energy(run->scene, s, sh, s->scale);
-    transfer(run->scene, s, sh, s->scale, run->thread_count, run->options.mode == ANIMRAD_MODE_SIMULTANEOUS);
+    transfer(run->scene, s, sh, s->scale, run->thread_count, run->options.mode == ANIMRAD_MODE_SIMULTANEOUS,
+             !run->options.overshoot);
     double t3 = now_seconds();
     stats->seconds_form_factors += t1 - t0;
     stats->seconds_visibility += t2 - t1;
@@ -1140,7 +1171,7 @@ static void refresh_residuals(solve_run *run)
     for (uint32_t f = 0; f < s->frames; f++)
         s->scale[f] = 1;
     shot sh = {.face = UINT32_MAX, .active_count = s->frames, .radiance = s->shot_radiance};
-    transfer(run->scene, s, &sh, s->scale, run->thread_count, true);
+    transfer(run->scene, s, &sh, s->scale, run->thread_count, true, false);
 }
 
 static double relative_residual(const solver *s, uint32_t frame)
