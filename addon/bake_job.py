@@ -1,0 +1,165 @@
+"""Export -> solve -> write-back, usable from the operator and from bake.py (touches bpy).
+
+The three phases are separate so the operator can run solve() on a worker thread: export() and
+write_back() must run on Blender's main thread, solve() touches only the native scene.
+"""
+import threading
+import time
+from dataclasses import asdict, dataclass, field
+from typing import List, Optional
+
+import bpy
+import numpy as np
+
+from . import export, native, writeback
+from .scene_data import BakeError, SceneData
+
+
+@dataclass
+class BakeSettings:
+    frame_start: int
+    frame_end: int
+    tolerance: float = 3e-3
+    max_shots: int = 0
+    samples: int = 16
+    mode: str = 'SIMULTANEOUS'
+    threads: int = 0
+    ambient: bool = False
+    setup_viewing: bool = True
+    export_scene_path: Optional[str] = None  # also write the library's scene file
+    export_only: bool = False                # stop after writing it
+
+
+def settings_from_scene(scene, **overrides) -> BakeSettings:
+    """The scene's add-on settings (scene.animrad), with keyword overrides (None values ignored)."""
+    props = scene.animrad
+    start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
+    settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
+                            samples=props.samples, mode=props.mode, threads=props.threads, ambient=props.ambient,
+                            setup_viewing=props.setup_viewing)
+    for key, value in overrides.items():
+        if value is not None:
+            if not hasattr(settings, key):
+                raise TypeError("unknown bake setting %r" % key)
+            setattr(settings, key, value)
+    return settings
+
+
+@dataclass
+class BakeReport:
+    frames: int = 0
+    shots: int = 0
+    light_shots: int = 0
+    rays: int = 0
+    residual: float = 0.0
+    receivers: int = 0
+    faces: int = 0
+    threads: int = 0
+    export_seconds: float = 0.0
+    solve_seconds: float = 0.0
+    write_seconds: float = 0.0
+    cancelled: bool = False
+    history: List[List[float]] = field(default_factory=list)   # [shot, seconds, relative residual]
+    warnings: List[str] = field(default_factory=list)
+    objects: dict = field(default_factory=dict)  # name -> {"dynamic", "static_in_library", ...}
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class BakeJob:
+    def __init__(self, context, settings: BakeSettings):
+        self.context = context
+        self.settings = settings
+        self.report = BakeReport()
+        self.progress = (0.0, 0, 1.0)  # fraction, shots, residual: written by the solve thread
+        self._cancel = threading.Event()
+        self._native: Optional[native.Scene] = None
+        self._scene_data: Optional[SceneData] = None
+        self._mesh_indices: List[int] = []
+
+    @property
+    def frames(self) -> List[int]:
+        return list(range(self.settings.frame_start, self.settings.frame_end + 1))
+
+    def export(self) -> None:
+        if self.settings.frame_end < self.settings.frame_start:
+            raise BakeError("the frame range %d..%d is empty" % (self.settings.frame_start, self.settings.frame_end))
+        started = time.perf_counter()
+        data = export.gather(self.context, self.frames)
+        scene = native.Scene(len(data.frames))
+        self._native = scene
+        self._mesh_indices = [scene.add_mesh(m.name, m.triangle_vertices, m.triangle_corners, m.triangle_faces,
+                                             m.positions, m.corner_normals, m.reflectance, m.emission, m.presence)
+                              for m in data.meshes]
+        for light in data.lights:
+            scene.add_light(light.name, light.type, light.position, light.direction, light.intensity,
+                            light.spot_angle, light.spot_blend)
+        if self.settings.export_scene_path:
+            scene.write_file(self.settings.export_scene_path)
+        self._scene_data = data
+        self.report.warnings = list(data.warnings) + scene.warnings()
+        self.report.frames = len(data.frames)
+        self._describe_meshes()
+        self.report.export_seconds = time.perf_counter() - started
+
+    def _describe_meshes(self) -> None:
+        for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
+            info = self._native.mesh_info(index)
+            self.report.objects[mesh.name] = {
+                "dynamic": mesh.is_dynamic, "static_in_library": bool(info["is_static"]),
+                "faces": mesh.face_count, "corners": mesh.corner_count, "receivers": info["receiver_count"],
+                "has_presence": mesh.presence is not None, "attributes": mesh.write_back}
+
+    def cancel(self) -> None:
+        self._cancel.set()
+
+    def _on_progress(self, fraction: float, shots: int, residual: float) -> bool:
+        self.progress = (fraction, shots, residual)
+        return self._cancel.is_set()
+
+    def solve(self) -> None:
+        """Raises native.RadiosityCancelled when cancelled."""
+        s = self.settings
+        started = time.perf_counter()
+        try:
+            self._native.solve(mode=s.mode, tolerance=s.tolerance, max_shots=s.max_shots, samples=s.samples,
+                               threads=s.threads, ambient=s.ambient, progress=self._on_progress)
+        finally:
+            self.report.solve_seconds = time.perf_counter() - started
+        stats = self._native.stats()
+        for key in ("shots", "light_shots", "rays", "residual", "receivers", "faces", "threads"):
+            setattr(self.report, key, stats[key])
+        self.report.history = self._native.history().tolist()
+        self._describe_meshes()  # receivers are known once the solve has built them
+
+    def write_back(self) -> None:
+        started = time.perf_counter()
+        frames = self._scene_data.frames
+        results = {}
+        for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
+            if mesh.write_back:
+                results[mesh.name] = np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
+        writeback.write_results(self.context.scene, frames, results)
+        if self.settings.setup_viewing:
+            writeback.setup_viewing(self.context.scene, self.context.view_layer)
+        self.report.write_seconds = time.perf_counter() - started
+
+    def close(self) -> None:
+        if self._native is not None:
+            self._native.close()
+            self._native = None
+
+
+def run_bake(context=None, **overrides) -> BakeReport:
+    """Bakes synchronously with the scene's settings and overrides (see BakeSettings)."""
+    context = context or bpy.context
+    job = BakeJob(context, settings_from_scene(context.scene, **overrides))
+    try:
+        job.export()
+        if not job.settings.export_only:
+            job.solve()
+            job.write_back()
+    finally:
+        job.close()
+    return job.report

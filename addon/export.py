@@ -1,0 +1,292 @@
+"""Gathers the evaluated scene over a frame range into SceneData (touches bpy).
+
+Every frame is evaluated through the depsgraph (modifiers, armatures, shape keys, constraints,
+parenting). Topology is read once per object; per frame only world-space coordinates, split corner
+normals, visibility and animated material values. An object is static when cheap checks show
+nothing can move it, or when its coordinates are identical in every frame it renders in.
+"""
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from . import geometry, lights
+from .materials import FALLBACK_REFLECTANCE, MaterialReader, is_animated
+from .scene_data import BakeError, MeshData, SceneData, collapse_constant
+
+GEOMETRY_TYPES = ('MESH', 'CURVE', 'SURFACE', 'FONT', 'META')
+DISPLAY_MODIFIER_NAME = "Radiosity Display"  # ours; it never changes geometry
+LAST_FRAME = 9999  # attribute names carry four digits
+
+
+def _has_animation(datablock) -> bool:
+    animation = getattr(datablock, "animation_data", None) if datablock is not None else None
+    return animation is not None and (animation.action is not None or len(animation.drivers) > 0)
+
+
+def certainly_static(obj) -> bool:
+    """True when nothing in the frame range can change the object's evaluated geometry."""
+    while obj is not None:
+        data = obj.data
+        if (_has_animation(obj) or _has_animation(data) or len(obj.constraints) > 0
+                or getattr(obj, "rigid_body", None) is not None
+                or any(m.name != DISPLAY_MODIFIER_NAME for m in obj.modifiers)
+                or _has_animation(getattr(data, "shape_keys", None))):
+            return False
+        obj = obj.parent
+    return True
+
+
+def renders(obj) -> bool:
+    """Whether the object shows in a render of the current frame (object and collection toggles)."""
+    return not obj.hide_render and any(not c.hide_render for c in obj.users_collection)
+
+
+def _ints(collection, attribute: str, count: int) -> np.ndarray:
+    values = np.empty(count, dtype=np.int32)
+    collection.foreach_get(attribute, values)
+    return values
+
+
+def _floats(collection, attribute: str, count: int) -> np.ndarray:
+    values = np.empty(count, dtype=np.float32)
+    collection.foreach_get(attribute, values)
+    return values
+
+
+def _corner_normals(mesh) -> np.ndarray:
+    count = len(mesh.loops) * 3
+    if hasattr(mesh, "corner_normals"):  # Blender 4.1+
+        return _floats(mesh.corner_normals, "vector", count).reshape(-1, 3)
+    mesh.calc_normals_split()
+    return _floats(mesh.loops, "normal", count).reshape(-1, 3)
+
+
+class _MeshTrack:
+    """One geometry object's data over the frame range."""
+
+    def __init__(self, obj, frame_count: int):
+        self.obj = obj
+        self.name = obj.name
+        self.static = certainly_static(obj)
+        self.present = np.zeros(frame_count, dtype=np.uint8)
+        self.positions: List[Optional[np.ndarray]] = [None] * frame_count
+        self.normals: List[Optional[np.ndarray]] = [None] * frame_count
+        self.slot_surfaces: List[Optional[np.ndarray]] = [None] * frame_count  # (S, 2, 3)
+        self.topology = None
+        self.flipped = False
+        self.slots = []
+        self.empty = False
+
+    def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
+        """Reads the evaluated object in a frame it renders in."""
+        self.present[frame_index] = 1
+        if self.empty:
+            return
+        if self.topology is not None:
+            self.slot_surfaces[frame_index] = surfaces(self.name, self.slots, frame)
+            if self.static:
+                return
+        mesh = evaluated_obj.to_mesh()
+        try:
+            self._read(mesh, evaluated_obj, frame_index, frame, surfaces)
+        finally:
+            evaluated_obj.to_mesh_clear()
+
+    def _read(self, mesh, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
+        matrix = np.array(evaluated_obj.matrix_world, dtype=np.float64)
+        loop_vertices = _ints(mesh.loops, "vertex_index", len(mesh.loops))
+        if self.topology is None:
+            self._read_topology(mesh, evaluated_obj, matrix, loop_vertices)
+            self.slot_surfaces[frame_index] = surfaces(self.name, self.slots, frame)
+            if self.empty:
+                return
+        elif (len(mesh.vertices) != self.vertex_count or not np.array_equal(loop_vertices, self.loop_vertices)):
+            raise BakeError("object '%s': its topology changes over the frame range (frame %d has %d vertices "
+                            "and %d face corners instead of %d and %d); apply the modifier that changes it or "
+                            "bake the animation to shape keys"
+                            % (self.name, frame, len(mesh.vertices), len(loop_vertices), self.vertex_count,
+                               len(self.loop_vertices)))
+        if geometry.flips_winding(matrix) != self.flipped:
+            raise BakeError("object '%s': its scale changes sign over the frame range; keep it mirrored or "
+                            "unmirrored throughout" % self.name)
+        positions = _floats(mesh.vertices, "co", len(mesh.vertices) * 3).reshape(-1, 3)
+        self.positions[frame_index] = geometry.transform_points(matrix, positions)
+        self.normals[frame_index] = geometry.transform_normals(matrix, _corner_normals(mesh))
+
+    def _read_topology(self, mesh, evaluated_obj, matrix: np.ndarray, loop_vertices: np.ndarray) -> None:
+        self.vertex_count = len(mesh.vertices)
+        self.loop_vertices = loop_vertices
+        self.flipped = geometry.flips_winding(matrix)
+        mesh.calc_loop_triangles()
+        triangle_count = len(mesh.loop_triangles)
+        self.slots = [slot.material.original if slot.material else None for slot in evaluated_obj.material_slots]
+        if triangle_count == 0:
+            self.empty = True
+            self.topology = {}
+            return
+        order = [0, 2, 1] if self.flipped else [0, 1, 2]  # keep the geometric normal on the normals' side
+        face_material = _ints(mesh.polygons, "material_index", len(mesh.polygons))
+        self.topology = {
+            "triangle_vertices": _ints(mesh.loop_triangles, "vertices", triangle_count * 3).reshape(-1, 3)[:, order],
+            "triangle_corners": _ints(mesh.loop_triangles, "loops", triangle_count * 3).reshape(-1, 3)[:, order],
+            "triangle_faces": _ints(mesh.loop_triangles, "polygon_index", triangle_count),
+            "face_slot": np.clip(face_material, 0, max(len(self.slots) - 1, 0)),
+        }
+        self.corner_count = len(mesh.loops)
+        if self.obj.type == 'MESH' and len(self.obj.data.loops) != self.corner_count:
+            raise BakeError("object '%s': its modifiers change the number of face corners (%d in the mesh, %d "
+                            "evaluated); the bake is stored per face corner of the mesh, so apply those "
+                            "modifiers first (Object > Apply)" % (self.name, len(self.obj.data.loops),
+                                                                 self.corner_count))
+
+    def finish(self) -> Optional[MeshData]:
+        if not self.present.any() or self.empty or self.topology is None:
+            return None
+        present_frames = np.flatnonzero(self.present)
+        if self.static:
+            positions, normals = self.positions[present_frames[0]], self.normals[present_frames[0]]
+        else:
+            positions = collapse_constant(self._filled(self.positions), self.present)
+            normals = collapse_constant(self._filled(self.normals), self.present) if positions.ndim == 2 \
+                else self._filled(self.normals)
+            if normals.ndim != positions.ndim:
+                normals = self._filled(self.normals)
+        surfaces = collapse_constant(self._filled(self.slot_surfaces), self.present)  # (S, 2, 3) or (F, S, 2, 3)
+        per_face = np.take(surfaces, self.topology["face_slot"], axis=-3)
+        reflectance = np.ascontiguousarray(per_face[..., 0, :])
+        emission = np.ascontiguousarray(per_face[..., 1, :])
+        return MeshData(name=self.name,
+                        triangle_vertices=self.topology["triangle_vertices"].astype(np.uint32),
+                        triangle_corners=self.topology["triangle_corners"].astype(np.uint32),
+                        triangle_faces=self.topology["triangle_faces"].astype(np.uint32),
+                        positions=positions, corner_normals=normals, reflectance=reflectance,
+                        emission=emission if emission.any() else None,
+                        presence=None if self.present.all() else self.present.copy(),
+                        write_back=self.obj.type == 'MESH')
+
+    def _filled(self, per_frame: List[Optional[np.ndarray]]) -> np.ndarray:
+        """Stacks per-frame arrays; absent frames repeat the nearest earlier (else later) present frame.
+        The library ignores an absent mesh, so these values are never used."""
+        present_frames = np.flatnonzero(self.present)
+        source = np.maximum.accumulate(np.where(self.present.astype(bool), np.arange(len(self.present)), -1))
+        source[source < 0] = present_frames[0]
+        return np.stack([per_frame[i] for i in source])
+
+
+class _SurfaceCache:
+    """(S, 2, 3) reflectance/emission per material slot; animated materials read once per frame."""
+
+    def __init__(self, reader: MaterialReader, scene_data: SceneData):
+        self._reader = reader
+        self._scene_data = scene_data
+        self._static: Dict[str, np.ndarray] = {}
+        self._frame = None
+        self._animated: Dict[str, np.ndarray] = {}
+        self.depsgraph = None
+
+    def _surface(self, material, frame: int) -> np.ndarray:
+        key = material.name_full
+        if not is_animated(material):
+            cache = self._static
+        else:
+            if self._frame != frame:
+                self._frame, self._animated = frame, {}
+            cache = self._animated
+        if key not in cache:
+            evaluated = material.evaluated_get(self.depsgraph)
+            cache[key] = np.stack(self._reader.surface(evaluated)).astype(np.float32)
+        return cache[key]
+
+    def __call__(self, object_name: str, slots, frame: int) -> np.ndarray:
+        if not slots or None in slots:
+            self._scene_data.warn("object '%s' has %s; those faces are diffuse gray %.1f"
+                                  % (object_name, "an empty material slot" if slots else "no material",
+                                     FALLBACK_REFLECTANCE))
+        fallback = np.stack(self._reader.surface(None))
+        return np.stack([self._surface(m, frame) if m is not None else fallback
+                         for m in slots or [None]]).astype(np.float32)
+
+
+def _warn_about_world(scene, scene_data: SceneData) -> None:
+    world = scene.world
+    if world is None or not world.use_nodes or world.node_tree is None:
+        return
+    for node in world.node_tree.nodes:
+        if node.bl_idname == 'ShaderNodeBackground' and node.inputs["Strength"].default_value > 0 \
+                and (node.inputs["Color"].is_linked or any(node.inputs["Color"].default_value[:3])):
+            scene_data.warn("the world's light is not part of the bake (only meshes and lights are)")
+            return
+
+
+def _check_write_targets(tracks: List[_MeshTrack], meshes: List[MeshData]) -> None:
+    """Results are stored in the mesh data: each baked mesh needs its own, editable data."""
+    exported = {m.name for m in meshes if m.write_back}
+    users: Dict[str, List[str]] = {}
+    for track in tracks:
+        if track.name in exported:
+            if track.obj.data.library is not None:
+                raise BakeError("object '%s': its mesh '%s' is linked from a library and cannot store the bake; "
+                                "make it local (Object > Relations > Make Local)" % (track.name, track.obj.data.name))
+            users.setdefault(track.obj.data.name_full, []).append(track.name)
+    for mesh_name, objects in users.items():
+        if len(objects) > 1:
+            raise BakeError("objects %s share the mesh '%s', but the bake differs per object and is stored in "
+                            "the mesh; give each its own (Object > Relations > Make Single User > Object & Data)"
+                            % (", ".join("'%s'" % o for o in sorted(objects)), mesh_name))
+
+
+def gather(context, frames: List[int]) -> SceneData:
+    """Evaluates every frame (restoring the current frame afterwards) and returns the scene data."""
+    scene, view_layer = context.scene, context.view_layer
+    if not frames or frames[0] < 0 or frames[-1] > LAST_FRAME:
+        raise BakeError("the frame range must lie within 0..%d (attribute names have four digits)" % LAST_FRAME)
+    scene_data = SceneData(frames=list(frames))
+    surfaces = _SurfaceCache(MaterialReader(scene_data.warn), scene_data)
+    view_layer.update()  # objects linked since the last update are not listed before it
+    objects = list(view_layer.objects)
+    tracks = [_MeshTrack(o, len(frames)) for o in objects if o.type in GEOMETRY_TYPES]
+    light_tracks = [lights.LightTrack(o) for o in objects if lights.is_exported_light(o)]
+    light_objects = [o for o in objects if lights.is_exported_light(o)]
+    for obj in objects:
+        if obj.is_instancer:
+            scene_data.warn("object '%s' instances other objects; instances are not part of the bake "
+                            "(Object > Apply > Make Instances Real)" % obj.name)
+    saved_frame, saved_subframe = scene.frame_current, scene.frame_subframe
+    try:
+        for frame_index, frame in enumerate(frames):
+            scene.frame_set(frame)
+            depsgraph = context.evaluated_depsgraph_get()
+            surfaces.depsgraph = depsgraph
+            for track in tracks:
+                if not renders(track.obj):
+                    continue
+                evaluated = track.obj.evaluated_get(depsgraph)
+                if not evaluated.is_evaluated:
+                    scene_data.warn("object '%s' renders but is disabled in viewports, so it is left out of "
+                                    "the bake in those frames; enable it in viewports" % track.name)
+                    continue
+                track.sample(evaluated, frame_index, frame, surfaces)
+            for track, obj in zip(light_tracks, light_objects):
+                track.sample(obj.evaluated_get(depsgraph), renders(obj))
+    finally:
+        scene.frame_set(saved_frame, subframe=saved_subframe)
+    for track in tracks:
+        mesh = track.finish()
+        if mesh is not None:
+            scene_data.meshes.append(mesh)
+            if not mesh.write_back:
+                scene_data.warn("object '%s' is a %s: it takes part in the bake but gets no attributes "
+                                "(convert it to a mesh to keep its result)" % (track.name, track.obj.type.lower()))
+        elif track.empty:
+            scene_data.warn("object '%s' has no faces and is left out of the bake" % track.name)
+    _check_write_targets(tracks, scene_data.meshes)
+    for track in light_tracks:
+        light = track.finish()
+        if isinstance(light, MeshData):
+            scene_data.meshes.append(light)
+        elif light is not None:
+            scene_data.lights.append(light)
+    _warn_about_world(scene, scene_data)
+    if not any(m.write_back for m in scene_data.meshes):
+        raise BakeError("nothing to bake: no mesh object renders in frames %d..%d" % (frames[0], frames[-1]))
+    return scene_data

@@ -1,0 +1,128 @@
+"""Per-material diffuse reflectance and emitted radiance from Cycles-style node trees (touches bpy).
+
+Supported: Principled BSDF (Base Color; Emission x Emission Strength), Diffuse BSDF, Emission,
+Add Shader, Mix Shader; color inputs given as values, RGB nodes or image textures (the image's
+average color). Anything else falls back to a diffuse gray of FALLBACK_REFLECTANCE with a warning
+naming the material. Values animated by keyframes or drivers are read from the evaluated material,
+so the caller samples animated materials once per frame.
+"""
+from typing import Callable, Dict, Tuple
+
+import numpy as np
+
+FALLBACK_REFLECTANCE = 0.8
+_GRAY = np.full(3, FALLBACK_REFLECTANCE, dtype=np.float32)
+_BLACK = np.zeros(3, dtype=np.float32)
+
+Surface = Tuple[np.ndarray, np.ndarray]  # (reflectance RGB, emitted radiance RGB)
+
+
+def is_animated(material) -> bool:
+    """Whether keyframes or drivers can change the material over the frame range."""
+    for datablock in (material, material.node_tree):
+        animation = getattr(datablock, "animation_data", None)
+        if animation is not None and (animation.action is not None or len(animation.drivers) > 0):
+            return True
+    return False
+
+
+def _srgb_to_linear(values: np.ndarray) -> np.ndarray:
+    return np.where(values <= 0.04045, values / 12.92, ((values + 0.055) / 1.055) ** 2.4)
+
+
+class MaterialReader:
+    """Reads surfaces; warn(message) is called once per problem (the caller deduplicates)."""
+
+    def __init__(self, warn: Callable[[str], None]):
+        self._warn = warn
+        self._image_averages: Dict[str, np.ndarray] = {}
+
+    def surface(self, material) -> Surface:
+        """The (reflectance, emission) of an evaluated material, or the fallback for None."""
+        if material is None:
+            return _GRAY, _BLACK
+        if not material.use_nodes or material.node_tree is None:
+            return np.array(material.diffuse_color[:3], dtype=np.float32), _BLACK
+        output = material.node_tree.get_output_node('CYCLES')
+        if output is None:
+            self._warn("material '%s' has no Material Output node; it reads black" % material.name)
+            return _BLACK, _BLACK
+        return self._shader(material, output.inputs["Surface"])
+
+    def _linked_node(self, socket):
+        """The node feeding an input socket through reroutes, or None when unlinked."""
+        while socket.is_linked:
+            link = socket.links[0]
+            if link.is_muted or not link.is_valid:
+                return None
+            node = link.from_node
+            if node.bl_idname != 'NodeReroute':
+                return node
+            socket = node.inputs[0]
+        return None
+
+    def _unsupported(self, material, node, what: str):
+        self._warn("material '%s': %s '%s' (%s) is not supported; using the fallback"
+                   % (material.name, what, node.name, node.bl_idname))
+
+    def _shader(self, material, socket) -> Surface:
+        node = self._linked_node(socket)
+        if node is None:
+            return _BLACK, _BLACK  # an unlinked shader renders black in Cycles
+        kind = node.bl_idname
+        if kind == 'ShaderNodeBsdfPrincipled':
+            emission_input = node.inputs.get("Emission Color") or node.inputs["Emission"]  # 4.0 renamed it
+            emission = self._color(material, emission_input) * self._value(material, node.inputs["Emission Strength"], 1.0)
+            return self._color(material, node.inputs["Base Color"]), emission
+        if kind == 'ShaderNodeBsdfDiffuse':
+            return self._color(material, node.inputs["Color"]), _BLACK
+        if kind == 'ShaderNodeEmission':
+            return _BLACK, self._color(material, node.inputs["Color"]) * self._value(material, node.inputs["Strength"], 1.0)
+        if kind == 'ShaderNodeAddShader':
+            (r0, e0), (r1, e1) = self._shader(material, node.inputs[0]), self._shader(material, node.inputs[1])
+            return r0 + r1, e0 + e1
+        if kind == 'ShaderNodeMixShader':
+            factor = float(np.clip(self._value(material, node.inputs[0], 0.5), 0.0, 1.0))
+            (r0, e0), (r1, e1) = self._shader(material, node.inputs[1]), self._shader(material, node.inputs[2])
+            return (1 - factor) * r0 + factor * r1, (1 - factor) * e0 + factor * e1
+        self._unsupported(material, node, "shader")
+        return _GRAY, _BLACK
+
+    def _value(self, material, socket, fallback: float) -> float:
+        node = self._linked_node(socket)
+        if node is None:
+            return float(socket.default_value)
+        if node.bl_idname == 'ShaderNodeValue':
+            return float(node.outputs[0].default_value)
+        self._unsupported(material, node, "input")
+        return fallback
+
+    def _color(self, material, socket) -> np.ndarray:
+        node = self._linked_node(socket)
+        if node is None:
+            return np.array(socket.default_value[:3], dtype=np.float32)
+        if node.bl_idname == 'ShaderNodeRGB':
+            return np.array(node.outputs[0].default_value[:3], dtype=np.float32)
+        if node.bl_idname == 'ShaderNodeTexImage' and node.image is not None:
+            average = self._image_average(node.image)
+            if average is not None:
+                self._warn("material '%s': image texture '%s' approximated by its average color"
+                           % (material.name, node.image.name))
+                return average
+        self._unsupported(material, node, "input")
+        return _GRAY
+
+    def _image_average(self, image):
+        key = image.name_full
+        if key not in self._image_averages:
+            count = len(image.pixels)  # loads the image; 0 when its file is missing
+            if count == 0 or image.channels == 0:
+                return None
+            pixels = np.empty(count, dtype=np.float32)
+            image.pixels.foreach_get(pixels)
+            rgb = pixels.reshape(-1, image.channels)[:, :3] if image.channels >= 3 \
+                else np.repeat(pixels.reshape(-1, image.channels)[:, :1], 3, axis=1)
+            if not image.is_float and image.colorspace_settings.name == 'sRGB':
+                rgb = _srgb_to_linear(rgb)
+            self._image_averages[key] = rgb.mean(axis=0).astype(np.float32)
+        return self._image_averages[key]

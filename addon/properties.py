@@ -1,0 +1,60 @@
+"""Bake settings stored on the scene as scene.animrad."""
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+
+# preset -> (tolerance, samples per shooter)
+QUALITY_PRESETS = {
+    'DRAFT': (1e-2, 8),
+    'MEDIUM': (3e-3, 16),
+    'FINAL': (1e-3, 32),
+}
+
+
+def _apply_quality(settings, _context):
+    settings.tolerance, settings.samples = QUALITY_PRESETS[settings.quality]
+
+
+class RadiositySceneSettings(bpy.types.PropertyGroup):
+    use_scene_range: BoolProperty(
+        name="Scene Frame Range", default=True,
+        description="Bake the scene's frame range instead of the range below")
+    frame_start: IntProperty(name="Start", default=1, min=0, max=9999, description="First frame to bake")
+    frame_end: IntProperty(name="End", default=250, min=0, max=9999, description="Last frame to bake")
+    quality: EnumProperty(
+        name="Quality", default='MEDIUM', update=_apply_quality,
+        description="Sets the tolerance and the samples per shooter",
+        items=[('DRAFT', "Draft", "Tolerance 1%, 8 samples"),
+               ('MEDIUM', "Medium", "Tolerance 0.3%, 16 samples"),
+               ('FINAL', "Final", "Tolerance 0.1%, 32 samples")])
+    tolerance: FloatProperty(
+        name="Tolerance", default=QUALITY_PRESETS['MEDIUM'][0], min=0.0, max=1.0, precision=4, step=0.01,
+        description="Stop when, in every frame, the unshot power is at most this fraction of the initial power")
+    max_shots: IntProperty(
+        name="Max Shots", default=0, min=0,
+        description="Stop after this many shots (per frame in per-frame mode); 0 means no limit")
+    samples: IntProperty(
+        name="Samples", default=QUALITY_PRESETS['MEDIUM'][1], min=1, max=1024,
+        description="Visibility rays per receiver and shooter")
+    mode: EnumProperty(
+        name="Mode", default='SIMULTANEOUS',
+        items=[('SIMULTANEOUS', "Simultaneous", "One shooter order for all frames: no flicker"),
+               ('PER_FRAME', "Per Frame", "Each frame solved on its own (comparison baseline)")])
+    threads: IntProperty(name="Threads", default=0, min=0, max=1024, description="Worker threads; 0 uses all cores")
+    ambient: BoolProperty(
+        name="Ambient Term", default=False,
+        description="Add an estimate of the light not yet shot to the results")
+    setup_viewing: BoolProperty(
+        name="Set Up Viewing", default=True,
+        description="After baking, show the bake in Solid viewports and render it as emission "
+                    "(material override, Standard view transform)")
+
+
+classes = (RadiositySceneSettings,)
+
+
+def register():
+    bpy.types.Scene.animrad = bpy.props.PointerProperty(type=RadiositySceneSettings)
+
+
+def unregister():
+    del bpy.types.Scene.animrad

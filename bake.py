@@ -1,0 +1,116 @@
+"""Headless bake: blender -b scene.blend -P bake.py -- [options]   (--help lists them)
+
+Registers the add-on straight from this repository (addon/ as package animated_radiosity), bakes
+the open file and saves it: in place (Blender keeps its .blend1 backup) or to --output.
+Exit status 0 on success, 1 with a one-line "error: ..." on failure.
+"""
+import argparse
+import importlib.util
+import json
+import os
+import sys
+import time
+
+import bpy
+
+REPOSITORY = os.path.dirname(os.path.abspath(__file__))
+PACKAGE = "animated_radiosity"
+
+
+def parse_arguments(argv):
+    parser = argparse.ArgumentParser(
+        prog="blender -b scene.blend -P bake.py --",
+        description="Bake animated radiosity into per-frame color attributes (radiosity_NNNN).")
+    parser.add_argument("--output", metavar="OUT.blend", help="save here; the input file is never written")
+    parser.add_argument("--frames", metavar="A:B", help="frame range, inclusive (default: the scene's)")
+    parser.add_argument("--tolerance", type=float, metavar="T", help="stop when unshot power <= T of the initial")
+    parser.add_argument("--max-shots", type=int, metavar="N", help="stop after N shots")
+    parser.add_argument("--samples", type=int, metavar="K", help="visibility rays per receiver and shooter")
+    parser.add_argument("--mode", choices=("simultaneous", "per-frame"), help="solver mode")
+    parser.add_argument("--threads", type=int, metavar="N", help="worker threads (0: all cores)")
+    parser.add_argument("--ambient", action="store_true", default=None, help="add the ambient term")
+    parser.add_argument("--stats", metavar="FILE.json", help="write timings, shot counts and the history")
+    parser.add_argument("--export-scene", metavar="FILE", help="also write the scene file for the animrad CLI")
+    parser.add_argument("--export-only", action="store_true", help="with --export-scene: do not bake or save")
+    parser.add_argument("--no-viewing", action="store_true", help="do not set up viewport and render display")
+    arguments = parser.parse_args(argv)
+    if arguments.export_only and not arguments.export_scene:
+        parser.error("--export-only needs --export-scene")
+    return arguments
+
+
+def frame_range(text):
+    try:
+        start, end = (int(part) for part in text.split(":"))
+    except ValueError:
+        raise SystemExit("error: --frames takes A:B (two integers), not %r" % text) from None
+    return start, end
+
+
+def load_addon():
+    """Imports addon/ as the package animated_radiosity (so its relative imports work) and registers it."""
+    import addon_utils
+    if PACKAGE in bpy.context.preferences.addons:  # an installed copy would clash with this one
+        addon_utils.disable(PACKAGE)
+    addon_dir = os.path.join(REPOSITORY, "addon")
+    spec = importlib.util.spec_from_file_location(PACKAGE, os.path.join(addon_dir, "__init__.py"),
+                                                  submodule_search_locations=[addon_dir])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[PACKAGE] = module
+    spec.loader.exec_module(module)
+    module.register()
+    return module
+
+
+def save(output):
+    if output is None:
+        bpy.ops.wm.save_mainfile()  # Blender writes a temporary file, renames it and keeps .blend1
+        return
+    output = os.path.abspath(output)
+    temporary = os.path.join(os.path.dirname(output), ".%s.%d.tmp.blend" % (os.path.basename(output), os.getpid()))
+    try:
+        bpy.ops.wm.save_as_mainfile(filepath=temporary, copy=True)
+        os.replace(temporary, output)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+
+
+def main(argv):
+    arguments = parse_arguments(argv)
+    if not bpy.data.filepath:
+        raise SystemExit("error: open a saved .blend file: blender -b scene.blend -P bake.py -- ...")
+    addon = load_addon()
+    overrides = {
+        "tolerance": arguments.tolerance, "max_shots": arguments.max_shots, "samples": arguments.samples,
+        "mode": arguments.mode.upper().replace("-", "_") if arguments.mode else None,
+        "threads": arguments.threads, "ambient": arguments.ambient,
+        "export_scene_path": os.path.abspath(arguments.export_scene) if arguments.export_scene else None,
+        "export_only": arguments.export_only, "setup_viewing": False if arguments.no_viewing else None,
+    }
+    if arguments.frames:
+        overrides["frame_start"], overrides["frame_end"] = frame_range(arguments.frames)
+    try:
+        report = addon.bake_job.run_bake(bpy.context, **overrides)
+        for message in report.warnings:
+            print("warning: %s" % message, file=sys.stderr)
+        if not arguments.export_only:
+            started = time.perf_counter()
+            save(arguments.output)
+            report.write_seconds += time.perf_counter() - started
+    except addon.scene_data.BakeError as error:
+        raise SystemExit("error: %s" % error) from None
+    except (OSError, RuntimeError) as error:  # RuntimeError: a Blender operator failed (e.g. cannot save)
+        raise SystemExit("error: %s" % str(error).strip().replace("\n", " ")) from None
+    if arguments.stats:
+        with open(arguments.stats, "w", encoding="utf-8") as stats_file:
+            json.dump(report.to_dict(), stats_file)
+    if not arguments.export_only:
+        print("baked %d frames: %d shots, %d rays, residual %.3g; export %.2f s, solve %.2f s, write %.2f s"
+              % (report.frames, report.shots, report.rays, report.residual, report.export_seconds,
+                 report.solve_seconds, report.write_seconds))
+
+
+# Blender passes the arguments after "--" through untouched; SystemExit ends Blender with its status
+# (a message string: printed to stderr, status 1).
+main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])

@@ -1,0 +1,74 @@
+"""Runs Blender headless for the tests: inspection scripts, the repository's bake.py, renders.
+
+Every run is `blender -b --factory-startup --python-exit-code 1 [FILE] -P SCRIPT -- ARGS`, so user
+preferences and installed add-ons never leak in. The environment is inherited: ANIMRAD_LIBRARY,
+when set, tells the add-on which libanimrad to load (otherwise it finds build/libanimrad.so).
+Inspection scripts print one line `RESULT {json}` that run_script() parses.
+"""
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+FIXTURES = REPO / "blend_fixtures"
+SCRIPTS = Path(__file__).resolve().parent / "scripts"
+BAKE_SCRIPT = REPO / "bake.py"
+BLENDER = os.environ.get("BLENDER", "blender")
+TIMEOUT_SECONDS = 900
+RESULT_PREFIX = "RESULT "
+# Bake options for checks that do not depend on convergence (keeps the suite fast), and for the
+# moving emitter, whose mirror-symmetry check needs a closer answer.
+DRAFT = ("--tolerance", "0.05", "--samples", "8")
+MOVING_EMITTER = ("--tolerance", "0.01", "--samples", "8")
+
+
+def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS):
+    """Runs Blender in the background and returns the CompletedProcess (text output, not checked)."""
+    command = [BLENDER, "-b", "--factory-startup", "--python-exit-code", "1"]
+    if blend is not None:
+        command.append(str(blend))
+    command.extend(str(argument) for argument in arguments)
+    return subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+
+
+def describe(process):
+    """The command and its output, for assertion messages."""
+    return (f"command: {' '.join(process.args)}\nexit status: {process.returncode}\n"
+            f"--- stdout ---\n{process.stdout[-6000:]}\n--- stderr ---\n{process.stderr[-6000:]}")
+
+
+def check(process):
+    assert process.returncode == 0, describe(process)
+    return process
+
+
+def run_script(script, *arguments, blend=None):
+    """Runs tests/blender/scripts/<script>.py inside Blender and returns its RESULT json."""
+    process = check(blender("-P", SCRIPTS / f"{script}.py", "--", *arguments, blend=blend))
+    results = [line[len(RESULT_PREFIX):] for line in process.stdout.splitlines()
+               if line.startswith(RESULT_PREFIX)]
+    assert len(results) == 1, f"expected one {RESULT_PREFIX!r} line\n" + describe(process)
+    return json.loads(results[0])
+
+
+def bake(blend, *arguments):
+    """Runs bake.py on blend with the given options; returns the CompletedProcess (not checked)."""
+    return blender("-P", BAKE_SCRIPT, "--", *arguments, blend=blend)
+
+
+def error_lines(process):
+    return [line for line in (process.stdout + process.stderr).splitlines() if line.startswith("error:")]
+
+
+def file_digest(path):
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def copy_fixture(name, folder):
+    """A copy of blend_fixtures/<name>.blend in folder: tests never bake the committed files."""
+    folder.mkdir(parents=True, exist_ok=True)
+    return Path(shutil.copy(FIXTURES / f"{name}.blend", folder / f"{name}.blend"))
