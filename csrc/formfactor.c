@@ -11,6 +11,7 @@
 #include "formfactor.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #define PI 3.14159265358979323846
 
@@ -31,59 +32,37 @@ static inline void cross3(const double a[3], const double b[3], double out[3])
     out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* Keeps the part of a convex polygon (given relative to the receiver) with n.x >= 0: one
- * Sutherland-Hodgman step. A triangle clipped by one plane has at most four vertices. */
-static int clip_to_hemisphere(const double (*in)[3], int count, const double n[3], double (*out)[3])
+/* Keeps the part of a polygon (given relative to the receiver) with n.x >= 0: one
+ * Sutherland-Hodgman step. A concave polygon may come out with pairs of opposite edges along the
+ * cut; their contour terms cancel. out has room for 2 * count vertices. */
+static uint32_t clip_to_hemisphere(const double *in, uint32_t count, const double n[3], double *out)
 {
-    int out_count = 0;
-    for (int i = 0; i < count; i++) {
-        const double *a = in[i], *b = in[(i + 1) % count];
+    uint32_t out_count = 0;
+    for (uint32_t i = 0; i < count; i++) {
+        const double *a = in + 3 * i, *b = in + 3 * ((i + 1) % count);
         double da = dot3(n, a), db = dot3(n, b);
         if (da >= 0) {
-            out[out_count][0] = a[0];
-            out[out_count][1] = a[1];
-            out[out_count][2] = a[2];
+            for (int k = 0; k < 3; k++)
+                out[3 * out_count + k] = a[k];
             out_count++;
         }
         if ((da >= 0) != (db >= 0)) {
             double t = da / (da - db);
             for (int k = 0; k < 3; k++)
-                out[out_count][k] = a[k] + t * (b[k] - a[k]);
+                out[3 * out_count + k] = a[k] + t * (b[k] - a[k]);
             out_count++;
         }
     }
     return out_count;
 }
 
-double ff_point_triangle(const double p[3], const double n[3], const double a[3], const double b[3],
-                         const double c[3])
+/* Lambert's contour sum over one closed loop of points relative to the receiver:
+ * sum over edges of angle(R_i, R_i+1) * n . unit(R_i x R_i+1). */
+static double contour_sum(const double *points, uint32_t count, const double n[3])
 {
-    double ab[3], ac[3], tri_normal[3], pa[3];
-    sub3(b, a, ab);
-    sub3(c, a, ac);
-    cross3(ab, ac, tri_normal);
-    double twice_area = sqrt(dot3(tri_normal, tri_normal));
-    if (!(twice_area > 0))
-        return 0;
-    /* One-sided shooter: the receiver must be strictly in front of the triangle's plane. A
-     * receiver in the plane sees it edge-on (0); the relative bound keeps that case exact. */
-    sub3(p, a, pa);
-    double height = dot3(tri_normal, pa) / twice_area;
-    if (!(height > 1e-12 * sqrt(twice_area)))
-        return 0;
-
-    double corners[3][3], clipped[4][3];
-    sub3(a, p, corners[0]);
-    sub3(b, p, corners[1]);
-    sub3(c, p, corners[2]);
-    int count = clip_to_hemisphere((const double(*)[3])corners, 3, n, clipped);
-    if (count < 3)
-        return 0;
-
-    /* F = 1/(2 pi) sum over edges of angle(R_i, R_i+1) * n . unit(R_i x R_i+1). */
     double sum = 0;
-    for (int i = 0; i < count; i++) {
-        const double *r0 = clipped[i], *r1 = clipped[(i + 1) % count];
+    for (uint32_t i = 0; i < count; i++) {
+        const double *r0 = points + 3 * i, *r1 = points + 3 * ((i + 1) % count);
         double cr[3];
         cross3(r0, r1, cr);
         double cross_length = sqrt(dot3(cr, cr));
@@ -92,8 +71,53 @@ double ff_point_triangle(const double p[3], const double n[3], const double a[3]
         double angle = atan2(cross_length, dot3(r0, r1));
         sum += angle * dot3(n, cr) / cross_length;
     }
+    return sum;
+}
+
+double ff_point_polygon(const double p[3], const double n[3], const double *points, const uint32_t *loop_sizes,
+                        uint32_t loop_count, const double plane_normal[3], double size, double *scratch)
+{
+    /* One-sided shooter: the receiver must be strictly in front of the polygon's plane. A
+     * receiver in the plane sees it edge-on (0); the relative bound keeps that case exact. */
+    double pa[3];
+    sub3(p, points, pa);
+    if (!(dot3(plane_normal, pa) > 1e-12 * size))
+        return 0;
+    double sum = 0;
+    const double *loop = points;
+    for (uint32_t l = 0; l < loop_count; l++) {
+        uint32_t count = loop_sizes[l];
+        double *relative = scratch, *clipped = scratch + 3 * (size_t)count;
+        for (uint32_t i = 0; i < count; i++)
+            sub3(loop + 3 * i, p, relative + 3 * i);
+        uint32_t kept = clip_to_hemisphere(relative, count, n, clipped);
+        if (kept >= 3)
+            sum += contour_sum(clipped, kept, n);
+        loop += 3 * (size_t)count;
+    }
     double ff = fabs(sum) / (2 * PI);
     return ff > 1 ? 1 : ff;
+}
+
+double ff_point_triangle(const double p[3], const double n[3], const double a[3], const double b[3],
+                         const double c[3])
+{
+    double points[9], ab[3], ac[3], normal[3], scratch[3 * 3 * 3];
+    for (int k = 0; k < 3; k++) {
+        points[k] = a[k];
+        points[3 + k] = b[k];
+        points[6 + k] = c[k];
+    }
+    sub3(b, a, ab);
+    sub3(c, a, ac);
+    cross3(ab, ac, normal);
+    double twice_area = sqrt(dot3(normal, normal));
+    if (!(twice_area > 0))
+        return 0;
+    for (int k = 0; k < 3; k++)
+        normal[k] /= twice_area;
+    const uint32_t loop_size = 3;
+    return ff_point_polygon(p, n, points, &loop_size, 1, normal, sqrt(twice_area), scratch);
 }
 
 double ff_disk_sample(const double p[3], const double n[3], const double x[3], const double ns[3],

@@ -12,6 +12,14 @@
 double ff_point_triangle(const double p[3], const double n[3], const double a[3], const double b[3],
                          const double c[3]);
 
+/* Exact unoccluded form factor from a receiver at p (unit normal n) to a planar polygon with holes:
+ * loop_count closed loops of loop_sizes[l] points each, stored one after the other in points (3
+ * doubles per point), outer loops counter-clockwise and holes clockwise seen from the front, the
+ * side plane_normal (unit) points to. Clipped to the receiver's hemisphere as above. size is the
+ * polygon's length scale, for the in-plane test. scratch holds 9 * (largest loop size) doubles. */
+double ff_point_polygon(const double p[3], const double n[3], const double *points, const uint32_t *loop_sizes,
+                        uint32_t loop_count, const double plane_normal[3], double size, double *scratch);
+
 /* The disk approximation of one sample of a shooter (Wallace, Elmquist & Haines 1989): a receiver at
  * p with normal n, a sample at x with normal ns standing for sample_area. Kept for comparison in
  * tests and benchmarks; the solver uses it only as a visibility weight. */
