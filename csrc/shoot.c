@@ -2,15 +2,18 @@
  * Simultaneous progressive refinement (Müller, Stamminger & Purgathofer, restated in
  * ALGORITHM.md): Wallace-style ray-traced progressive refinement for every frame at once.
  *
- * Shooters are output faces, receivers are mesh vertices grouped by corner normal. Each step picks
- * the face whose unshot power is largest in any frame (the paper's eq. 1) and shoots it in every
- * frame where it has unshot power, so every frame sees the same shooter sequence. A static shooter
+ * Receivers are mesh vertices grouped by corner normal; shooters are patches: coplanar, adjacent
+ * faces of one mesh and one material, up to PATCH_MAX_FACES of them (the patches and elements of
+ * Cohen, Greenberg, Immel & Brock 1986, so progressive refinement needs far fewer shots than one
+ * per small face). Each step picks the patch whose unshot power is largest in any frame (the
+ * paper's eq. 1) and shoots it in every frame where it has unshot power, so every frame sees the
+ * same shooter sequence. A static shooter
  * and a static receiver share one form factor and one set of rays whose frame masks say where the
  * light gets through; a dynamic shooter or receiver is handled frame by frame.
  *
  * Receivers accumulate gathered radiance G (corner radiance = emission + reflectance * G), so
- * corners of different materials can share a receiver. A face's unshot radiance grows by its
- * reflectance times the area-weighted gathered radiance of its corners.
+ * corners of different materials can share a receiver. A patch's unshot radiance grows by its
+ * reflectance times the area-weighted gathered radiance of its faces' corners.
  *
  * Determinism: every parallel loop writes only its own receiver or face; every sum over many
  * items runs in a fixed order (fixed chunks, summed in order), so results do not depend on the
@@ -35,6 +38,9 @@
 #define DEFAULT_TOLERANCE 1e-3
 /* Faces summed together in the residual reduction: fixed, so sums do not depend on threads. */
 #define REDUCTION_CHUNK 256u
+/* Patches: at most this many faces, and no wider than this fraction of the scene's diagonal. */
+#define PATCH_MAX_FACES 64u
+#define PATCH_MAX_EXTENT 0.15
 /* Loops over fewer items run on the calling thread: waking the team costs more than they take
  * (and on a busy machine spinning workers slow everything down). Results do not depend on it. */
 #define PARALLEL_MINIMUM 1024u
@@ -51,6 +57,15 @@ typedef struct face_ref {
     uint32_t first_tri, tri_count;  /* into solver.face_tris (valid triangles only) */
     uint32_t first_corner, corner_count; /* into solver.face_corners */
 } face_ref;
+
+/* A shooting patch: coplanar adjacent faces of one mesh with one material. */
+typedef struct patch_ref {
+    uint32_t mesh;
+    uint32_t first_face, face_count;               /* into solver.patch_faces (global faces) */
+    uint32_t first_tri, tri_count;                 /* into solver.patch_tris (mesh-local) */
+    uint32_t first_loop, loop_count;               /* into solver.loop_sizes: boundary loops */
+    uint32_t first_loop_vertex, loop_vertex_count; /* into solver.loop_vertices (mesh-local) */
+} patch_ref;
 
 typedef struct sample_ref {
     uint32_t tri;      /* mesh-local triangle */
@@ -74,7 +89,8 @@ typedef struct mesh_solver {
 /* Geometry of a shooter in one frame, prepared once per shot. */
 typedef struct shooter_frame {
     uint32_t frame;
-    double *tris;    /* tri_count * 9 */
+    double *loop_points; /* loop_vertex_count * 3: the patch's boundary */
+    double plane_normal[3], size;
     double *points;  /* samples * 3: sample positions */
     double *normals; /* samples * 3: their triangle's unit normal */
     float *targets;  /* samples * 3: ray targets, offset off the shooter */
@@ -84,10 +100,15 @@ typedef struct shooter_frame {
 struct solver {
     uint32_t frames, mesh_count;
     mesh_solver *meshes;
-    uint32_t face_count, receiver_count;
+    uint32_t face_count, receiver_count, patch_count;
     face_ref *faces;
     uint32_t *face_tris, *face_corners;
-    uint32_t max_face_tris;
+    patch_ref *patches;
+    uint32_t *patch_faces, *patch_tris, *face_patch;
+    uint32_t *loop_sizes, *loop_vertices;
+    uint32_t max_loop_vertices, max_loop_size;
+    size_t *patch_area_slot;   /* patch -> first of its per-geo-frame areas in patch_area */
+    double *patch_area;
     receiver_ref *receivers;
     uint32_t *receiver_corners;
     /* Receiver geometry, per geo frame: slot r * geo_frames(mesh) + frame, via receiver_slot. */
@@ -100,16 +121,16 @@ struct solver {
 
     /* Per solve. */
     uint32_t samples;
-    sample_ref *face_samples; /* face_count * samples */
+    sample_ref *patch_samples; /* patch_count * samples */
     double *gathered;         /* receiver_count * frames * 3 */
-    double *unshot;           /* face_count * frames * 3 */
-    double *max_power;        /* face_count: largest unshot power over frames */
+    double *unshot;           /* patch_count * frames * 3 */
+    double *max_power;        /* patch_count: largest unshot power over frames */
     double *residual;         /* frames: unshot power */
     double *initial;          /* frames: unshot power after the lights */
     double *unshot_sum;       /* frames * 3: sum of unshot radiance * area (ambient) */
     double *area_total;       /* frames */
     double *rho_average;      /* frames * 3 */
-    double *partial;          /* chunks * frames * 4: residual reduction */
+    double *partial;          /* patch chunks * frames * 4: residual reduction */
     double *contrib;          /* receiver_count * frames: form factor times visibility */
     bool *receiver_uniform;   /* receiver_count: the same contribution in every active frame */
     uint32_t *active_frames;  /* frames shot in this step */
@@ -177,6 +198,14 @@ void solver_destroy(solver *s)
     free(s->faces);
     free(s->face_tris);
     free(s->face_corners);
+    free(s->patches);
+    free(s->patch_faces);
+    free(s->patch_tris);
+    free(s->face_patch);
+    free(s->loop_sizes);
+    free(s->loop_vertices);
+    free(s->patch_area_slot);
+    free(s->patch_area);
     free(s->receivers);
     free(s->receiver_corners);
     free(s->receiver_slot);
@@ -186,7 +215,7 @@ void solver_destroy(solver *s)
     free(s->receiver_rho_area);
     free(s->receiver_offset);
     free(s->receiver_static);
-    free(s->face_samples);
+    free(s->patch_samples);
     free(s->gathered);
     free(s->unshot);
     free(s->max_power);
@@ -204,7 +233,7 @@ void solver_destroy(solver *s)
     free(s->scale);
     if (s->shooter) {
         for (uint32_t f = 0; f < s->frames; f++) {
-            free(s->shooter[f].tris);
+            free(s->shooter[f].loop_points);
             free(s->shooter[f].points);
             free(s->shooter[f].normals);
             free(s->shooter[f].targets);
@@ -288,8 +317,6 @@ static bool build_faces(const animrad_scene *scene, solver *s)
             faces[f].first_corner = next_corner;
             next_tri += faces[f].tri_count;
             next_corner += faces[f].corner_count;
-            if (faces[f].tri_count > s->max_face_tris)
-                s->max_face_tris = faces[f].tri_count;
             faces[f].tri_count = faces[f].corner_count = 0; /* refilled below */
         }
         for (uint32_t t = 0; t < m->desc.triangle_count; t++) {
@@ -498,6 +525,280 @@ static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
     return ok;
 }
 
+/* Unit normal (area-weighted over its valid triangles) of a face in a geo frame; returns the area. */
+static double face_normal(const animrad_scene *scene, const solver *s, uint32_t face, uint32_t geo, double normal[3])
+{
+    const face_ref *fr = &s->faces[face];
+    const mesh *m = &scene->meshes[fr->mesh];
+    double sum[3] = {0, 0, 0}, area = 0;
+    for (uint32_t j = 0; j < fr->tri_count; j++) {
+        double v[9], n[3];
+        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + j], v);
+        double a = triangle_normal(v, n);
+        for (int k = 0; k < 3; k++)
+            sum[k] += a * n[k];
+        area += a;
+    }
+    double length = sqrt(dot3(sum, sum));
+    for (int k = 0; k < 3; k++)
+        normal[k] = length > 0 ? sum[k] / length : 0;
+    return area;
+}
+
+/* Same reflectance and emission in every frame: faces of one patch shoot one radiance. */
+static bool same_material(const mesh *m, uint32_t frames, uint32_t a, uint32_t b)
+{
+    for (uint32_t f = 0; f < (m->desc.reflectance_per_frame ? frames : 1); f++) {
+        const float *rho = mesh_reflectance(m, f);
+        if (memcmp(rho + 3 * (size_t)a, rho + 3 * (size_t)b, 3 * sizeof *rho) != 0)
+            return false;
+    }
+    for (uint32_t f = 0; m->emission && f < (m->desc.emission_per_frame ? frames : 1); f++) {
+        const float *e = mesh_emission(m, f);
+        if (memcmp(e + 3 * (size_t)a, e + 3 * (size_t)b, 3 * sizeof *e) != 0)
+            return false;
+    }
+    return true;
+}
+
+/* Can face join the patch seeded by seed (planes compared in every geo frame)? */
+static bool fits_patch(const animrad_scene *scene, const solver *s, uint32_t seed, uint32_t face, double max_extent,
+                       const double lo[3], const double hi[3])
+{
+    const face_ref *fs = &s->faces[seed], *fr = &s->faces[face];
+    const mesh *m = &scene->meshes[fr->mesh];
+    const mesh_solver *ms = &s->meshes[fr->mesh];
+    if (fr->tri_count == 0 || !same_material(m, s->frames, fs->local, fr->local))
+        return false;
+    double box_lo[3], box_hi[3];
+    for (int k = 0; k < 3; k++) {
+        box_lo[k] = lo[k];
+        box_hi[k] = hi[k];
+    }
+    for (uint32_t g = 0; g < ms->geo_frames; g++) {
+        double seed_normal[3], normal[3], seed_point[9];
+        face_normal(scene, s, seed, g, seed_normal);
+        face_normal(scene, s, face, g, normal);
+        if (dot3(seed_normal, normal) < 1 - 1e-6)
+            return false;
+        triangle_corners_double(m, g, s->face_tris[fs->first_tri], seed_point);
+        for (uint32_t j = 0; j < fr->tri_count; j++) {
+            double v[9];
+            triangle_corners_double(m, g, s->face_tris[fr->first_tri + j], v);
+            for (int corner = 0; corner < 3; corner++) {
+                const double *x = v + 3 * corner;
+                double d[3] = {x[0] - seed_point[0], x[1] - seed_point[1], x[2] - seed_point[2]};
+                double magnitude = fmax(fabs(x[0]), fmax(fabs(x[1]), fabs(x[2])));
+                if (fabs(dot3(seed_normal, d)) > 1e-6 * max_extent + 16 * FLT_EPSILON * magnitude)
+                    return false;
+                if (g == 0)
+                    for (int k = 0; k < 3; k++) {
+                        box_lo[k] = fmin(box_lo[k], x[k]);
+                        box_hi[k] = fmax(box_hi[k], x[k]);
+                    }
+            }
+        }
+    }
+    double diagonal[3] = {box_hi[0] - box_lo[0], box_hi[1] - box_lo[1], box_hi[2] - box_lo[2]};
+    return sqrt(dot3(diagonal, diagonal)) <= max_extent;
+}
+
+typedef struct directed_edge {
+    uint32_t from, to;
+    bool alive;
+} directed_edge;
+
+/* Is vertex b of a loop a straight continuation of a -> b -> c in every geo frame? */
+static bool collinear_in_every_frame(const mesh *m, uint32_t geo_frames, uint32_t a, uint32_t b, uint32_t c)
+{
+    for (uint32_t g = 0; g < geo_frames; g++) {
+        const float *x = mesh_positions(m, g);
+        double e1[3], e2[3], cr[3];
+        for (int k = 0; k < 3; k++) {
+            e1[k] = (double)x[3 * (size_t)b + k] - x[3 * (size_t)a + k];
+            e2[k] = (double)x[3 * (size_t)c + k] - x[3 * (size_t)b + k];
+        }
+        cr[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        cr[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        cr[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        if (dot3(e1, e2) <= 0 || sqrt(dot3(cr, cr)) > 1e-9 * sqrt(dot3(e1, e1) * dot3(e2, e2)))
+            return false;
+    }
+    return true;
+}
+
+/* The boundary of a patch: its triangles' directed edges without the interior pairs, chained into
+ * closed loops (outer counter-clockwise, holes clockwise), straight runs merged. Appends to
+ * loop_sizes / loop_vertices; edges is scratch for 3 * tri_count edges. */
+static void build_patch_boundary(const animrad_scene *scene, solver *s, patch_ref *p, directed_edge *edges,
+                                 uint32_t *loop_count_total, uint32_t *loop_vertex_total)
+{
+    const mesh *m = &scene->meshes[p->mesh];
+    uint32_t geo_frames = s->meshes[p->mesh].geo_frames;
+    uint32_t edge_count = 0;
+    for (uint32_t j = 0; j < p->tri_count; j++) {
+        const uint32_t *tv = m->triangle_vertices + 3 * (size_t)s->patch_tris[p->first_tri + j];
+        for (int k = 0; k < 3; k++)
+            edges[edge_count++] = (directed_edge){tv[k], tv[(k + 1) % 3], true};
+    }
+    for (uint32_t i = 0; i < edge_count; i++) {
+        for (uint32_t j = i + 1; j < edge_count && edges[i].alive; j++) {
+            if (edges[j].alive && edges[j].from == edges[i].to && edges[j].to == edges[i].from)
+                edges[i].alive = edges[j].alive = false;
+        }
+    }
+    p->first_loop = *loop_count_total;
+    p->first_loop_vertex = *loop_vertex_total;
+    for (uint32_t start = 0; start < edge_count; start++) {
+        if (!edges[start].alive)
+            continue;
+        uint32_t *loop = s->loop_vertices + *loop_vertex_total, size = 0;
+        uint32_t at = start;
+        while (at != UINT32_MAX) { /* every boundary vertex has as many edges in as out: it closes */
+            edges[at].alive = false;
+            loop[size++] = edges[at].from;
+            uint32_t next = UINT32_MAX;
+            for (uint32_t j = 0; j < edge_count && next == UINT32_MAX; j++)
+                if (edges[j].alive && edges[j].from == edges[at].to)
+                    next = j;
+            at = next;
+        }
+        /* Merge straight runs: the polygon, and so its form factor, is the same. */
+        uint32_t kept = 0;
+        for (uint32_t i = 0; i < size; i++) {
+            uint32_t before = kept ? loop[kept - 1] : loop[size - 1], after = loop[(i + 1) % size];
+            if (!collinear_in_every_frame(m, geo_frames, before, loop[i], after))
+                loop[kept++] = loop[i];
+        }
+        if (kept < 3)
+            continue;
+        s->loop_sizes[(*loop_count_total)++] = kept;
+        *loop_vertex_total += kept;
+        if (kept > s->max_loop_size)
+            s->max_loop_size = kept;
+    }
+    p->loop_count = *loop_count_total - p->first_loop;
+    p->loop_vertex_count = *loop_vertex_total - p->first_loop_vertex;
+    if (p->loop_vertex_count > s->max_loop_vertices)
+        s->max_loop_vertices = p->loop_vertex_count;
+}
+
+/* Groups faces into shooting patches by growing each from its first free face over faces that
+ * share a vertex, are coplanar with it in every frame and have its material. */
+static bool build_patches(const animrad_scene *scene, solver *s, double scene_diagonal)
+{
+    size_t total_tris = 0;
+    for (uint32_t f = 0; f < s->face_count; f++)
+        total_tris += s->faces[f].tri_count;
+    s->patches = animrad_calloc(s->face_count, sizeof *s->patches);
+    s->patch_faces = animrad_calloc(s->face_count, sizeof *s->patch_faces);
+    s->face_patch = animrad_calloc(s->face_count, sizeof *s->face_patch);
+    s->patch_tris = animrad_calloc(total_tris, sizeof *s->patch_tris);
+    s->loop_sizes = animrad_calloc(total_tris, sizeof *s->loop_sizes);
+    s->loop_vertices = animrad_calloc(3 * total_tris, sizeof *s->loop_vertices);
+    directed_edge *edges = animrad_calloc(3 * total_tris, sizeof *edges);
+    bool ok = s->patches && s->patch_faces && s->face_patch && s->patch_tris && s->loop_sizes && s->loop_vertices &&
+              edges;
+    double max_extent = PATCH_MAX_EXTENT * scene_diagonal;
+    uint32_t next_face = 0, next_tri = 0, loops = 0, loop_vertices = 0;
+    for (uint32_t f = 0; ok && f < s->face_count; f++)
+        s->face_patch[f] = UINT32_MAX;
+    for (uint32_t i = 0; ok && i < scene->mesh_count; i++) {
+        const mesh *m = &scene->meshes[i];
+        const mesh_solver *ms = &s->meshes[i];
+        /* Faces around each vertex (valid triangles only). */
+        uint32_t *vertex_start = animrad_calloc((size_t)m->desc.vertex_count + 1, sizeof *vertex_start);
+        uint32_t *vertex_faces = animrad_calloc(3 * (size_t)m->desc.triangle_count, sizeof *vertex_faces);
+        ok = vertex_start && vertex_faces;
+        for (uint32_t t = 0; ok && t < m->desc.triangle_count; t++)
+            for (int k = 0; k < 3 && m->triangle_valid[t]; k++)
+                vertex_start[m->triangle_vertices[3 * (size_t)t + k] + 1]++;
+        for (uint32_t v = 0; ok && v < m->desc.vertex_count; v++)
+            vertex_start[v + 1] += vertex_start[v];
+        for (uint32_t t = 0; ok && t < m->desc.triangle_count; t++)
+            for (int k = 0; k < 3 && m->triangle_valid[t]; k++) {
+                uint32_t v = m->triangle_vertices[3 * (size_t)t + k];
+                vertex_faces[vertex_start[v]++] = ms->first_face + m->triangle_faces[t];
+            }
+        for (uint32_t v = m->desc.vertex_count; ok && v > 0; v--) /* undo the fill's advance */
+            vertex_start[v] = vertex_start[v - 1];
+        if (ok)
+            vertex_start[0] = 0;
+        for (uint32_t seed = ms->first_face; ok && seed < ms->first_face + m->desc.face_count; seed++) {
+            if (s->face_patch[seed] != UINT32_MAX)
+                continue;
+            uint32_t index = s->patch_count++;
+            patch_ref *p = &s->patches[index];
+            p->mesh = i;
+            p->first_face = next_face;
+            s->patch_faces[next_face++] = seed;
+            s->face_patch[seed] = index;
+            double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
+            if (s->faces[seed].tri_count > 0)
+                fits_patch(scene, s, seed, seed, max_extent, lo, hi);
+            /* Breadth first over faces sharing a vertex; the patch's face list is the queue. */
+            for (uint32_t q = p->first_face; q < next_face && s->faces[seed].tri_count > 0; q++) {
+                const face_ref *fr = &s->faces[s->patch_faces[q]];
+                for (uint32_t j = 0; j < fr->tri_count; j++) {
+                    const uint32_t *tv = m->triangle_vertices + 3 * (size_t)s->face_tris[fr->first_tri + j];
+                    for (int k = 0; k < 3; k++) {
+                        for (uint32_t n = vertex_start[tv[k]]; n < vertex_start[tv[k] + 1]; n++) {
+                            uint32_t other = vertex_faces[n];
+                            if (s->face_patch[other] != UINT32_MAX || next_face - p->first_face >= PATCH_MAX_FACES ||
+                                !fits_patch(scene, s, seed, other, max_extent, lo, hi))
+                                continue;
+                            /* Grow the box by the new face (fits_patch checked it with the face). */
+                            const face_ref *added = &s->faces[other];
+                            for (uint32_t a = 0; a < added->tri_count; a++) {
+                                double vtx[9];
+                                triangle_corners_double(m, 0, s->face_tris[added->first_tri + a], vtx);
+                                for (int c = 0; c < 9; c++) {
+                                    lo[c % 3] = fmin(lo[c % 3], vtx[c]);
+                                    hi[c % 3] = fmax(hi[c % 3], vtx[c]);
+                                }
+                            }
+                            s->face_patch[other] = index;
+                            s->patch_faces[next_face++] = other;
+                        }
+                    }
+                }
+            }
+            p->face_count = next_face - p->first_face;
+            p->first_tri = next_tri;
+            for (uint32_t q = 0; q < p->face_count; q++) {
+                const face_ref *fr = &s->faces[s->patch_faces[p->first_face + q]];
+                for (uint32_t j = 0; j < fr->tri_count; j++)
+                    s->patch_tris[next_tri++] = s->face_tris[fr->first_tri + j];
+            }
+            p->tri_count = next_tri - p->first_tri;
+            build_patch_boundary(scene, s, p, edges, &loops, &loop_vertices);
+        }
+        free(vertex_start);
+        free(vertex_faces);
+    }
+    free(edges);
+    /* Areas per geo frame. */
+    size_t slots = 0;
+    s->patch_area_slot = ok ? animrad_calloc(s->patch_count ? s->patch_count : 1, sizeof *s->patch_area_slot) : NULL;
+    for (uint32_t p = 0; s->patch_area_slot && p < s->patch_count; p++) {
+        s->patch_area_slot[p] = slots;
+        slots += s->meshes[s->patches[p].mesh].geo_frames;
+    }
+    s->patch_area = s->patch_area_slot ? animrad_calloc(slots ? slots : 1, sizeof *s->patch_area) : NULL;
+    if (!s->patch_area)
+        return false;
+    for (uint32_t p = 0; p < s->patch_count; p++) {
+        const patch_ref *pr = &s->patches[p];
+        const mesh_solver *ms = &s->meshes[pr->mesh];
+        const uint32_t face_count_of_mesh = scene->meshes[pr->mesh].desc.face_count;
+        for (uint32_t g = 0; g < ms->geo_frames; g++)
+            for (uint32_t q = 0; q < pr->face_count; q++)
+                s->patch_area[s->patch_area_slot[p] + g] +=
+                    ms->face_area[(size_t)g * face_count_of_mesh + s->faces[s->patch_faces[pr->first_face + q]].local];
+    }
+    return true;
+}
+
 static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solver **out)
 {
     *out = NULL;
@@ -523,7 +824,7 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
         uint32_t end = i + 1 < scene->mesh_count ? s->meshes[i + 1].first_receiver : s->receiver_count;
         scene->meshes[i].info.receiver_count = end - s->meshes[i].first_receiver;
     }
-    /* Scene extent: sun rays must leave the scene. */
+    /* Scene extent: patches are sized by it, and sun rays must leave the scene. */
     double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
     for (uint32_t i = 0; i < scene->mesh_count; i++) {
         const mesh *m = &scene->meshes[i];
@@ -536,6 +837,11 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
     double diagonal[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
     s->scene_extent = sqrt(dot3(diagonal, diagonal)) + fmax(fabs(lo[0]), fmax(fabs(lo[1]), fabs(lo[2]))) +
                       fmax(fabs(hi[0]), fmax(fabs(hi[1]), fabs(hi[2])));
+    if (!build_patches(scene, s, sqrt(dot3(diagonal, diagonal)))) {
+        animrad_set_error(scene, "out of memory while grouping faces into patches");
+        solver_destroy(s);
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
     animrad_result result = visibility_build(scene, threads, &s->vis);
     if (result != ANIMRAD_OK) {
         solver_destroy(s);
@@ -553,38 +859,38 @@ static uint64_t splitmix64(uint64_t x)
     return x ^ (x >> 31);
 }
 
-/* The stratified samples of every face: barycentric, from the first frame's triangle areas, so
- * the same points of a face are used in every frame. */
+/* The stratified samples of every patch: barycentric, from the first frame's triangle areas, so
+ * the same points of a patch are used in every frame. */
 static bool build_samples(const animrad_scene *scene, solver *s, uint32_t samples, uint32_t seed)
 {
-    free(s->face_samples);
+    free(s->patch_samples);
     s->samples = samples;
-    s->face_samples = animrad_calloc((size_t)s->face_count * samples, sizeof *s->face_samples);
-    if (!s->face_samples)
+    s->patch_samples = animrad_calloc((size_t)s->patch_count * samples, sizeof *s->patch_samples);
+    if (!s->patch_samples)
         return false;
-    for (uint32_t f = 0; f < s->face_count; f++) {
-        const face_ref *face = &s->faces[f];
-        if (face->tri_count == 0)
+    for (uint32_t p = 0; p < s->patch_count; p++) {
+        const patch_ref *pr = &s->patches[p];
+        double total = s->patch_area[s->patch_area_slot[p]];
+        if (pr->tri_count == 0 || !(total > 0))
             continue;
-        const mesh *m = &scene->meshes[face->mesh];
-        double total = s->meshes[face->mesh].face_area[face->local];
-        uint64_t h = splitmix64(((uint64_t)seed << 32) ^ f);
+        const mesh *m = &scene->meshes[pr->mesh];
+        uint64_t h = splitmix64(((uint64_t)seed << 32) ^ p);
         double shift_u = (double)(h >> 11) * 0x1.0p-53;
         double shift_v = (double)(splitmix64(h) >> 11) * 0x1.0p-53;
         for (uint32_t k = 0; k < samples; k++) {
             double u, v, below = 0, area = 0;
             ff_sample_point(k, samples, shift_u, shift_v, &u, &v);
             uint32_t j = 0;
-            for (; j < face->tri_count; j++) { /* the triangle whose share of the area holds u */
+            for (; j < pr->tri_count; j++) { /* the triangle whose share of the area holds u */
                 double vtx[9], normal[3];
-                triangle_corners_double(m, 0, s->face_tris[face->first_tri + j], vtx);
+                triangle_corners_double(m, 0, s->patch_tris[pr->first_tri + j], vtx);
                 area = triangle_normal(vtx, normal) / total;
-                if (u < below + area || j + 1 == face->tri_count)
+                if (u < below + area || j + 1 == pr->tri_count)
                     break;
                 below += area;
             }
-            sample_ref *sample = &s->face_samples[(size_t)f * samples + k];
-            sample->tri = s->face_tris[face->first_tri + j];
+            sample_ref *sample = &s->patch_samples[(size_t)p * samples + k];
+            sample->tri = s->patch_tris[pr->first_tri + j];
             double local_u = area > 0 ? fmin(1, fmax(0, (u - below) / area)) : 0.5;
             ff_square_to_triangle(local_u, v, &sample->wa, &sample->wb, &sample->wc);
         }
@@ -592,17 +898,30 @@ static bool build_samples(const animrad_scene *scene, solver *s, uint32_t sample
     return true;
 }
 
+static inline double patch_area(const solver *s, uint32_t patch, uint32_t frame)
+{
+    return s->patch_area[s->patch_area_slot[patch] + (s->meshes[s->patches[patch].mesh].geo_frames > 1 ? frame : 0)];
+}
+
+/* A patch's reflectance in a frame (the material of its faces). */
+static inline const float *patch_reflectance(const animrad_scene *scene, const solver *s, uint32_t patch,
+                                             uint32_t frame)
+{
+    const patch_ref *pr = &s->patches[patch];
+    return mesh_reflectance(&scene->meshes[pr->mesh], frame) + 3 * (size_t)s->faces[s->patch_faces[pr->first_face]].local;
+}
+
 /* Allocates the per-solve state (first solve) and resets it to the initial emission. */
 static bool reset_state(const animrad_scene *scene, solver *s)
 {
     size_t frames = s->frames;
-    size_t chunks = (s->face_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
+    size_t chunks = (s->patch_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
 #define ALLOCATE(field, count)                                   \
     if (!s->field && !(s->field = animrad_calloc(count, sizeof *s->field))) \
         return false;
     ALLOCATE(gathered, (size_t)s->receiver_count * frames * 3)
-    ALLOCATE(unshot, (size_t)s->face_count * frames * 3)
-    ALLOCATE(max_power, s->face_count)
+    ALLOCATE(unshot, (size_t)s->patch_count * frames * 3)
+    ALLOCATE(max_power, s->patch_count)
     ALLOCATE(residual, frames)
     ALLOCATE(initial, frames)
     ALLOCATE(unshot_sum, frames * 3)
@@ -622,7 +941,8 @@ static bool reset_state(const animrad_scene *scene, solver *s)
         free(sf->points);
         free(sf->normals);
         free(sf->targets);
-        if (!sf->tris && !(sf->tris = animrad_calloc((size_t)(s->max_face_tris ? s->max_face_tris : 1) * 9, sizeof(double))))
+        if (!sf->loop_points &&
+            !(sf->loop_points = animrad_calloc((size_t)(s->max_loop_vertices ? s->max_loop_vertices : 1) * 3, sizeof(double))))
             return false;
         sf->points = animrad_calloc((size_t)s->samples * 3, sizeof(double));
         sf->normals = animrad_calloc((size_t)s->samples * 3, sizeof(double));
@@ -634,21 +954,21 @@ static bool reset_state(const animrad_scene *scene, solver *s)
     memset(s->partial, 0, (chunks ? chunks : 1) * frames * 4 * sizeof(double));
     memset(s->area_total, 0, frames * sizeof(double));
     memset(s->rho_average, 0, frames * 3 * sizeof(double));
-    for (uint32_t face = 0; face < s->face_count; face++) {
-        const face_ref *fr = &s->faces[face];
-        const mesh *m = &scene->meshes[fr->mesh];
-        const mesh_solver *ms = &s->meshes[fr->mesh];
+    for (uint32_t p = 0; p < s->patch_count; p++) {
+        const patch_ref *pr = &s->patches[p];
+        const mesh *m = &scene->meshes[pr->mesh];
+        uint32_t seed = s->faces[s->patch_faces[pr->first_face]].local; /* one material per patch */
         for (uint32_t f = 0; f < s->frames; f++) {
-            double *dl = s->unshot + ((size_t)face * frames + f) * 3;
+            double *dl = s->unshot + ((size_t)p * frames + f) * 3;
             const float *emission = mesh_emission(m, f);
-            bool present = mesh_present(m, f) && fr->tri_count > 0;
+            double area = patch_area(s, p, f);
+            bool present = mesh_present(m, f) && area > 0;
             for (int c = 0; c < 3; c++)
-                dl[c] = present && emission ? emission[3 * (size_t)fr->local + c] : 0;
+                dl[c] = present && emission ? emission[3 * (size_t)seed + c] : 0;
             if (present) {
-                double area = ms->face_area[(size_t)(ms->geo_frames > 1 ? f : 0) * m->desc.face_count + fr->local];
                 s->area_total[f] += area;
                 for (int c = 0; c < 3; c++)
-                    s->rho_average[3 * f + c] += area * mesh_reflectance(m, f)[3 * (size_t)fr->local + c];
+                    s->rho_average[3 * f + c] += area * mesh_reflectance(m, f)[3 * (size_t)seed + c];
             }
         }
     }
@@ -663,26 +983,33 @@ static inline size_t receiver_slot(const solver *s, uint32_t r, uint32_t frame)
     return s->receiver_slot[r] + (s->receiver_static[r] || s->meshes[s->receivers[r].mesh].geo_frames == 1 ? 0 : frame);
 }
 
-static inline double face_area(const solver *s, const animrad_scene *scene, uint32_t face, uint32_t frame)
-{
-    const face_ref *fr = &s->faces[face];
-    const mesh_solver *ms = &s->meshes[fr->mesh];
-    return ms->face_area[(size_t)(ms->geo_frames > 1 ? frame : 0) * scene->meshes[fr->mesh].desc.face_count + fr->local];
-}
-
-/* The shooter's triangles, samples and ray targets in one frame. */
-static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_t face, uint32_t frame,
+/* The shooter's boundary, plane, samples and ray targets in one frame. */
+static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_t patch, uint32_t frame,
                             shooter_frame *sf)
 {
-    const face_ref *fr = &s->faces[face];
-    const mesh *m = &scene->meshes[fr->mesh];
-    uint32_t geo = s->meshes[fr->mesh].geo_frames > 1 ? frame : 0;
+    const patch_ref *pr = &s->patches[patch];
+    const mesh *m = &scene->meshes[pr->mesh];
+    uint32_t geo = s->meshes[pr->mesh].geo_frames > 1 ? frame : 0;
+    const float *positions = mesh_positions(m, geo);
     sf->frame = frame;
-    sf->area = face_area(s, scene, face, frame);
-    for (uint32_t j = 0; j < fr->tri_count; j++)
-        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + j], sf->tris + 9 * (size_t)j);
+    sf->area = patch_area(s, patch, frame);
+    sf->size = sqrt(sf->area);
+    for (uint32_t j = 0; j < pr->loop_vertex_count; j++)
+        for (int a = 0; a < 3; a++)
+            sf->loop_points[3 * (size_t)j + a] = positions[3 * (size_t)s->loop_vertices[pr->first_loop_vertex + j] + a];
+    double normal_sum[3] = {0, 0, 0};
+    for (uint32_t j = 0; j < pr->tri_count; j++) {
+        double v[9], n[3];
+        triangle_corners_double(m, geo, s->patch_tris[pr->first_tri + j], v);
+        double a = triangle_normal(v, n);
+        for (int k = 0; k < 3; k++)
+            normal_sum[k] += a * n[k];
+    }
+    double length = sqrt(dot3(normal_sum, normal_sum));
+    for (int k = 0; k < 3; k++)
+        sf->plane_normal[k] = length > 0 ? normal_sum[k] / length : 0;
     for (uint32_t k = 0; k < s->samples; k++) {
-        const sample_ref *sample = &s->face_samples[(size_t)face * s->samples + k];
+        const sample_ref *sample = &s->patch_samples[(size_t)patch * s->samples + k];
         double v[9];
         triangle_corners_double(m, geo, sample->tri, v);
         double *point = sf->points + 3 * (size_t)k, *normal = sf->normals + 3 * (size_t)k;
@@ -701,7 +1028,7 @@ static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_
 
 /* What is being shot: a face, or a light, into the frames s->active_frames[0 .. active_count). */
 typedef struct shot {
-    uint32_t face;        /* UINT32_MAX for a light */
+    uint32_t patch;       /* UINT32_MAX for a light */
     const light *light;
     bool shooter_static;  /* same geometry in every frame: one form factor per static receiver */
     uint32_t active_count;
@@ -715,6 +1042,7 @@ typedef struct thread_state {
     double *visible;        /* frames */
     double *weights;        /* samples */
     float *targets;         /* samples * 3 */
+    double *polygon_scratch; /* 9 * largest boundary loop */
     uint64_t form_factors;
 } thread_state;
 
@@ -761,7 +1089,7 @@ static double light_factor(const light *l, uint32_t frame, const double p[3], co
 static void form_factor_pass(const animrad_scene *scene, solver *s, const shot *sh, thread_state *ts, uint32_t threads)
 {
     uint32_t n = sh->active_count;
-    const face_ref *shooter = sh->face != UINT32_MAX ? &s->faces[sh->face] : NULL;
+    const patch_ref *shooter = sh->patch != UINT32_MAX ? &s->patches[sh->patch] : NULL;
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (s->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < s->receiver_count; r++) {
         thread_state *t = &ts[omp_get_thread_num()];
@@ -783,11 +1111,8 @@ static void form_factor_pass(const animrad_scene *scene, solver *s, const shot *
             double factor = 0;
             if (shooter) {
                 const shooter_frame *sf = &s->shooter[sh->shooter_static ? 0 : j];
-                for (uint32_t k = 0; k < shooter->tri_count; k++) {
-                    const double *v = sf->tris + 9 * (size_t)k;
-                    factor += ff_point_triangle(p, normal, v, v + 3, v + 6);
-                }
-                factor = fmin(factor, 1.0);
+                factor = ff_point_polygon(p, normal, sf->loop_points, s->loop_sizes + shooter->first_loop,
+                                          shooter->loop_count, sf->plane_normal, sf->size, t->polygon_scratch);
             } else {
                 float target[3];
                 factor = light_factor(sh->light, frame, p, normal, s->scene_extent, target);
@@ -892,7 +1217,7 @@ static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_
             double total;
             const float *targets;
             uint32_t target_count;
-            if (sh->face != UINT32_MAX) {
+            if (sh->patch != UINT32_MAX) {
                 const shooter_frame *sf = &s->shooter[sh->shooter_static ? 0 : j];
                 total = sample_weights(s, sf, p, normal, t);
                 targets = sf->targets;
@@ -922,15 +1247,15 @@ static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_
  *  - the receivers together reflect at most ANIMRAD_MAX_REFLECTANCE of it: where
  *    sum(rho_max A_r F_rs) is larger, that frame's transfer is scaled down, so the residual always
  *    shrinks. Summed in receiver order: deterministic. */
-static void bound_energy(const animrad_scene *scene, solver *s, const shot *sh, double *scale)
+static void bound_energy(solver *s, const shot *sh, double *scale)
 {
     uint32_t n = sh->active_count;
     for (uint32_t j = 0; j < n; j++) {
         scale[j] = 1;
-        if (sh->face == UINT32_MAX)
+        if (sh->patch == UINT32_MAX)
             continue;
         uint32_t frame = s->active_frames[j];
-        double shooter_area = face_area(s, scene, sh->face, frame), reflected = 0;
+        double shooter_area = patch_area(s, sh->patch, frame), reflected = 0;
         for (uint32_t r = 0; r < s->receiver_count; r++) {
             double *c = &s->contrib[(size_t)r * n + j];
             if (!(*c > 0))
@@ -946,7 +1271,7 @@ static void bound_energy(const animrad_scene *scene, solver *s, const shot *sh, 
     }
 }
 
-static inline double face_power(const double *dl, double area)
+static inline double unshot_power(const double *dl, double area)
 {
     return (fabs(dl[0]) + fabs(dl[1]) + fabs(dl[2])) * area;
 }
@@ -989,38 +1314,51 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
         }
         s->receiver_uniform[r] = uniform;
     }
-    uint32_t chunks = (s->face_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (s->face_count >= PARALLEL_MINIMUM)
+    uint32_t chunks = (s->patch_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (s->patch_count >= PARALLEL_MINIMUM / 16)
     for (uint32_t chunk = 0; chunk < chunks; chunk++) {
         uint64_t chunk_end = ((uint64_t)chunk + 1) * REDUCTION_CHUNK;
-        uint32_t end = chunk_end < s->face_count ? (uint32_t)chunk_end : s->face_count;
+        uint32_t end = chunk_end < s->patch_count ? (uint32_t)chunk_end : s->patch_count;
+        uint32_t varying[PATCH_MAX_FACES];
         for (uint32_t j = 0; j < n; j++)
             memset(s->partial + ((size_t)chunk * frames + s->active_frames[j]) * 4, 0, 4 * sizeof(double));
-        for (uint32_t face = chunk * REDUCTION_CHUNK; face < end; face++) {
-            const face_ref *fr = &s->faces[face];
-            const mesh *m = &scene->meshes[fr->mesh];
-            const mesh_solver *ms = &s->meshes[fr->mesh];
-            /* Static geometry whose receivers got the same in every frame: one sum for all frames. */
-            bool same_every_frame = ms->geo_frames == 1;
-            for (uint32_t k = 0; k < fr->corner_count && same_every_frame; k++) {
-                uint32_t r = ms->corner_receiver[s->face_corners[fr->first_corner + k]];
-                same_every_frame = r == ANIMRAD_NO_RECEIVER || s->receiver_uniform[r];
+        for (uint32_t patch = chunk * REDUCTION_CHUNK; patch < end; patch++) {
+            const patch_ref *pr = &s->patches[patch];
+            const mesh *m = &scene->meshes[pr->mesh];
+            const mesh_solver *ms = &s->meshes[pr->mesh];
+            /* Faces of static geometry whose receivers got the same in every frame are summed once
+             * for all frames; the others frame by frame. */
+            double shared_incoming = 0;
+            uint32_t varying_count = 0;
+            for (uint32_t q = 0; q < pr->face_count; q++) {
+                uint32_t face = s->patch_faces[pr->first_face + q];
+                const face_ref *fr = &s->faces[face];
+                bool same_every_frame = ms->geo_frames == 1;
+                for (uint32_t k = 0; k < fr->corner_count && same_every_frame; k++) {
+                    uint32_t r = ms->corner_receiver[s->face_corners[fr->first_corner + k]];
+                    same_every_frame = r == ANIMRAD_NO_RECEIVER || s->receiver_uniform[r];
+                }
+                if (same_every_frame)
+                    shared_incoming += face_incoming(s, m, ms, fr, 0, n, 0);
+                else
+                    varying[varying_count++] = face;
             }
-            double shared_incoming = same_every_frame ? face_incoming(s, m, ms, fr, 0, n, 0) : 0;
             double active_max = 0;
             for (uint32_t j = 0; j < n; j++) {
                 uint32_t frame = s->active_frames[j];
-                double area = face_area(s, scene, face, frame);
-                double *dl = s->unshot + ((size_t)face * frames + frame) * 3;
+                double area = patch_area(s, patch, frame);
+                double *dl = s->unshot + ((size_t)patch * frames + frame) * 3;
                 if (area > 0 && mesh_present(m, frame)) {
-                    double incoming = same_every_frame ? shared_incoming : face_incoming(s, m, ms, fr, frame, n, j);
+                    double incoming = shared_incoming;
+                    for (uint32_t q = 0; q < varying_count; q++)
+                        incoming += face_incoming(s, m, ms, &s->faces[varying[q]], frame, n, j);
                     if (incoming > 0) {
-                        const float *rho = mesh_reflectance(m, frame) + 3 * (size_t)fr->local;
+                        const float *rho = patch_reflectance(scene, s, patch, frame);
                         for (int c = 0; c < 3; c++)
                             dl[c] += rho[c] * scale[j] * (incoming / area) * sh->radiance[3 * j + c];
                     }
                 }
-                double power = face_power(dl, area);
+                double power = unshot_power(dl, area);
                 active_max = fmax(active_max, power);
                 double *partial = s->partial + ((size_t)chunk * frames + frame) * 4;
                 partial[0] += power;
@@ -1029,15 +1367,14 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
             }
             if (!update_max_power)
                 continue;
-            if (monotone && face != sh->face) {
-                s->max_power[face] = fmax(s->max_power[face], active_max);
+            if (monotone && patch != sh->patch) {
+                s->max_power[patch] = fmax(s->max_power[patch], active_max);
                 continue;
             }
             double largest = 0;
             for (uint32_t f = 0; f < frames; f++)
-                largest = fmax(largest, face_power(s->unshot + ((size_t)face * frames + f) * 3,
-                                                   face_area(s, scene, face, f)));
-            s->max_power[face] = largest;
+                largest = fmax(largest, unshot_power(s->unshot + ((size_t)patch * frames + f) * 3, patch_area(s, patch, f)));
+            s->max_power[patch] = largest;
         }
     }
     for (uint32_t j = 0; j < n; j++) {
@@ -1095,7 +1432,7 @@ static void run_shot(solve_run *run, shot *sh)
     double t1 = now_seconds();
     visibility_pass(s, sh, run->threads, run->thread_count);
     double t2 = now_seconds();
-    bound_energy(run->scene, s, sh, s->scale);
+    bound_energy(s, sh, s->scale);
     transfer(run->scene, s, sh, s->scale, run->thread_count, run->options.mode == ANIMRAD_MODE_SIMULTANEOUS,
              !run->options.overshoot);
     double t3 = now_seconds();
@@ -1104,28 +1441,27 @@ static void run_shot(solve_run *run, shot *sh)
     stats->seconds_bookkeeping += t3 - t2;
 }
 
-/* Shoots face into the given frames (those in which it has unshot radiance). */
-static void shoot_face(solve_run *run, uint32_t face, const uint32_t *frames, uint32_t frame_count)
+/* Shoots a patch into the given frames (those in which it has unshot radiance). */
+static void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_t frame_count)
 {
     solver *s = run->s;
     const animrad_scene *scene = run->scene;
-    const face_ref *fr = &s->faces[face];
-    const mesh *m = &scene->meshes[fr->mesh];
+    const mesh *m = &scene->meshes[s->patches[patch].mesh];
     uint32_t n = 0;
     for (uint32_t i = 0; i < frame_count; i++) {
-        const double *dl = s->unshot + ((size_t)face * s->frames + frames[i]) * 3;
+        const double *dl = s->unshot + ((size_t)patch * s->frames + frames[i]) * 3;
         if (mesh_present(m, frames[i]) && (dl[0] != 0 || dl[1] != 0 || dl[2] != 0))
             s->active_frames[n++] = frames[i];
     }
     if (n == 0)
         return;
-    shot sh = {.face = face, .shooter_static = m->info.is_static, .active_count = n, .radiance = s->shot_radiance};
+    shot sh = {.patch = patch, .shooter_static = m->info.is_static, .active_count = n, .radiance = s->shot_radiance};
     for (uint32_t j = 0; j < n; j++) {
         uint32_t frame = s->active_frames[j];
-        double *dl = s->unshot + ((size_t)face * s->frames + frame) * 3;
-        const float *rho = mesh_reflectance(m, frame) + 3 * (size_t)fr->local;
+        double *dl = s->unshot + ((size_t)patch * s->frames + frame) * 3;
+        const float *rho = patch_reflectance(scene, s, patch, frame);
         for (int c = 0; c < 3; c++) {
-            /* Overshooting (Feda & Purgathofer 1992) also shoots the ambient light the face is
+            /* Overshooting (Feda & Purgathofer 1992) also shoots the ambient light the patch is
              * expected to receive, and keeps its negative as unshot. Capped at half the unshot
              * radiance: a larger over-relaxation factor than 1.5 diverges on bright closed rooms. */
             double over = 0;
@@ -1135,7 +1471,7 @@ static void shoot_face(solve_run *run, uint32_t face, const uint32_t *frames, ui
             dl[c] = -over;
         }
         if (!sh.shooter_static || j == 0)
-            prepare_shooter(scene, s, face, frame, &s->shooter[sh.shooter_static ? 0 : j]);
+            prepare_shooter(scene, s, patch, frame, &s->shooter[sh.shooter_static ? 0 : j]);
     }
     run_shot(run, &sh);
 }
@@ -1154,7 +1490,7 @@ static void shoot_light(solve_run *run, const light *l)
     }
     if (n == 0)
         return;
-    shot sh = {.face = UINT32_MAX, .light = l, .shooter_static = !l->desc.transform_per_frame, .active_count = n,
+    shot sh = {.patch = UINT32_MAX, .light = l, .shooter_static = !l->desc.transform_per_frame, .active_count = n,
                .radiance = s->shot_radiance};
     run_shot(run, &sh);
     run->scene->stats.light_shots++;
@@ -1170,7 +1506,7 @@ static void refresh_residuals(solve_run *run)
     memset(s->shot_radiance, 0, (size_t)s->frames * 3 * sizeof *s->shot_radiance);
     for (uint32_t f = 0; f < s->frames; f++)
         s->scale[f] = 1;
-    shot sh = {.face = UINT32_MAX, .active_count = s->frames, .radiance = s->shot_radiance};
+    shot sh = {.patch = UINT32_MAX, .active_count = s->frames, .radiance = s->shot_radiance};
     transfer(run->scene, s, &sh, s->scale, run->thread_count, true, false);
 }
 
@@ -1212,19 +1548,21 @@ static bool record_shot(animrad_scene *scene, uint64_t shooter, uint32_t frame, 
     return true;
 }
 
-static uint64_t global_face_id(const solver *s, uint32_t face)
+/* A patch is named by its first face (the one it grew from). */
+static uint64_t patch_face_id(const solver *s, uint32_t patch)
 {
-    return animrad_face_id(s->faces[face].mesh, s->faces[face].local);
+    const face_ref *seed = &s->faces[s->patch_faces[s->patches[patch].first_face]];
+    return animrad_face_id(seed->mesh, seed->local);
 }
 
 /* After a shot: history, stats and the progress callback. Returns a code other than OK to stop. */
-static animrad_result after_shot(solve_run *run, uint32_t face, uint32_t frame, double progress_shots)
+static animrad_result after_shot(solve_run *run, uint32_t patch, uint32_t frame, double progress_shots)
 {
     animrad_scene *scene = run->scene;
     solver *s = run->s;
     scene->stats.shots++;
     double relative = frame == UINT32_MAX ? largest_relative_residual(s) : relative_residual(s, frame);
-    if (!record_shot(scene, global_face_id(s, face), frame, now_seconds() - run->start, total_residual(s),
+    if (!record_shot(scene, patch_face_id(s, patch), frame, now_seconds() - run->start, total_residual(s),
                      largest_relative_residual(s))) {
         animrad_set_error(scene, "out of memory for the shot history");
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
@@ -1258,9 +1596,9 @@ static animrad_result solve_simultaneous(solve_run *run)
     if (o->shooter_sequence_length > 0) {
         for (uint64_t i = 0; i < o->shooter_sequence_length && result == ANIMRAD_OK; i++) {
             uint32_t mesh_index = (uint32_t)(o->shooter_sequence[i] >> 32);
-            uint32_t face = s->meshes[mesh_index].first_face + (uint32_t)o->shooter_sequence[i];
-            shoot_face(run, face, all, s->frames);
-            result = after_shot(run, face, UINT32_MAX, (double)(i + 1) / (double)o->shooter_sequence_length);
+            uint32_t patch = s->face_patch[s->meshes[mesh_index].first_face + (uint32_t)o->shooter_sequence[i]];
+            shoot_patch(run, patch, all, s->frames);
+            result = after_shot(run, patch, UINT32_MAX, (double)(i + 1) / (double)o->shooter_sequence_length);
         }
         free(all);
         return result;
@@ -1270,18 +1608,18 @@ static animrad_result solve_simultaneous(solve_run *run)
             break;
         if (o->tolerance > 0 && largest_relative_residual(s) <= o->tolerance)
             break;
-        /* The paper's eq. 1: the face with the largest unshot power in any frame; ties to the first. */
+        /* The paper's eq. 1: the patch with the largest unshot power in any frame; ties to the first. */
         uint32_t best = UINT32_MAX;
         double best_power = 0;
-        for (uint32_t face = 0; face < s->face_count; face++) {
-            if (s->max_power[face] > best_power) {
-                best_power = s->max_power[face];
-                best = face;
+        for (uint32_t patch = 0; patch < s->patch_count; patch++) {
+            if (s->max_power[patch] > best_power) {
+                best_power = s->max_power[patch];
+                best = patch;
             }
         }
         if (best == UINT32_MAX)
             break; /* nothing left to shoot */
-        shoot_face(run, best, all, s->frames);
+        shoot_patch(run, best, all, s->frames);
         result = after_shot(run, best, UINT32_MAX,
                             o->max_shots ? (double)run->scene->stats.shots / (double)o->max_shots : 0);
     }
@@ -1292,7 +1630,6 @@ static animrad_result solve_simultaneous(solve_run *run)
 static animrad_result solve_per_frame(solve_run *run)
 {
     solver *s = run->s;
-    const animrad_scene *scene = run->scene;
     const animrad_options *o = &run->options;
     animrad_result result = ANIMRAD_OK;
     for (uint32_t frame = 0; frame < s->frames && result == ANIMRAD_OK; frame++) {
@@ -1304,17 +1641,16 @@ static animrad_result solve_per_frame(solve_run *run)
                 break;
             uint32_t best = UINT32_MAX;
             double best_power = 0;
-            for (uint32_t face = 0; face < s->face_count; face++) {
-                double power = face_power(s->unshot + ((size_t)face * s->frames + frame) * 3,
-                                          face_area(s, scene, face, frame));
+            for (uint32_t patch = 0; patch < s->patch_count; patch++) {
+                double power = unshot_power(s->unshot + ((size_t)patch * s->frames + frame) * 3, patch_area(s, patch, frame));
                 if (power > best_power) {
                     best_power = power;
-                    best = face;
+                    best = patch;
                 }
             }
             if (best == UINT32_MAX)
                 break;
-            shoot_face(run, best, &frame, 1);
+            shoot_patch(run, best, &frame, 1);
             shots++;
             double done = (frame + (o->max_shots ? (double)shots / (double)o->max_shots : 0)) / s->frames;
             result = after_shot(run, best, frame, done);
@@ -1405,7 +1741,8 @@ animrad_result animrad_solve(animrad_scene *scene, const animrad_options *option
         ts->visible = animrad_calloc(s->frames, sizeof(double));
         ts->weights = animrad_calloc(s->samples, sizeof(double));
         ts->targets = animrad_calloc((size_t)s->samples * 3, sizeof(float));
-        ok = ok && ts->single_frame && ts->visible && ts->weights && ts->targets;
+        ts->polygon_scratch = animrad_calloc(9 * (size_t)(s->max_loop_size ? s->max_loop_size : 1), sizeof(double));
+        ok = ok && ts->single_frame && ts->visible && ts->weights && ts->targets && ts->polygon_scratch;
     }
     if (!ok) {
         animrad_set_error(scene, "out of memory for the worker threads");
@@ -1433,6 +1770,7 @@ animrad_result animrad_solve(animrad_scene *scene, const animrad_options *option
         free(ts->visible);
         free(ts->weights);
         free(ts->targets);
+        free(ts->polygon_scratch);
     }
     free(run.threads);
     stats->residual = largest_relative_residual(s);
