@@ -1070,16 +1070,18 @@ static double light_factor(const light *l, uint32_t frame, const double p[3], co
         return 0;
     double spot = 1;
     if (l->desc.type == ANIMRAD_LIGHT_SPOT) {
-        /* Blender's spot: smoothstep over blend * (1 - cos(half angle)) inside the cone edge. */
+        /* Cycles' spot: the cosine to the axis, times a smoothstep over blend * (1 - cos(half
+         * angle)) inside the cone edge. */
         const float *dir = l->direction + 3 * (size_t)t;
         double x = -(d[0] * dir[0] + d[1] * dir[1] + d[2] * dir[2]) / r;
         double edge = cos(0.5 * l->desc.spot_angle);
         if (x <= edge)
             return 0;
+        spot = x;
         double spread = (1 - edge) * l->desc.spot_blend;
         if (spread > 0 && x - edge < spread) {
             double u = (x - edge) / spread;
-            spot = u * u * (3 - 2 * u);
+            spot *= u * u * (3 - 2 * u);
         }
     }
     return spot * cos_receiver / (PI * r2);
