@@ -525,15 +525,13 @@ static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
     return ok;
 }
 
-/* Unit normal (area-weighted over its valid triangles) of a face in a geo frame; returns the area. */
-static double face_normal(const animrad_scene *scene, const solver *s, uint32_t face, uint32_t geo, double normal[3])
+/* Area-weighted unit normal of a list of mesh triangles in a geo frame; returns their area. */
+static double triangles_normal(const mesh *m, uint32_t geo, const uint32_t *tris, uint32_t count, double normal[3])
 {
-    const face_ref *fr = &s->faces[face];
-    const mesh *m = &scene->meshes[fr->mesh];
     double sum[3] = {0, 0, 0}, area = 0;
-    for (uint32_t j = 0; j < fr->tri_count; j++) {
+    for (uint32_t j = 0; j < count; j++) {
         double v[9], n[3];
-        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + j], v);
+        triangle_corners_double(m, geo, tris[j], v);
         double a = triangle_normal(v, n);
         for (int k = 0; k < 3; k++)
             sum[k] += a * n[k];
@@ -543,6 +541,12 @@ static double face_normal(const animrad_scene *scene, const solver *s, uint32_t 
     for (int k = 0; k < 3; k++)
         normal[k] = length > 0 ? sum[k] / length : 0;
     return area;
+}
+
+static double face_normal(const animrad_scene *scene, const solver *s, uint32_t face, uint32_t geo, double normal[3])
+{
+    const face_ref *fr = &s->faces[face];
+    return triangles_normal(&scene->meshes[fr->mesh], geo, s->face_tris + fr->first_tri, fr->tri_count, normal);
 }
 
 /* Same reflectance and emission in every frame: faces of one patch shoot one radiance. */
@@ -997,17 +1001,7 @@ static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_
     for (uint32_t j = 0; j < pr->loop_vertex_count; j++)
         for (int a = 0; a < 3; a++)
             sf->loop_points[3 * (size_t)j + a] = positions[3 * (size_t)s->loop_vertices[pr->first_loop_vertex + j] + a];
-    double normal_sum[3] = {0, 0, 0};
-    for (uint32_t j = 0; j < pr->tri_count; j++) {
-        double v[9], n[3];
-        triangle_corners_double(m, geo, s->patch_tris[pr->first_tri + j], v);
-        double a = triangle_normal(v, n);
-        for (int k = 0; k < 3; k++)
-            normal_sum[k] += a * n[k];
-    }
-    double length = sqrt(dot3(normal_sum, normal_sum));
-    for (int k = 0; k < 3; k++)
-        sf->plane_normal[k] = length > 0 ? normal_sum[k] / length : 0;
+    triangles_normal(m, geo, s->patch_tris + pr->first_tri, pr->tri_count, sf->plane_normal);
     for (uint32_t k = 0; k < s->samples; k++) {
         const sample_ref *sample = &s->patch_samples[(size_t)patch * s->samples + k];
         double v[9];
