@@ -1,7 +1,7 @@
 /* Solver throughput on a synthetic room: prints one JSON line with the counts and timings of a
  * solve. Usage:
  *   bench_solver [--scene door|comparison] [--wall N] [--frames M] [--shots S] [--threads T]
- *                [--mode simultaneous|per-frame] [--write-scene FILE]
+ *                [--mode simultaneous|per-frame] [--patch-faces N] [--write-scene FILE]
  * "door" (default): a room of 6 * N * N quads, lit by a ceiling panel, with one non-emitting panel
  * (the door) that slides across the room over the frames: the extra-frame experiment of the paper.
  * "comparison": tests/c/test_util.c's comparison scene (its moving box also emits).
@@ -57,7 +57,7 @@ static animrad_scene *door_scene(uint32_t wall, uint32_t frames)
 int main(int argc, char **argv)
 {
     bool comparison = false;
-    uint32_t wall = 40, frames = 1, threads = 0;
+    uint32_t wall = 40, frames = 1, threads = 0, patch_faces = 0;
     uint64_t shots = 200;
     animrad_mode mode = ANIMRAD_MODE_SIMULTANEOUS;
     const char *scene_path = NULL;
@@ -69,6 +69,8 @@ int main(int argc, char **argv)
             frames = (uint32_t)value;
         else if (!strcmp(argv[i], "--shots"))
             shots = value;
+        else if (!strcmp(argv[i], "--patch-faces"))
+            patch_faces = (uint32_t)value;
         else if (!strcmp(argv[i], "--threads"))
             threads = (uint32_t)value;
         else if (!strcmp(argv[i], "--write-scene"))
@@ -99,7 +101,7 @@ int main(int argc, char **argv)
         animrad_scene_destroy(scene);
         return written == ANIMRAD_OK ? 0 : 1;
     }
-    animrad_options options = {.mode = mode, .max_shots = shots, .threads = threads};
+    animrad_options options = {.mode = mode, .max_shots = shots, .threads = threads, .patch_faces = patch_faces};
     animrad_result result = animrad_solve(scene, &options);
     if (result != ANIMRAD_OK) {
         fprintf(stderr, "bench_solver: %s\n", animrad_scene_last_error(scene));

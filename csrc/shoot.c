@@ -3,9 +3,9 @@
  * ALGORITHM.md): Wallace-style ray-traced progressive refinement for every frame at once.
  *
  * Receivers are mesh vertices grouped by corner normal; shooters are patches: coplanar, adjacent
- * faces of one mesh and one material, up to PATCH_MAX_FACES of them (the patches and elements of
- * Cohen, Greenberg, Immel & Brock 1986, so progressive refinement needs far fewer shots than one
- * per small face). Each step picks the patch whose unshot power is largest in any frame (the
+ * faces of one mesh and one material, up to options.patch_faces of them (the patches and elements
+ * of Cohen, Greenberg, Immel & Brock 1986, so progressive refinement needs far fewer shots than one
+ * per small face; by default every face is its own patch). Each step picks the patch whose unshot power is largest in any frame (the
  * paper's eq. 1) and shoots it in every frame where it has unshot power, so every frame sees the
  * same shooter sequence. A static shooter
  * and a static receiver share one form factor and one set of rays whose frame masks say where the
@@ -38,9 +38,8 @@
 #define DEFAULT_TOLERANCE 1e-3
 /* Faces summed together in the residual reduction: fixed, so sums do not depend on threads. */
 #define REDUCTION_CHUNK 256u
-/* Patches: at most this many faces, and no wider than this fraction of the scene's diagonal. */
-#define PATCH_MAX_FACES 64u
-#define PATCH_MAX_EXTENT 0.15
+/* Patches are no wider than this fraction of the scene's diagonal. */
+#define PATCH_MAX_EXTENT 0.5
 /* Loops over fewer items run on the calling thread: waking the team costs more than they take
  * (and on a busy machine spinning workers slow everything down). Results do not depend on it. */
 #define PARALLEL_MINIMUM 1024u
@@ -109,6 +108,7 @@ struct solver {
     uint32_t max_loop_vertices, max_loop_size;
     size_t *patch_area_slot;   /* patch -> first of its per-geo-frame areas in patch_area */
     double *patch_area;
+    uint32_t patch_limit;      /* the patch_faces the patches were built for (0: none yet) */
     receiver_ref *receivers;
     uint32_t *receiver_corners;
     /* Receiver geometry, per geo frame: slot r * geo_frames(mesh) + frame, via receiver_slot. */
@@ -117,7 +117,8 @@ struct solver {
     double *receiver_offset;
     bool *receiver_static;
     visibility *vis;
-    double scene_extent; /* bounding box diagonal, for sun rays */
+    double scene_extent;   /* bounding box diagonal plus its distance from the origin, for sun rays */
+    double scene_diagonal; /* bounding box diagonal */
 
     /* Per solve. */
     uint32_t samples;
@@ -183,6 +184,33 @@ static double ray_offset(const double x[3], double area)
     return RAY_OFFSET * sqrt(area) + 16 * FLT_EPSILON * magnitude;
 }
 
+/* Frees the patches and everything sized by them (rebuilt when options.patch_faces changes). */
+static void free_patches(solver *s)
+{
+    free(s->patches);
+    free(s->patch_faces);
+    free(s->patch_tris);
+    free(s->face_patch);
+    free(s->loop_sizes);
+    free(s->loop_vertices);
+    free(s->patch_area_slot);
+    free(s->patch_area);
+    free(s->patch_samples);
+    free(s->unshot);
+    free(s->max_power);
+    free(s->partial);
+    s->patches = NULL;
+    s->patch_faces = s->patch_tris = s->face_patch = s->loop_sizes = s->loop_vertices = NULL;
+    s->patch_area_slot = NULL;
+    s->patch_area = s->unshot = s->max_power = s->partial = NULL;
+    s->patch_samples = NULL;
+    s->patch_count = s->max_loop_vertices = s->max_loop_size = s->patch_limit = 0;
+    for (uint32_t f = 0; s->shooter && f < s->frames; f++) {
+        free(s->shooter[f].loop_points);
+        s->shooter[f].loop_points = NULL;
+    }
+}
+
 void solver_destroy(solver *s)
 {
     if (!s)
@@ -198,14 +226,7 @@ void solver_destroy(solver *s)
     free(s->faces);
     free(s->face_tris);
     free(s->face_corners);
-    free(s->patches);
-    free(s->patch_faces);
-    free(s->patch_tris);
-    free(s->face_patch);
-    free(s->loop_sizes);
-    free(s->loop_vertices);
-    free(s->patch_area_slot);
-    free(s->patch_area);
+    free_patches(s);
     free(s->receivers);
     free(s->receiver_corners);
     free(s->receiver_slot);
@@ -215,16 +236,12 @@ void solver_destroy(solver *s)
     free(s->receiver_rho_area);
     free(s->receiver_offset);
     free(s->receiver_static);
-    free(s->patch_samples);
     free(s->gathered);
-    free(s->unshot);
-    free(s->max_power);
     free(s->residual);
     free(s->initial);
     free(s->unshot_sum);
     free(s->area_total);
     free(s->rho_average);
-    free(s->partial);
     free(s->contrib);
     free(s->receiver_uniform);
     free(s->active_frames);
@@ -233,7 +250,6 @@ void solver_destroy(solver *s)
     free(s->scale);
     if (s->shooter) {
         for (uint32_t f = 0; f < s->frames; f++) {
-            free(s->shooter[f].loop_points);
             free(s->shooter[f].points);
             free(s->shooter[f].normals);
             free(s->shooter[f].targets);
@@ -689,7 +705,7 @@ static void build_patch_boundary(const animrad_scene *scene, solver *s, patch_re
 
 /* Groups faces into shooting patches by growing each from its first free face over faces that
  * share a vertex, are coplanar with it in every frame and have its material. */
-static bool build_patches(const animrad_scene *scene, solver *s, double scene_diagonal)
+static bool build_patches(const animrad_scene *scene, solver *s, uint32_t limit)
 {
     size_t total_tris = 0;
     for (uint32_t f = 0; f < s->face_count; f++)
@@ -703,7 +719,7 @@ static bool build_patches(const animrad_scene *scene, solver *s, double scene_di
     directed_edge *edges = animrad_calloc(3 * total_tris, sizeof *edges);
     bool ok = s->patches && s->patch_faces && s->face_patch && s->patch_tris && s->loop_sizes && s->loop_vertices &&
               edges;
-    double max_extent = PATCH_MAX_EXTENT * scene_diagonal;
+    double max_extent = PATCH_MAX_EXTENT * s->scene_diagonal;
     uint32_t next_face = 0, next_tri = 0, loops = 0, loop_vertices = 0;
     for (uint32_t f = 0; ok && f < s->face_count; f++)
         s->face_patch[f] = UINT32_MAX;
@@ -748,7 +764,7 @@ static bool build_patches(const animrad_scene *scene, solver *s, double scene_di
                     for (int k = 0; k < 3; k++) {
                         for (uint32_t n = vertex_start[tv[k]]; n < vertex_start[tv[k] + 1]; n++) {
                             uint32_t other = vertex_faces[n];
-                            if (s->face_patch[other] != UINT32_MAX || next_face - p->first_face >= PATCH_MAX_FACES ||
+                            if (s->face_patch[other] != UINT32_MAX || next_face - p->first_face >= limit ||
                                 !fits_patch(scene, s, seed, other, max_extent, lo, hi))
                                 continue;
                             /* Grow the box by the new face (fits_patch checked it with the face). */
@@ -791,6 +807,7 @@ static bool build_patches(const animrad_scene *scene, solver *s, double scene_di
     s->patch_area = s->patch_area_slot ? animrad_calloc(slots ? slots : 1, sizeof *s->patch_area) : NULL;
     if (!s->patch_area)
         return false;
+    s->patch_limit = limit;
     for (uint32_t p = 0; p < s->patch_count; p++) {
         const patch_ref *pr = &s->patches[p];
         const mesh_solver *ms = &s->meshes[pr->mesh];
@@ -841,11 +858,7 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
     double diagonal[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
     s->scene_extent = sqrt(dot3(diagonal, diagonal)) + fmax(fabs(lo[0]), fmax(fabs(lo[1]), fabs(lo[2]))) +
                       fmax(fabs(hi[0]), fmax(fabs(hi[1]), fabs(hi[2])));
-    if (!build_patches(scene, s, sqrt(dot3(diagonal, diagonal)))) {
-        animrad_set_error(scene, "out of memory while grouping faces into patches");
-        solver_destroy(s);
-        return ANIMRAD_ERROR_OUT_OF_MEMORY;
-    }
+    s->scene_diagonal = sqrt(dot3(diagonal, diagonal));
     animrad_result result = visibility_build(scene, threads, &s->vis);
     if (result != ANIMRAD_OK) {
         solver_destroy(s);
@@ -1315,7 +1328,7 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
     for (uint32_t chunk = 0; chunk < chunks; chunk++) {
         uint64_t chunk_end = ((uint64_t)chunk + 1) * REDUCTION_CHUNK;
         uint32_t end = chunk_end < s->patch_count ? (uint32_t)chunk_end : s->patch_count;
-        uint32_t varying[PATCH_MAX_FACES];
+        uint32_t varying[ANIMRAD_MAX_PATCH_FACES];
         for (uint32_t j = 0; j < n; j++)
             memset(s->partial + ((size_t)chunk * frames + s->active_frames[j]) * 4, 0, 4 * sizeof(double));
         for (uint32_t patch = chunk * REDUCTION_CHUNK; patch < end; patch++) {
@@ -1669,6 +1682,11 @@ static animrad_result check_options(animrad_scene *scene, const animrad_options 
         animrad_set_error(scene, "options: %u threads is more than the maximum %u", o->threads, ANIMRAD_MAX_THREADS);
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
+    if (o->patch_faces > ANIMRAD_MAX_PATCH_FACES) {
+        animrad_set_error(scene, "options: %u faces per patch is more than the maximum %u", o->patch_faces,
+                          ANIMRAD_MAX_PATCH_FACES);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
     if (o->samples > MAX_SAMPLES) {
         animrad_set_error(scene, "options: %u samples is more than the maximum %u", o->samples, MAX_SAMPLES);
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
@@ -1723,6 +1741,15 @@ animrad_result animrad_solve(animrad_scene *scene, const animrad_options *option
             return result;
     }
     solver *s = run.s = scene->solver;
+    uint32_t patch_limit = run.options.patch_faces ? run.options.patch_faces : 1;
+    if (s->patch_limit != patch_limit) {
+        free_patches(s);
+        if (!build_patches(scene, s, patch_limit)) {
+            free_patches(s);
+            animrad_set_error(scene, "out of memory while grouping faces into patches");
+            return ANIMRAD_ERROR_OUT_OF_MEMORY;
+        }
+    }
     if (!build_samples(scene, s, run.options.samples, run.options.seed) || !reset_state(scene, s)) {
         animrad_set_error(scene, "out of memory for the solver state");
         return ANIMRAD_ERROR_OUT_OF_MEMORY;

@@ -31,6 +31,7 @@ static const char usage_text[] =
     "  --max-shots N      stop after N shots (per frame in per-frame mode)\n"
     "  --tolerance T      stop when unshot / initial unshot power <= T in every frame\n"
     "  --samples K        shooter samples (visibility rays per receiver), 1..1024 [16]\n"
+    "  --patch-faces N    most coplanar faces shot together as one patch, 1..256 [1]\n"
     "  --threads N        worker threads [0 = all cores]\n"
     "  --seed S           rotates the sample pattern [0]\n"
     "  --ambient          add the ambient term to the results\n"
@@ -125,6 +126,7 @@ typedef enum option_id {
     OPTION_MAX_SHOTS,
     OPTION_TOLERANCE,
     OPTION_SAMPLES,
+    OPTION_PATCH_FACES,
     OPTION_THREADS,
     OPTION_SEED,
     OPTION_RESULTS,
@@ -141,7 +143,7 @@ static const struct {
     int takes_value;
 } option_table[] = {
     {"--mode", OPTION_MODE, 1},       {"--max-shots", OPTION_MAX_SHOTS, 1}, {"--tolerance", OPTION_TOLERANCE, 1},
-    {"--samples", OPTION_SAMPLES, 1}, {"--threads", OPTION_THREADS, 1},     {"--seed", OPTION_SEED, 1},
+    {"--samples", OPTION_SAMPLES, 1}, {"--patch-faces", OPTION_PATCH_FACES, 1}, {"--threads", OPTION_THREADS, 1},     {"--seed", OPTION_SEED, 1},
     {"--results", OPTION_RESULTS, 1}, {"--stats", OPTION_STATS, 1},         {"--ambient", OPTION_AMBIENT, 0},
     {"--overshoot", OPTION_OVERSHOOT, 0}, {"--quiet", OPTION_QUIET, 0},     {"--help", OPTION_HELP, 0},
     {"-h", OPTION_HELP, 0},
@@ -169,6 +171,7 @@ static int apply_option(cli_arguments *args, option_id id, const char *name, con
             return usage_error("--tolerance needs a finite number >= 0, not '%s'", value);
         return EXIT_SOLVED;
     case OPTION_SAMPLES: return parse_u32_option(name, value, &o->samples);
+    case OPTION_PATCH_FACES: return parse_u32_option(name, value, &o->patch_faces);
     case OPTION_THREADS: return parse_u32_option(name, value, &o->threads);
     case OPTION_SEED: return parse_u32_option(name, value, &o->seed);
     case OPTION_RESULTS: args->results_path = value; return EXIT_SOLVED;
@@ -355,8 +358,9 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     json_string(file, o->mode == ANIMRAD_MODE_PER_FRAME ? "per-frame" : "simultaneous");
     fprintf(file, ", \"max_shots\": %llu, \"tolerance\": ", (unsigned long long)o->max_shots);
     json_number(file, o->tolerance);
-    fprintf(file, ", \"samples\": %u, \"threads\": %u, \"seed\": %u, \"ambient\": %s, \"overshoot\": %s},\n",
-            o->samples, o->threads, o->seed, o->ambient ? "true" : "false", o->overshoot ? "true" : "false");
+    fprintf(file, ", \"samples\": %u, \"patch_faces\": %u, \"threads\": %u, \"seed\": %u, \"ambient\": %s, "
+                  "\"overshoot\": %s},\n",
+            o->samples, o->patch_faces, o->threads, o->seed, o->ambient ? "true" : "false", o->overshoot ? "true" : "false");
     json_double_field(file, "seconds_read", seconds_read);
     json_u64_field(file, "shots", stats->shots);
     json_u64_field(file, "light_shots", stats->light_shots);

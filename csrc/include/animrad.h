@@ -54,6 +54,9 @@ extern "C" {
 /* Largest number of worker threads accepted in animrad_options. */
 #define ANIMRAD_MAX_THREADS 1024u
 
+/* Largest options.patch_faces accepted. */
+#define ANIMRAD_MAX_PATCH_FACES 256u
+
 /* Largest frame count a scene accepts. */
 #define ANIMRAD_MAX_FRAMES 100000u
 
@@ -242,6 +245,11 @@ typedef struct animrad_options {
     uint32_t threads;           /* worker threads, at most ANIMRAD_MAX_THREADS [0 = all cores];
                                    results do not depend on it */
     uint32_t seed;              /* rotates the stratified sample pattern [0] */
+    uint32_t patch_faces;       /* most faces in one shooting patch, 1..ANIMRAD_MAX_PATCH_FACES:
+                                   coplanar adjacent faces of one mesh and material shoot together
+                                   as one polygon (exact form factor of its outline). Far fewer
+                                   shots on finely subdivided scenes, at an accuracy cost near large
+                                   patches (their unshot light is spread evenly) [1: each face] */
     uint8_t ambient;            /* add the ambient term (Cohen et al. 1988) to results [off] */
     uint8_t overshoot;          /* shoot the ambient estimate too (overshooting) [off] */
     /* Replay: when nonzero length, shoot exactly these faces in this order (global face ids: see

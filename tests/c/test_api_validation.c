@@ -466,9 +466,9 @@ static animrad_result solve_logged(animrad_scene *scene, progress_log *log)
 
 static void check_cancel(void)
 {
-    test_mesh mesh;
+    test_mesh mesh, reference_mesh;
     animrad_scene *cancelled = lit_probe_scene(&mesh);
-    animrad_scene *reference = lit_probe_scene(&mesh);
+    animrad_scene *reference = lit_probe_scene(&reference_mesh);
 
     progress_log log = {3, 0, 0, 0};
     CHECK(solve_logged(cancelled, &log) == ANIMRAD_ERROR_CANCELLED);
@@ -497,6 +497,7 @@ static void check_cancel(void)
         test_check_frames_match(cancelled, f, reference, f, 0.0, 0.0);
 
     test_mesh_free(&mesh);
+    test_mesh_free(&reference_mesh);
     animrad_scene_destroy(cancelled);
     animrad_scene_destroy(reference);
 }

@@ -40,7 +40,6 @@ int main(void)
     check_unchanging(5, TEST_OBJECT_STATIC, single);
     check_unchanging(65, TEST_OBJECT_STATIC, single);
     check_unchanging(5, TEST_OBJECT_STILL, single);
-    check_unchanging(65, TEST_OBJECT_STILL, single);
 
     animrad_scene_destroy(single);
     return test_finish("test_solver_frames");

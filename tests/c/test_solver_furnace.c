@@ -30,7 +30,8 @@ static void check_residual_never_grows(const animrad_scene *scene, const char *l
     free(history);
 }
 
-static void furnace(float reflectance, uint32_t n)
+/* The closed box solved with shooting patches of up to patch_faces faces; returns the shots. */
+static uint64_t furnace(float reflectance, uint32_t n, uint32_t patch_faces)
 {
     const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
     const float emission = 1.0f;
@@ -43,12 +44,14 @@ static void furnace(float reflectance, uint32_t n)
     animrad_options options;
     memset(&options, 0, sizeof options);
     options.tolerance = 1e-5;
+    options.patch_faces = patch_faces;
     test_solve(scene, &options);
 
     animrad_stats stats;
     CHECK_OK(animrad_get_stats(scene, &stats));
     CHECK(stats.residual <= 1e-5);
-    CHECK(stats.shots > box.face_count);
+    if (patch_faces <= 1)
+        CHECK(stats.shots > box.face_count);
 
     size_t count = 0;
     float *rgb = test_corner_radiance(scene, mesh, 0, &count);
@@ -63,14 +66,15 @@ static void furnace(float reflectance, uint32_t n)
         if (!(error <= 0.01) && outside++ == 0) /* !(<=) also catches NaN */
             fprintf(stderr, "corner %zu channel %zu reads %.7g, expected %.7g\n", k / 3, k % 3, rgb[k], expected);
     }
-    printf("furnace rho %.2f n %u: %llu shots, worst relative error %.3g%%\n", (double)reflectance, n,
-           (unsigned long long)stats.shots, 100.0 * worst);
+    printf("furnace rho %.2f n %u, patches of up to %u faces: %llu shots, worst relative error %.3g%%\n",
+           (double)reflectance, n, patch_faces, (unsigned long long)stats.shots, 100.0 * worst);
     CHECK(outside == 0);
 
     check_residual_never_grows(scene, "furnace");
     free(rgb);
     animrad_scene_destroy(scene);
     test_mesh_free(&box);
+    return stats.shots;
 }
 
 /* An open scene: an emitting quad (lamp) facing down over a floor facing up, both reflecting. */
@@ -129,9 +133,12 @@ static void check_open_scene(const open_scene *o)
 
 int main(void)
 {
-    furnace(0.5f, 6);
-    furnace(0.9f, 6);
-    furnace(0.5f, 8);
+    uint64_t face_shots = furnace(0.5f, 8, 1);
+    furnace(0.9f, 6, 1);
+    /* Patches shoot a whole wall's worth of faces through the exact form factor of their outline:
+     * still exact, in far fewer shots. */
+    uint64_t patch_shots = furnace(0.5f, 8, 64);
+    CHECK(patch_shots * 4 < face_shots);
     /* A lamp of 3 x 3 faces over a 3 x 3 floor of 9 x 9 faces, at a usual height and very close. */
     const open_scene lamp_far = {3.0, 9, 1.0, 3, 0.5, 0.1}, lamp_near = {3.0, 9, 1.0, 3, 0.05, 0.5};
     /* A tiny lamp hovering over the middle vertex of a coarse floor: vertex sampling would send

@@ -1,8 +1,8 @@
 /* Visibility masks through the solver. A static emitter (facing down, reflectance 0) lights a
  * static receiver (facing up) one unit below; occluders (reflectance 0) placed between them in
  * chosen frames must make the receiver exactly dark in exactly those frames. Only direct light
- * reaches the receiver, so a lit corner reads rho * E * F with F the exact point-to-square form
- * factor, the same in every lit frame. Covers the paper's figure 4, presence flags, and masks of
+ * reaches the receiver, so a lit corner reads rho * E * F (within 1 %), F the exact point-to-square
+ * form factor, the same in every lit frame. Covers the paper's figure 4, presence flags, and masks of
  * 1, 64, 65 and 200 frames (one and several mask words, frames on both sides of bit 64). */
 #include <math.h>
 #include <string.h>
@@ -146,7 +146,7 @@ static void check_blocking_scene(const blocking_scene *b, const occluder *occlud
             }
             const float *p = b->receiver.positions + 3 * (size_t)corner_vertex[k / 3];
             double expected = RECEIVER_REFLECTANCE * EMISSION * emitter_form_factor(p[0], p[1]);
-            frame_ok &= fabs(rgb[k] - expected) <= 0.02 * expected;
+            frame_ok &= fabs(rgb[k] - expected) <= 0.01 * expected;
         }
         if (!dark && first_lit)
             frame_ok &= memcmp(rgb, first_lit, count * sizeof *rgb) == 0;
