@@ -94,6 +94,7 @@ class _Options(ctypes.Structure):
         ("samples", ctypes.c_uint32),
         ("threads", ctypes.c_uint32),
         ("seed", ctypes.c_uint32),
+        ("patch_faces", ctypes.c_uint32),
         ("ambient", ctypes.c_uint8),
         ("overshoot", ctypes.c_uint8),
         ("shooter_sequence", _u64p),
