@@ -22,6 +22,7 @@ class BakeSettings:
     tolerance: float = 3e-3
     max_shots: int = 0
     samples: int = 16
+    patch_faces: int = 1
     mode: str = 'SIMULTANEOUS'
     threads: int = 0
     ambient: bool = False
@@ -35,7 +36,7 @@ def settings_from_scene(scene, **overrides) -> BakeSettings:
     props = scene.animrad
     start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
     settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
-                            samples=props.samples, mode=props.mode, threads=props.threads, ambient=props.ambient,
+                            samples=props.samples, patch_faces=props.patch_faces, mode=props.mode, threads=props.threads, ambient=props.ambient,
                             setup_viewing=props.setup_viewing)
     for key, value in overrides.items():
         if value is not None:
@@ -124,7 +125,7 @@ class BakeJob:
         started = time.perf_counter()
         try:
             self._native.solve(mode=s.mode, tolerance=s.tolerance, max_shots=s.max_shots, samples=s.samples,
-                               threads=s.threads, ambient=s.ambient, progress=self._on_progress)
+                               patch_faces=s.patch_faces, threads=s.threads, ambient=s.ambient, progress=self._on_progress)
         finally:
             self.report.solve_seconds = time.perf_counter() - started
         stats = self._native.stats()

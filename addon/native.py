@@ -329,7 +329,7 @@ class Scene:
         return [_text(self._lib.animrad_scene_warning(self._handle, i)) for i in range(count)]
 
     def solve(self, mode: str = 'SIMULTANEOUS', tolerance: float = 0.0, max_shots: int = 0,
-              samples: int = 0, threads: int = 0, seed: int = 0, ambient: bool = False,
+              samples: int = 0, patch_faces: int = 0, threads: int = 0, seed: int = 0, ambient: bool = False,
               progress: Optional[Callable[[float, int, float], bool]] = None) -> None:
         """Solves every frame. progress(fraction, shots, residual) returning True cancels; the solve
         then raises RadiosityCancelled (partial results stay readable). The GIL is released while
@@ -341,7 +341,7 @@ class Scene:
                 return 1
         callback = _PROGRESS_FN(on_progress) if progress is not None else _PROGRESS_FN()
         options = _Options(mode=MODES[mode], max_shots=max_shots, tolerance=tolerance, samples=samples,
-                           threads=threads, seed=seed, ambient=int(bool(ambient)), progress=callback)
+                           patch_faces=patch_faces, threads=threads, seed=seed, ambient=int(bool(ambient)), progress=callback)
         self._check(self._lib.animrad_solve(self._handle, ctypes.byref(options)))
 
     def corner_radiance(self, mesh_index: int, frame: int) -> np.ndarray:

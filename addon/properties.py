@@ -35,6 +35,10 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
     samples: IntProperty(
         name="Samples", default=QUALITY_PRESETS['MEDIUM'][1], min=1, max=1024,
         description="Visibility rays per receiver and shooter")
+    patch_faces: IntProperty(
+        name="Patch Faces", default=1, min=1, max=256,
+        description="Most coplanar adjacent faces of one material shot together as one patch: far fewer "
+                    "shots on finely subdivided meshes, slightly less accurate near large patches")
     mode: EnumProperty(
         name="Mode", default='SIMULTANEOUS',
         items=[('SIMULTANEOUS', "Simultaneous", "One shooter order for all frames: no flicker"),
