@@ -59,4 +59,4 @@ scene.view_settings.gamma = 1.0
 scene.render.image_settings.file_format = "OPEN_EXR"
 scene.render.image_settings.color_depth = "32"
 bpy.ops.wm.save_as_mainfile(filepath=out_path)
-util.emit({"addon_loaded": "animated_radiosity" in bpy.context.preferences.addons})
+util.emit({"addon_loaded": util.addon_loaded()})

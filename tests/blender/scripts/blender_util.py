@@ -6,10 +6,18 @@ import sys
 from array import array
 
 RADIOSITY_PREFIX = "radiosity_"
+ADDON_PACKAGE = "animated_radiosity"
 
 
 def arguments():
     return sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+
+
+def addon_loaded():
+    """Whether the add-on is enabled or imported in this Blender (it must not be, to prove that a
+    baked file plays back on its own)."""
+    import bpy
+    return ADDON_PACKAGE in bpy.context.preferences.addons or ADDON_PACKAGE in sys.modules
 
 
 def emit(result):

@@ -13,16 +13,15 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_util as util  # noqa: E402
 
 REPOSITORY = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-PACKAGE = "animated_radiosity"
 
 
 def load_addon():
     """addon/ as the package animated_radiosity, as bake.py registers it."""
     addon_dir = os.path.join(REPOSITORY, "addon")
-    spec = importlib.util.spec_from_file_location(PACKAGE, os.path.join(addon_dir, "__init__.py"),
+    spec = importlib.util.spec_from_file_location(util.ADDON_PACKAGE, os.path.join(addon_dir, "__init__.py"),
                                                   submodule_search_locations=[addon_dir])
     module = importlib.util.module_from_spec(spec)
-    sys.modules[PACKAGE] = module
+    sys.modules[util.ADDON_PACKAGE] = module
     spec.loader.exec_module(module)
     module.register()
     return module

@@ -12,7 +12,7 @@ import blender_util as util  # noqa: E402
 
 display_name, *frames = util.arguments()
 scene = bpy.context.scene
-result = {"addon_loaded": "animated_radiosity" in bpy.context.preferences.addons, "objects": {}}
+result = {"addon_loaded": util.addon_loaded(), "objects": {}}
 for frame in map(int, frames):
     scene.frame_set(frame)
     depsgraph = bpy.context.evaluated_depsgraph_get()

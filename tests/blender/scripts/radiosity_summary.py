@@ -24,4 +24,4 @@ for obj in scene.objects:
         "modifiers": [{"name": m.name, "type": m.type} for m in obj.modifiers],
     }
 util.emit({"frame_range": [scene.frame_start, scene.frame_end], "objects": objects,
-           "addon_loaded": "animated_radiosity" in bpy.context.preferences.addons})
+           "addon_loaded": util.addon_loaded()})

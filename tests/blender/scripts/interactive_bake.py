@@ -1,0 +1,181 @@
+"""Drives the add-on's interactive bake in a Blender session with a window (run under Xvfb with
+--enable-event-simulate): invoke() exports and solves on a worker thread, a modal timer follows it.
+`blender -b` cannot exercise this path (there invoke() falls back to execute() and timers never fire).
+
+Arguments: finish|cancel RESULT.json
+  finish  bakes the open file to completion (tolerance 0.05, 8 samples);
+  cancel  bakes with tolerance 1e-6 over frames 1..3, starting on frame 2, and presses Esc (simulated)
+          after a second.
+Writes RESULT.json (the operator's outcome and the scene before and after) and quits Blender; on an
+error or after WATCHDOG_SECONDS it writes {"error": ...} instead, so the test never waits for a hang.
+"""
+
+import importlib.util
+import json
+import os
+import sys
+import traceback
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_util as util  # noqa: E402
+
+REPOSITORY = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+DISPLAY_MODIFIER = "Radiosity Display"
+WINDOW_READY_SECONDS = 1.0   # let the first redraw happen before invoking
+ESC_DELAY_SECONDS = 1.0      # the solve runs for about a minute at tolerance 1e-6, so Esc lands mid-solve
+POLL_SECONDS = 0.2
+WATCHDOG_SECONDS = 90.0      # below the test's hard timeout, so a hang still produces a result file
+
+
+def load_addon(before_register):
+    """addon/ as the package animated_radiosity, as bake.py registers it; before_register(module)
+    runs between import and registration."""
+    addon_dir = os.path.join(REPOSITORY, "addon")
+    spec = importlib.util.spec_from_file_location(util.ADDON_PACKAGE, os.path.join(addon_dir, "__init__.py"),
+                                                  submodule_search_locations=[addon_dir])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[util.ADDON_PACKAGE] = module
+    spec.loader.exec_module(module)
+    before_register(module)
+    module.register()
+    return module
+
+
+def observe_modal(operator_class, observed):
+    """Wraps the operator's modal() to record what the test cannot see from outside: the timer events,
+    the Esc (and whether the solve was still running then) and the result that ended the operator."""
+    modal = operator_class.modal
+
+    def recording_modal(self, context, event):
+        if event.type == 'TIMER':
+            observed["timer_events"] += 1
+        elif event.type == 'ESC':
+            observed["esc"] = {"shots": self._job.progress[1], "solve_running": self._thread.is_alive()}
+        result = modal(self, context, event)
+        if 'RUNNING_MODAL' not in result:
+            observed["outcome"] = sorted(result)
+            observed["shots"] = self._job.progress[1]
+        return result
+
+    operator_class.modal = recording_modal
+
+
+def main_window_region(area_type='VIEW_3D'):
+    window = bpy.context.window_manager.windows[0]
+    area = next(a for a in window.screen.areas if a.type == area_type)
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    return window, area, region
+
+
+def scene_state():
+    """Everything a bake may change (names and settings; the values are checked separately)."""
+    scene, view_layer = bpy.context.scene, bpy.context.view_layer
+    objects = {}
+    for obj in scene.objects:
+        entry = {"modifiers": [modifier.name for modifier in obj.modifiers]}
+        if obj.type == 'MESH':
+            mesh = obj.data
+            entry["attributes"] = sorted(attribute.name for attribute in mesh.attributes)
+            active = mesh.color_attributes.active_color
+            entry["active_color"] = active.name if active else None
+        objects[obj.name] = entry
+    shadings = [[space.shading.type, space.shading.light, space.shading.color_type]
+                for screen in bpy.data.screens for area in screen.areas
+                for space in area.spaces if space.type == 'VIEW_3D']
+    return {
+        "frame": [scene.frame_current, scene.frame_subframe],
+        "view_transform": scene.view_settings.view_transform,
+        "material_override": view_layer.material_override.name if view_layer.material_override else None,
+        "node_groups": sorted(group.name for group in bpy.data.node_groups),
+        "materials": sorted(material.name for material in bpy.data.materials),
+        "viewport_shading": shadings,
+        "objects": objects,
+    }
+
+
+def baked_values():
+    """Per mesh object: its radiosity_* attributes and the summary of radiosity_0001, if present."""
+    values = {}
+    for obj in bpy.context.scene.objects:
+        if obj.type != 'MESH':
+            continue
+        attribute = obj.data.attributes.get("radiosity_0001")
+        values[obj.name] = {
+            "radiosity_attributes": util.radiosity_attributes(obj.data),
+            "radiosity_0001": util.summary(util.rgb_values(attribute)) if attribute is not None else None,
+            "display_modifier": obj.modifiers.get(DISPLAY_MODIFIER) is not None,
+        }
+    return values
+
+
+class Session:
+    def __init__(self, mode, result_path):
+        self.mode = mode
+        self.result_path = result_path
+        self.observed = {"timer_events": 0, "esc": None, "outcome": None, "shots": None}
+        self.result = {"mode": mode, "background": bpy.app.background}
+        self.done = False
+
+    def step(self, action):
+        """Runs one timer step; any exception ends the session with an error result."""
+        if self.done:
+            return None
+        try:
+            return action()
+        except Exception:  # noqa: BLE001 - reported to the test, which fails on it
+            self.finish(error=traceback.format_exc())
+            return None
+
+    def start(self):
+        load_addon(lambda module: observe_modal(module.operators.RADIOSITY_OT_bake, self.observed))
+        scene = bpy.context.scene
+        if self.mode == "cancel":
+            scene.frame_start, scene.frame_end, scene.frame_current = 1, 3, 2
+            scene.animrad.tolerance, scene.animrad.samples = 1e-6, 16
+        else:
+            scene.animrad.tolerance, scene.animrad.samples = 0.05, 8  # blender_run.DRAFT: fast
+        self.result["before"] = scene_state()
+        window, area, region = main_window_region()
+        with bpy.context.temp_override(window=window, area=area, region=region):
+            self.result["invoke"] = sorted(bpy.ops.radiosity.bake('INVOKE_DEFAULT'))
+        if self.mode == "cancel":
+            bpy.app.timers.register(lambda: self.step(lambda: self.press_esc(window)),
+                                    first_interval=ESC_DELAY_SECONDS)
+        bpy.app.timers.register(lambda: self.step(self.poll), first_interval=POLL_SECONDS)
+
+    @staticmethod
+    def press_esc(window):
+        window.event_simulate(type='ESC', value='PRESS')
+        window.event_simulate(type='ESC', value='RELEASE')
+
+    def poll(self):
+        if self.observed["outcome"] is None:
+            return POLL_SECONDS
+        self.result["after"] = scene_state()
+        self.result["values"] = baked_values()
+        self.result["registered_operators"] = [op.bl_idname for op in bpy.context.window_manager.operators]
+        self.finish()
+        return None
+
+    def finish(self, error=None):
+        self.done = True
+        self.result["observed"] = self.observed
+        if error is not None:
+            self.result["error"] = error
+        with open(self.result_path, "w", encoding="utf-8") as result_file:
+            json.dump(self.result, result_file)
+        bpy.ops.wm.quit_blender()
+
+
+def main():
+    mode, result_path = util.arguments()
+    session = Session(mode, result_path)
+    bpy.app.timers.register(lambda: session.step(session.start), first_interval=WINDOW_READY_SECONDS)
+    bpy.app.timers.register(lambda: session.step(lambda: session.finish(
+        error="no result after %g s (observed so far: %r)" % (WATCHDOG_SECONDS, session.observed))),
+        first_interval=WATCHDOG_SECONDS)
+
+
+main()

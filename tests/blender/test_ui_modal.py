@@ -1,0 +1,92 @@
+"""The operator's interactive path (invoke -> solve on a worker thread -> modal timer; Esc cancels) in
+a Blender with a real window under Xvfb: `blender -b` runs execute() only and fires no timers.
+
+Each run has a hard timeout and is killed with its Xvfb (one process group) when it expires; the
+driving script (scripts/interactive_bake.py) also gives up on its own before that.
+"""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+
+import pytest
+
+import blender_run
+
+XVFB_RUN = shutil.which("xvfb-run")
+SCRIPT = blender_run.SCRIPTS / "interactive_bake.py"
+TIMEOUT_SECONDS = 120
+KILL_GRACE_SECONDS = 10
+BAKED_MESHES = ("Room", "ShortBox", "TallBox", "Light")
+
+pytestmark = pytest.mark.skipif(
+    XVFB_RUN is None, reason="xvfb-run is not installed (Debian package xvfb): the interactive bake needs a window")
+
+
+def stop_process_group(process):
+    """Ends xvfb-run, Xvfb and Blender: SIGTERM first, so Xvfb removes its display lock file."""
+    os.killpg(process.pid, signal.SIGTERM)
+    try:
+        return process.communicate(timeout=KILL_GRACE_SECONDS)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        return process.communicate()
+
+
+def run_interactive(mode, folder):
+    """Runs the script in a windowed Blender on a copy of cornell.blend; returns its result json."""
+    blend = blender_run.copy_fixture("cornell", folder)
+    result_path = folder / f"{mode}.json"
+    command = [XVFB_RUN, "-a", "-s", "-screen 0 1280x720x24",
+               blender_run.BLENDER, "--factory-startup", "--enable-event-simulate", "--python-exit-code", "1",
+               str(blend), "--python", str(SCRIPT), "--", mode, str(result_path)]
+    # Blender writes quit.blend (and xvfb-run its auth file) into the temporary folder: keep them here.
+    environment = dict(os.environ, TMPDIR=str(folder), TEMP=str(folder))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env=environment, start_new_session=True)
+    try:
+        stdout, stderr = process.communicate(timeout=TIMEOUT_SECONDS)
+    except subprocess.TimeoutExpired:
+        stdout, stderr = stop_process_group(process)
+        pytest.fail(f"no exit after {TIMEOUT_SECONDS} s\n"
+                    + blender_run.describe(subprocess.CompletedProcess(command, None, stdout, stderr)))
+    finished = subprocess.CompletedProcess(command, process.returncode, stdout, stderr)
+    assert process.returncode == 0, blender_run.describe(finished)
+    assert result_path.exists(), "no result file\n" + blender_run.describe(finished)
+    result = json.loads(result_path.read_text())
+    assert "error" not in result, result["error"] + "\n" + blender_run.describe(finished)
+    assert result["background"] is False
+    assert result["invoke"] == ["RUNNING_MODAL"], "invoke() must start the modal bake, not fall back to execute()"
+    return result
+
+
+def test_interactive_bake_writes_the_results(tmp_path):
+    result = run_interactive("finish", tmp_path)
+    assert result["observed"]["outcome"] == ["FINISHED"]
+    assert result["observed"]["timer_events"] >= 1, "the modal timer never fired"
+    assert "RADIOSITY_OT_bake" in result["registered_operators"]
+    for name in BAKED_MESHES:
+        values = result["values"][name]
+        assert values["radiosity_attributes"] == ["radiosity_0001"], name
+        assert values["display_modifier"], name
+        summary = values["radiosity_0001"]
+        assert summary["count"] > 0 and summary["finite"], (name, summary)
+        assert min(summary["min"]) >= 0.0 and max(summary["max"]) > 0.0, (name, summary)
+    assert result["after"]["frame"] == result["before"]["frame"]
+
+
+def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):
+    result = run_interactive("cancel", tmp_path)
+    observed = result["observed"]
+    assert observed["esc"] is not None, "the simulated Esc never reached the operator"
+    assert observed["esc"]["solve_running"], "Esc came after the solve had ended: the cancel was not tested"
+    assert observed["outcome"] == ["CANCELLED"]
+    assert "RADIOSITY_OT_bake" not in result["registered_operators"]
+    for name in BAKED_MESHES:
+        values = result["values"][name]
+        assert values["radiosity_attributes"] == [], name
+        assert not values["display_modifier"], name
+    assert result["before"]["frame"] == [2, 0.0]
+    assert result["after"] == result["before"]
