@@ -49,8 +49,9 @@ def frame_range(text):
     return start, end
 
 
-def load_addon():
-    """Imports addon/ as the package animated_radiosity (so its relative imports work) and registers it."""
+def load_addon(before_register=None):
+    """Imports addon/ as the package animated_radiosity (so its relative imports work) and registers it;
+    before_register(module), when given, runs in between (tests use it to observe the operator)."""
     import addon_utils
     if PACKAGE in bpy.context.preferences.addons:  # an installed copy would clash with this one
         addon_utils.disable(PACKAGE)
@@ -60,6 +61,8 @@ def load_addon():
     module = importlib.util.module_from_spec(spec)
     sys.modules[PACKAGE] = module
     spec.loader.exec_module(module)
+    if before_register:
+        before_register(module)
     module.register()
     return module
 
@@ -115,5 +118,6 @@ def main(argv):
 
 
 # Blender passes the arguments after "--" through untouched; SystemExit ends Blender with its status
-# (a message string: printed to stderr, status 1).
-main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
+# (a message string: printed to stderr, status 1). Imported (by the tests) it only defines.
+if __name__ == "__main__":
+    main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])

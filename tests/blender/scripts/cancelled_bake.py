@@ -3,7 +3,6 @@ cancel(), the solve raises RadiosityCancelled, nothing is written back) and prin
 everything a bake may touch, taken before and after. Arguments: none (bakes the open file)."""
 
 import hashlib
-import importlib.util
 import os
 import sys
 
@@ -11,20 +10,6 @@ import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_util as util  # noqa: E402
-
-REPOSITORY = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-
-
-def load_addon():
-    """addon/ as the package animated_radiosity, as bake.py registers it."""
-    addon_dir = os.path.join(REPOSITORY, "addon")
-    spec = importlib.util.spec_from_file_location(util.ADDON_PACKAGE, os.path.join(addon_dir, "__init__.py"),
-                                                  submodule_search_locations=[addon_dir])
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[util.ADDON_PACKAGE] = module
-    spec.loader.exec_module(module)
-    module.register()
-    return module
 
 
 def attribute_digest(attribute):
@@ -59,7 +44,7 @@ def snapshot():
     return state
 
 
-addon = load_addon()
+addon = util.load_addon()
 before = snapshot()
 job = addon.bake_job.BakeJob(bpy.context, addon.bake_job.settings_from_scene(bpy.context.scene))
 cancelled = False

@@ -10,7 +10,6 @@ Writes RESULT.json (the operator's outcome and the scene before and after) and q
 error or after WATCHDOG_SECONDS it writes {"error": ...} instead, so the test never waits for a hang.
 """
 
-import importlib.util
 import json
 import os
 import sys
@@ -21,26 +20,11 @@ import bpy
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_util as util  # noqa: E402
 
-REPOSITORY = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 DISPLAY_MODIFIER = "Radiosity Display"
 WINDOW_READY_SECONDS = 1.0   # let the first redraw happen before invoking
 ESC_DELAY_SECONDS = 1.0      # the solve runs for about a minute at tolerance 1e-6, so Esc lands mid-solve
 POLL_SECONDS = 0.2
 WATCHDOG_SECONDS = 90.0      # below the test's hard timeout, so a hang still produces a result file
-
-
-def load_addon(before_register):
-    """addon/ as the package animated_radiosity, as bake.py registers it; before_register(module)
-    runs between import and registration."""
-    addon_dir = os.path.join(REPOSITORY, "addon")
-    spec = importlib.util.spec_from_file_location(util.ADDON_PACKAGE, os.path.join(addon_dir, "__init__.py"),
-                                                  submodule_search_locations=[addon_dir])
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[util.ADDON_PACKAGE] = module
-    spec.loader.exec_module(module)
-    before_register(module)
-    module.register()
-    return module
 
 
 def observe_modal(operator_class, observed):
@@ -129,7 +113,7 @@ class Session:
             return None
 
     def start(self):
-        load_addon(lambda module: observe_modal(module.operators.RADIOSITY_OT_bake, self.observed))
+        util.load_addon(lambda module: observe_modal(module.operators.RADIOSITY_OT_bake, self.observed))
         scene = bpy.context.scene
         if self.mode == "cancel":
             scene.frame_start, scene.frame_end, scene.frame_current = 1, 3, 2
