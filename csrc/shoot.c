@@ -87,7 +87,6 @@ typedef struct mesh_solver {
 
 /* Geometry of a shooter in one frame, prepared once per shot. */
 typedef struct shooter_frame {
-    uint32_t frame;
     double *loop_points; /* loop_vertex_count * 3: the patch's boundary */
     double plane_normal[3], size;
     double *points;  /* samples * 3: sample positions */
@@ -1008,7 +1007,6 @@ static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_
     const mesh *m = &scene->meshes[pr->mesh];
     uint32_t geo = s->meshes[pr->mesh].geo_frames > 1 ? frame : 0;
     const float *positions = mesh_positions(m, geo);
-    sf->frame = frame;
     sf->area = patch_area(s, patch, frame);
     sf->size = sqrt(sf->area);
     for (uint32_t j = 0; j < pr->loop_vertex_count; j++)

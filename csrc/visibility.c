@@ -183,11 +183,6 @@ void visibility_destroy(visibility *v)
     free(v);
 }
 
-bool visibility_has_dynamic(const visibility *v)
-{
-    return v->has_dynamic;
-}
-
 animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count)
 {
     memset(q, 0, sizeof *q);

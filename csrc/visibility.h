@@ -26,8 +26,6 @@ typedef struct visibility_query {
  * error and returns a code. */
 animrad_result visibility_build(animrad_scene *scene, uint32_t threads, visibility **out);
 void visibility_destroy(visibility *v);
-/* Whether any mesh is dynamic (rays need the second, masked query). */
-bool visibility_has_dynamic(const visibility *v);
 
 animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count);
 void visibility_query_free(visibility_query *q);

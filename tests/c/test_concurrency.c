@@ -67,20 +67,7 @@ static void check_same_solution(const animrad_scene *a, const animrad_scene *b)
     CHECK_OK(animrad_get_stats(b, &sb));
     CHECK(sa.shots == sb.shots && sa.light_shots == sb.light_shots && sa.rays == sb.rays);
     CHECK(memcmp(&sa.residual, &sb.residual, sizeof sa.residual) == 0);
-    size_t count_a = 0, count_b = 0;
-    CHECK_OK(animrad_get_history(a, NULL, 0, &count_a));
-    CHECK_OK(animrad_get_history(b, NULL, 0, &count_b));
-    CHECK(count_a == count_b && count_a > 0);
-    if (count_a != count_b || count_a == 0)
-        return;
-    animrad_shot_record *ha = malloc(count_a * sizeof *ha), *hb = malloc(count_b * sizeof *hb);
-    CHECK_OK(animrad_get_history(a, ha, count_a, &count_a));
-    CHECK_OK(animrad_get_history(b, hb, count_b, &count_b));
-    for (size_t i = 0; i < count_a; i++)
-        CHECK(ha[i].shooter == hb[i].shooter && ha[i].frame == hb[i].frame &&
-              memcmp(&ha[i].relative, &hb[i].relative, sizeof ha[i].relative) == 0);
-    free(ha);
-    free(hb);
+    CHECK(test_check_same_history(a, b) > 0);
 }
 
 int main(void)

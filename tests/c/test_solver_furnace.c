@@ -10,23 +10,13 @@
 /* Checks the solve's history: the total unshot power never increases, and it did decrease. */
 static void check_residual_never_grows(const animrad_scene *scene, const char *label)
 {
+    /* A shot moves at most rho (<= 0.9 here) of the shot power: growth cannot be rounding. */
+    CHECK(test_residual_increases(scene, 1e-9, label) == 0);
     size_t count = 0;
-    CHECK_OK(animrad_get_history(scene, NULL, 0, &count));
+    animrad_shot_record *history = test_history(scene, &count);
     CHECK(count > 1);
-    animrad_shot_record *history = calloc(count ? count : 1, sizeof *history);
-    size_t copied = 0;
-    CHECK_OK(animrad_get_history(scene, history, count, &copied));
-    CHECK(copied == count);
-    size_t increases = 0;
-    for (size_t k = 1; k < copied; k++) {
-        /* A shot moves at most rho (<= 0.9 here) of the shot power: growth cannot be rounding. */
-        if (!(history[k].residual <= history[k - 1].residual * (1.0 + 1e-9)) && increases++ == 0)
-            fprintf(stderr, "%s: residual grew at shot %zu: %.12g -> %.12g\n", label, k,
-                    history[k - 1].residual, history[k].residual);
-    }
-    CHECK(increases == 0);
-    if (copied > 1)
-        CHECK(history[copied - 1].residual < history[0].residual);
+    if (count > 1)
+        CHECK(history[count - 1].residual < history[0].residual);
     free(history);
 }
 

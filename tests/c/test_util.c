@@ -337,26 +337,44 @@ uint32_t test_add_test_mesh(animrad_scene *scene, const test_mesh *mesh, const c
     return test_add_mesh(scene, &desc);
 }
 
-uint64_t *test_shooter_sequence(const animrad_scene *scene, size_t *out_length)
+animrad_shot_record *test_history(const animrad_scene *scene, size_t *out_count)
 {
     size_t count = 0;
     CHECK_OK(animrad_get_history(scene, NULL, 0, &count));
     animrad_shot_record *records = grow(NULL, count ? count : 1, sizeof *records);
-    CHECK_OK(animrad_get_history(scene, records, count, &count));
-    uint64_t *sequence = grow(NULL, count ? count : 1, sizeof *sequence);
-    for (size_t k = 0; k < count; k++)
-        sequence[k] = records[k].shooter;
-    free(records);
-    *out_length = count;
-    return sequence;
+    size_t copied = 0;
+    CHECK_OK(animrad_get_history(scene, records, count, &copied));
+    CHECK(copied == count);
+    *out_count = count;
+    return records;
+}
+
+size_t test_check_same_history(const animrad_scene *a, const animrad_scene *b)
+{
+    size_t count_a = 0, count_b = 0;
+    animrad_shot_record *records_a = test_history(a, &count_a), *records_b = test_history(b, &count_b);
+    CHECK(count_a == count_b);
+    size_t differences = 0;
+    for (size_t k = 0; k < count_a && k < count_b; k++) {
+        int same = records_a[k].shooter == records_b[k].shooter && records_a[k].frame == records_b[k].frame &&
+                   memcmp(&records_a[k].residual, &records_b[k].residual, sizeof(double)) == 0 &&
+                   memcmp(&records_a[k].relative, &records_b[k].relative, sizeof(double)) == 0;
+        if (!same && differences++ == 0)
+            fprintf(stderr, "shot %zu differs: shooter %llx frame %u residual %.17g vs shooter %llx frame %u "
+                    "residual %.17g\n", k, (unsigned long long)records_a[k].shooter, records_a[k].frame,
+                    records_a[k].residual, (unsigned long long)records_b[k].shooter, records_b[k].frame,
+                    records_b[k].residual);
+    }
+    CHECK(differences == 0);
+    free(records_a);
+    free(records_b);
+    return count_a;
 }
 
 size_t test_residual_increases(const animrad_scene *scene, double relative_slack, const char *label)
 {
     size_t count = 0;
-    CHECK_OK(animrad_get_history(scene, NULL, 0, &count));
-    animrad_shot_record *history = grow(NULL, count ? count : 1, sizeof *history);
-    CHECK_OK(animrad_get_history(scene, history, count, &count));
+    animrad_shot_record *history = test_history(scene, &count);
     size_t increases = 0;
     for (size_t k = 1; k < count; k++) {
         if (!(history[k].residual <= history[k - 1].residual * (1.0 + relative_slack)) && increases++ == 0)

@@ -116,8 +116,12 @@ void test_mesh_add_grid_lines(test_mesh *mesh, const double origin[3], const dou
 /* Adds a static mesh with constant materials; UINT32_MAX on failure (counted). */
 uint32_t test_add_test_mesh(animrad_scene *scene, const test_mesh *mesh, const char *name);
 
-/* The shooters of the last solve in order (malloc'd, the caller frees); *out_length their number. */
-uint64_t *test_shooter_sequence(const animrad_scene *scene, size_t *out_length);
+/* The shot history of the last solve (malloc'd, the caller frees); *out_count its length. */
+animrad_shot_record *test_history(const animrad_scene *scene, size_t *out_count);
+
+/* Checks that two solves shot the same shooters in the same frames with bitwise equal residuals;
+ * returns the number of shots of a. */
+size_t test_check_same_history(const animrad_scene *a, const animrad_scene *b);
 
 /* The number of shots after which the total unshot power (animrad_shot_record.residual) grew by
  * more than relative_slack; prints the first. */
