@@ -18,7 +18,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(ANIMRAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ANIMRAD_TESTS "Build the C tests" ON)
 
-find_package(embree 3 REQUIRED)
+include(cmake/animrad_embree.cmake)
 find_package(OpenMP REQUIRED COMPONENTS C)
 
 add_compile_options(-Wall -Wextra -pedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -33,22 +33,21 @@ add_library(animrad SHARED
   csrc/visibility.c
   csrc/shoot.c
   csrc/results.c
-  csrc/scene_file.c)
+  csrc/scene_file.c
+  csrc/memory.c)
 target_include_directories(animrad PUBLIC csrc/include PRIVATE csrc)
-target_link_libraries(animrad PRIVATE embree OpenMP::OpenMP_C m)
+target_link_libraries(animrad PRIVATE animrad_embree OpenMP::OpenMP_C m)
 set_target_properties(animrad PROPERTIES C_VISIBILITY_PRESET hidden)
 
 add_executable(animrad_cli csrc/cli/animrad_main.c)
 set_target_properties(animrad_cli PROPERTIES OUTPUT_NAME animrad)
 target_link_libraries(animrad_cli PRIVATE animrad m)
 
+add_subdirectory(bench)
+
 if(ANIMRAD_TESTS)
   enable_testing()
   add_subdirectory(tests/c)
-  # Benchmarks share the tests' scene builders.
-  add_executable(bench_solver bench/bench_solver.c tests/c/test_util.c)
-  target_include_directories(bench_solver PRIVATE tests/c)
-  target_link_libraries(bench_solver PRIVATE animrad m)
   add_test(NAME test_cli COMMAND sh ${PROJECT_SOURCE_DIR}/tests/c/test_cli.sh $<TARGET_FILE:bench_solver>
            $<TARGET_FILE:animrad_cli>)
 endif()
@@ -71,3 +70,15 @@ add_custom_command(
   COMMENT "Packing the Blender add-on into animated_radiosity.zip"
   VERBATIM)
 add_custom_target(addon_zip DEPENDS ${CMAKE_BINARY_DIR}/animated_radiosity.zip)
+
+# The same files as a Blender 4.2+ extension package (addon/blender_manifest.toml), for
+# Get Extensions > Install from Disk: build/animated_radiosity_extension.zip. Blender's own packer
+# builds it, so this target needs a Blender 4.2 or later (ANIMRAD_BLENDER, found on PATH).
+find_program(ANIMRAD_BLENDER blender)
+add_custom_target(addon_extension
+  COMMAND ${ANIMRAD_BLENDER} --factory-startup --command extension build
+          --source-dir ${ANIMRAD_ADDON_STAGE}/animated_radiosity
+          --output-filepath ${CMAKE_BINARY_DIR}/animated_radiosity_extension.zip
+  DEPENDS addon_zip
+  COMMENT "Packing the Blender extension into animated_radiosity_extension.zip"
+  VERBATIM)

@@ -60,6 +60,10 @@ bool animrad_mul_size(size_t a, size_t b, size_t *out);
 /* calloc of count * size bytes with the overflow check; NULL on failure. */
 void *animrad_calloc(size_t count, size_t size);
 
+/* Refuses a solve whose memory estimate exceeds animrad_memory_budget() or overflows (memory.c):
+ * ANIMRAD_ERROR_LIMIT with the estimate and the largest mesh in the scene's message. */
+animrad_result animrad_check_memory(animrad_scene *scene, const animrad_options *options);
+
 /* Is mesh m present in frame f? */
 static inline bool mesh_present(const mesh *m, uint32_t frame)
 {

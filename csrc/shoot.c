@@ -50,6 +50,11 @@
 /* Ray ends leave their surface by this fraction of the local patch size (plus float rounding of
  * the coordinates), so no ray hits the face it starts or ends on, at any scene scale. */
 #define RAY_OFFSET 1e-4
+/* Faces closer to a face shooter than NEAR_FIELD times their radius integrate what they take from
+ * it on FINE_SPLIT^2 sub-triangles of each triangle (face_energy_pass); farther, a rule exact for
+ * quadratics (the corners' values and one at each triangle's centroid) is as accurate. */
+#define NEAR_FIELD 8.0
+#define FINE_SPLIT 3
 
 typedef struct face_ref {
     uint32_t mesh, local;          /* mesh index and face index within it */
@@ -89,6 +94,7 @@ typedef struct mesh_solver {
 typedef struct shooter_frame {
     double *loop_points; /* loop_vertex_count * 3: the patch's boundary */
     double plane_normal[3], size;
+    double center[3], radius; /* a disk around the boundary, in the plane: for the near-field test */
     double *points;  /* samples * 3: sample positions */
     double *normals; /* samples * 3: their triangle's unit normal */
     float *targets;  /* samples * 3: ray targets, offset off the shooter */
@@ -100,6 +106,7 @@ struct solver {
     mesh_solver *meshes;
     uint32_t face_count, receiver_count, patch_count;
     face_ref *faces;
+    double *face_rho_max;     /* per face: its largest reflectance over channels and frames */
     uint32_t *face_tris, *face_corners;
     patch_ref *patches;
     uint32_t *patch_faces, *patch_tris, *face_patch;
@@ -112,12 +119,12 @@ struct solver {
     uint32_t *receiver_corners;
     /* Receiver geometry, per geo frame: slot r * geo_frames(mesh) + frame, via receiver_slot. */
     size_t *receiver_slot;
-    double *receiver_point, *receiver_normal, *receiver_area, *receiver_rho_area;
+    double *receiver_point, *receiver_normal;
     double *receiver_offset;
     bool *receiver_static;
     visibility *vis;
-    double scene_extent;   /* bounding box diagonal plus its distance from the origin, for sun rays */
     double scene_diagonal; /* bounding box diagonal */
+    double sun_distance;   /* sun rays end this far back towards the sun: outside the scene */
 
     /* Per solve. */
     uint32_t samples;
@@ -131,8 +138,11 @@ struct solver {
     double *area_total;       /* frames */
     double *rho_average;      /* frames * 3 */
     double *partial;          /* patch chunks * frames * 4: residual reduction */
+    double *unoccluded;       /* receiver_count * frames: unoccluded form factor */
     double *contrib;          /* receiver_count * frames: form factor times visibility */
     bool *receiver_uniform;   /* receiver_count: the same contribution in every active frame */
+    double *face_energy;      /* face_count * frames: A_f F_fs times visibility per active frame */
+    bool *face_uniform;       /* face_count: the same energy in every active frame (stored once) */
     uint32_t *active_frames;  /* frames shot in this step */
     uint64_t *frame_mask;     /* the same as a mask */
     double *shot_radiance;    /* frames * 3 */
@@ -176,10 +186,13 @@ static double triangle_normal(const double v[9], double normal[3])
     return 0.5 * length;
 }
 
-/* The size-aware distance by which a ray end at point x leaves a patch of the given area. */
-static double ray_offset(const double x[3], double area)
+/* The size-aware distance by which a ray end at point x leaves a patch of the given area: a
+ * fraction of its size plus float rounding of x in the ray tracer's coordinates. */
+static double ray_offset(const visibility *vis, const double x[3], double area)
 {
-    double magnitude = fmax(fabs(x[0]), fmax(fabs(x[1]), fabs(x[2])));
+    float local[3];
+    visibility_local_point(vis, x, local);
+    double magnitude = fmax(fabsf(local[0]), fmax(fabsf(local[1]), fabsf(local[2])));
     return RAY_OFFSET * sqrt(area) + 16 * FLT_EPSILON * magnitude;
 }
 
@@ -223,6 +236,7 @@ void solver_destroy(solver *s)
     }
     free(s->meshes);
     free(s->faces);
+    free(s->face_rho_max);
     free(s->face_tris);
     free(s->face_corners);
     free_patches(s);
@@ -231,8 +245,6 @@ void solver_destroy(solver *s)
     free(s->receiver_slot);
     free(s->receiver_point);
     free(s->receiver_normal);
-    free(s->receiver_area);
-    free(s->receiver_rho_area);
     free(s->receiver_offset);
     free(s->receiver_static);
     free(s->gathered);
@@ -241,8 +253,11 @@ void solver_destroy(solver *s)
     free(s->unshot_sum);
     free(s->area_total);
     free(s->rho_average);
+    free(s->unoccluded);
     free(s->contrib);
     free(s->receiver_uniform);
+    free(s->face_energy);
+    free(s->face_uniform);
     free(s->active_frames);
     free(s->frame_mask);
     free(s->shot_radiance);
@@ -447,17 +462,25 @@ static bool build_receivers(const animrad_scene *scene, solver *s)
 }
 
 /* Largest reflectance of a face over channels and frames: bounds what its corners reflect. */
-static double face_max_reflectance(const animrad_scene *scene, const mesh *m, uint32_t face)
+/* Each face's largest reflectance over channels and frames, for the energy bound. */
+static bool build_face_reflectance(const animrad_scene *scene, solver *s)
 {
-    uint32_t frames = m->desc.reflectance_per_frame ? scene->frame_count : 1;
-    double largest = 0;
-    for (uint32_t f = 0; f < frames; f++)
-        for (int k = 0; k < 3; k++)
-            largest = fmax(largest, mesh_reflectance(m, f)[3 * (size_t)face + k]);
-    return largest;
+    s->face_rho_max = animrad_calloc(s->face_count ? s->face_count : 1, sizeof *s->face_rho_max);
+    if (!s->face_rho_max)
+        return false;
+    for (uint32_t face = 0; face < s->face_count; face++) {
+        const mesh *m = &scene->meshes[s->faces[face].mesh];
+        uint32_t frames = m->desc.reflectance_per_frame ? scene->frame_count : 1;
+        double largest = 0;
+        for (uint32_t f = 0; f < frames; f++)
+            for (int k = 0; k < 3; k++)
+                largest = fmax(largest, mesh_reflectance(m, f)[3 * (size_t)s->faces[face].local + k]);
+        s->face_rho_max[face] = largest;
+    }
+    return true;
 }
 
-/* Receiver point (inset from the vertex), normal, area, reflecting area and ray offset per geo frame. */
+/* Receiver point (inset from the vertex), normal and ray offset per geo frame. */
 static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
 {
     s->receiver_slot = animrad_calloc(s->receiver_count, sizeof *s->receiver_slot);
@@ -473,13 +496,10 @@ static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
     }
     s->receiver_point = animrad_calloc(slots * 3, sizeof(double));
     s->receiver_normal = animrad_calloc(slots * 3, sizeof(double));
-    s->receiver_area = animrad_calloc(slots, sizeof(double));
-    s->receiver_rho_area = animrad_calloc(slots, sizeof(double));
     s->receiver_offset = animrad_calloc(slots, sizeof(double));
     /* Area-weighted centroid of the triangles around each receiver: x, y, z, weight. */
     double *centroid = animrad_calloc((size_t)s->receiver_count * 4, sizeof(double));
-    bool ok = s->receiver_point && s->receiver_normal && s->receiver_area && s->receiver_rho_area &&
-              s->receiver_offset && centroid;
+    bool ok = s->receiver_point && s->receiver_normal && s->receiver_offset && centroid;
     for (uint32_t i = 0; ok && i < scene->mesh_count; i++) {
         const mesh *m = &scene->meshes[i];
         const mesh_solver *ms = &s->meshes[i];
@@ -505,16 +525,14 @@ static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
             for (uint32_t r = first; r < last; r++) {
                 const receiver_ref *rr = &s->receivers[r];
                 size_t slot = s->receiver_slot[r] + g;
-                double normal[3] = {0, 0, 0}, area = 0, rho_area = 0;
+                double normal[3] = {0, 0, 0}, area = 0;
                 for (uint32_t j = 0; j < rr->corner_count; j++) {
                     uint32_t c = s->receiver_corners[rr->first_corner + j];
                     const float *n = normals + 3 * (size_t)c;
                     double n_length = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
                     for (int a = 0; a < 3; a++)
                         normal[a] += n[a] / n_length;
-                    double corner_area = ms->corner_area[(size_t)g * m->desc.corner_count + c];
-                    area += corner_area;
-                    rho_area += corner_area * face_max_reflectance(scene, m, ms->corner_face[c]);
+                    area += ms->corner_area[(size_t)g * m->desc.corner_count + c];
                 }
                 double length = sqrt(dot3(normal, normal));
                 if (!(length > 0)) { /* opposite corner normals cancel: take the first one */
@@ -530,9 +548,7 @@ static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
                     point[a] = vertex + (acc[3] > 0 ? RECEIVER_INSET * (acc[a] / acc[3] - vertex) : 0);
                     s->receiver_normal[3 * slot + a] = normal[a] / length;
                 }
-                s->receiver_area[slot] = area;
-                s->receiver_rho_area[slot] = rho_area;
-                s->receiver_offset[slot] = ray_offset(point, area);
+                s->receiver_offset[slot] = ray_offset(s->vis, point, area);
             }
         }
     }
@@ -829,11 +845,18 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
     }
     s->frames = scene->frame_count;
     s->mesh_count = scene->mesh_count;
+    /* First: receivers' ray offsets depend on the ray tracer's coordinates. */
+    animrad_result result = visibility_build(scene, threads, &s->vis);
+    if (result != ANIMRAD_OK) {
+        solver_destroy(s);
+        return result;
+    }
     s->meshes = animrad_calloc(scene->mesh_count, sizeof *s->meshes);
     bool ok = s->meshes != NULL;
     for (uint32_t i = 0; ok && i < scene->mesh_count; i++)
         ok = build_mesh_areas(scene, &scene->meshes[i], &s->meshes[i]);
-    ok = ok && build_faces(scene, s) && build_receivers(scene, s) && build_receiver_geometry(scene, s);
+    ok = ok && build_faces(scene, s) && build_receivers(scene, s) && build_receiver_geometry(scene, s) &&
+         build_face_reflectance(scene, s);
     if (!ok) {
         animrad_set_error(scene, "out of memory (or more than 2^32 faces, triangles or corners in all meshes) "
                                  "while building receivers and faces");
@@ -855,14 +878,8 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
         }
     }
     double diagonal[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
-    s->scene_extent = sqrt(dot3(diagonal, diagonal)) + fmax(fabs(lo[0]), fmax(fabs(lo[1]), fabs(lo[2]))) +
-                      fmax(fabs(hi[0]), fmax(fabs(hi[1]), fabs(hi[2])));
     s->scene_diagonal = sqrt(dot3(diagonal, diagonal));
-    animrad_result result = visibility_build(scene, threads, &s->vis);
-    if (result != ANIMRAD_OK) {
-        solver_destroy(s);
-        return result;
-    }
+    s->sun_distance = s->scene_diagonal > 0 ? 2 * s->scene_diagonal : 1;
     *out = s;
     return ANIMRAD_OK;
 }
@@ -944,8 +961,11 @@ static bool reset_state(const animrad_scene *scene, solver *s)
     ALLOCATE(area_total, frames)
     ALLOCATE(rho_average, frames * 3)
     ALLOCATE(partial, (chunks ? chunks : 1) * frames * 4)
+    ALLOCATE(unoccluded, (size_t)s->receiver_count * frames)
     ALLOCATE(contrib, (size_t)s->receiver_count * frames)
     ALLOCATE(receiver_uniform, s->receiver_count)
+    ALLOCATE(face_energy, (size_t)s->face_count * frames)
+    ALLOCATE(face_uniform, s->face_count)
     ALLOCATE(active_frames, frames)
     ALLOCATE(frame_mask, (frames + 63) / 64)
     ALLOCATE(shot_radiance, frames * 3)
@@ -1009,9 +1029,20 @@ static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_
     const float *positions = mesh_positions(m, geo);
     sf->area = patch_area(s, patch, frame);
     sf->size = sqrt(sf->area);
+    for (int a = 0; a < 3; a++)
+        sf->center[a] = 0;
     for (uint32_t j = 0; j < pr->loop_vertex_count; j++)
-        for (int a = 0; a < 3; a++)
-            sf->loop_points[3 * (size_t)j + a] = positions[3 * (size_t)s->loop_vertices[pr->first_loop_vertex + j] + a];
+        for (int a = 0; a < 3; a++) {
+            double x = positions[3 * (size_t)s->loop_vertices[pr->first_loop_vertex + j] + a];
+            sf->loop_points[3 * (size_t)j + a] = x;
+            sf->center[a] += x / pr->loop_vertex_count;
+        }
+    sf->radius = 0;
+    for (uint32_t j = 0; j < pr->loop_vertex_count; j++) {
+        const double *x = sf->loop_points + 3 * (size_t)j;
+        double d[3] = {x[0] - sf->center[0], x[1] - sf->center[1], x[2] - sf->center[2]};
+        sf->radius = fmax(sf->radius, sqrt(dot3(d, d)));
+    }
     triangles_normal(m, geo, s->patch_tris + pr->first_tri, pr->tri_count, sf->plane_normal);
     for (uint32_t k = 0; k < s->samples; k++) {
         const sample_ref *sample = &s->patch_samples[(size_t)patch * s->samples + k];
@@ -1021,9 +1052,10 @@ static void prepare_shooter(const animrad_scene *scene, const solver *s, uint32_
         triangle_normal(v, normal);
         for (int a = 0; a < 3; a++)
             point[a] = sample->wa * v[a] + sample->wb * v[3 + a] + sample->wc * v[6 + a];
-        double offset = ray_offset(point, sf->area);
+        double offset = ray_offset(s->vis, point, sf->area), target[3];
         for (int a = 0; a < 3; a++)
-            sf->targets[3 * (size_t)k + a] = (float)(point[a] + offset * normal[a]);
+            target[a] = point[a] + offset * normal[a];
+        visibility_local_point(s->vis, target, sf->targets + 3 * (size_t)k);
     }
 }
 
@@ -1051,15 +1083,15 @@ typedef struct thread_state {
     uint64_t form_factors;
 } thread_state;
 
-static double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double extent,
-                           float target[3])
+static double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double sun_distance,
+                           double target[3])
 {
     uint32_t t = l->desc.transform_per_frame ? frame : 0;
     if (l->desc.type == ANIMRAD_LIGHT_SUN) {
         const float *dir = l->direction + 3 * (size_t)t;
         double cos_receiver = -(n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]);
         for (int a = 0; a < 3; a++)
-            target[a] = (float)(p[a] - 2 * extent * dir[a]);
+            target[a] = p[a] - sun_distance * dir[a];
         return cos_receiver > 0 ? cos_receiver / PI : 0;
     }
     const float *position = l->position + 3 * (size_t)t;
@@ -1101,16 +1133,16 @@ static void form_factor_pass(const animrad_scene *scene, solver *s, const shot *
     for (uint32_t r = 0; r < s->receiver_count; r++) {
         thread_state *t = &ts[omp_get_thread_num()];
         const mesh *m = &scene->meshes[s->receivers[r].mesh];
-        double *contrib = s->contrib + (size_t)r * n;
+        double *contrib = s->contrib + (size_t)r * n, *unoccluded = s->unoccluded + (size_t)r * n;
         bool once = s->receiver_static[r] && sh->shooter_static;
         for (uint32_t j = 0; j < n; j++) {
             uint32_t frame = s->active_frames[j];
             if (once && j > 0) {
-                contrib[j] = contrib[0];
+                contrib[j] = unoccluded[j] = contrib[0];
                 continue;
             }
             if (!mesh_present(m, frame)) {
-                contrib[j] = 0;
+                contrib[j] = unoccluded[j] = 0;
                 continue;
             }
             size_t slot = receiver_slot(s, r, frame);
@@ -1121,10 +1153,10 @@ static void form_factor_pass(const animrad_scene *scene, solver *s, const shot *
                 factor = ff_point_polygon(p, normal, sf->loop_points, s->loop_sizes + shooter->first_loop,
                                           shooter->loop_count, sf->plane_normal, sf->size, t->polygon_scratch);
             } else {
-                float target[3];
-                factor = light_factor(sh->light, frame, p, normal, s->scene_extent, target);
+                double target[3];
+                factor = light_factor(sh->light, frame, p, normal, s->sun_distance, target);
             }
-            contrib[j] = factor;
+            contrib[j] = unoccluded[j] = factor;
             t->form_factors++;
         }
     }
@@ -1210,8 +1242,9 @@ static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_
             size_t slot = receiver_slot(s, r, frame);
             const double *p = s->receiver_point + 3 * slot, *normal = s->receiver_normal + 3 * slot;
             double offset = s->receiver_offset[slot];
-            float origin[3] = {(float)(p[0] + offset * normal[0]), (float)(p[1] + offset * normal[1]),
-                               (float)(p[2] + offset * normal[2])};
+            double start[3] = {p[0] + offset * normal[0], p[1] + offset * normal[1], p[2] + offset * normal[2]};
+            float origin[3];
+            visibility_local_point(s->vis, start, origin);
             const uint64_t *frames = sh->frames;
             uint32_t frame_count = n;
             const uint32_t *frame_numbers = s->active_frames;
@@ -1230,7 +1263,9 @@ static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_
                 targets = sf->targets;
                 target_count = s->samples;
             } else {
-                light_factor(sh->light, frame, p, normal, s->scene_extent, t->targets);
+                double target[3];
+                light_factor(sh->light, frame, p, normal, s->sun_distance, target);
+                visibility_local_point(s->vis, target, t->targets);
                 t->weights[0] = total = 1;
                 targets = t->targets;
                 target_count = 1;
@@ -1248,31 +1283,172 @@ static void visibility_pass(solver *s, const shot *sh, thread_state *ts, uint32_
     }
 }
 
-/* Keeps every shot from creating energy. Vertex sampling can over-estimate what a receiver takes
- * near a small shooter (its point value stands for its whole corner area), so per frame:
- *  - no receiver takes more power than the shooter sends: A_r F_rs <= A_s;
- *  - the receivers together reflect at most ANIMRAD_MAX_REFLECTANCE of it: where
- *    sum(rho_max A_r F_rs) is larger, that frame's transfer is scaled down, so the residual always
- *    shrinks. Summed in receiver order: deterministic. */
-static void bound_energy(solver *s, const shot *sh, double *scale)
+/* A face's unoccluded A_f F_fs by the midpoint rule on FINE_SPLIT^2 sub-triangles of each of its
+ * triangles, each point's form factor the exact point-to-polygon one. */
+static double face_fine_energy(const mesh *m, uint32_t geo, const solver *s, const face_ref *fr, const patch_ref *shooter,
+                               const shooter_frame *sf, double *scratch)
+{
+    double sum = 0;
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        double v[9], normal[3];
+        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + i], v);
+        double area = triangle_normal(v, normal);
+        double value = 0;
+        for (int a = 0; a < FINE_SPLIT; a++)
+            for (int b = 0; a + b < FINE_SPLIT; b++)
+                for (int up = 0; up < (a + b + 1 < FINE_SPLIT ? 2 : 1); up++) {
+                    double wa = (a + (up ? 2.0 : 1.0) / 3) / FINE_SPLIT, wb = (b + (up ? 2.0 : 1.0) / 3) / FINE_SPLIT;
+                    double p[3];
+                    for (int k = 0; k < 3; k++)
+                        p[k] = (1 - wa - wb) * v[k] + wa * v[3 + k] + wb * v[6 + k];
+                    value += ff_point_polygon(p, normal, sf->loop_points, s->loop_sizes + shooter->first_loop,
+                                              shooter->loop_count, sf->plane_normal, sf->size, scratch);
+                }
+        sum += area * value / (FINE_SPLIT * FINE_SPLIT);
+    }
+    return sum;
+}
+
+/* A face's unoccluded A_f F_fs far from the shooter, by the triangle rule exact for quadratics:
+ * each corner's point value (its receiver's) weighs 1/12 of the triangle, the centroid's 3/4. Its
+ * error is so small there that mixing it with the near rule keeps a closed room's faces taking
+ * their area from all shooters together (within 0.01 %), as the corner quadrature alone would. */
+static double face_far_energy(const mesh *m, const mesh_solver *ms, uint32_t geo, const solver *s, const face_ref *fr,
+                              const patch_ref *shooter, const shooter_frame *sf, uint32_t n, uint32_t j,
+                              double *scratch)
+{
+    double sum = 0;
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        uint32_t tri = s->face_tris[fr->first_tri + i];
+        double v[9], normal[3], centroid[3];
+        triangle_corners_double(m, geo, tri, v);
+        double area = triangle_normal(v, normal), corners = 0;
+        for (int k = 0; k < 3; k++) {
+            centroid[k] = (v[k] + v[3 + k] + v[6 + k]) / 3;
+            uint32_t r = ms->corner_receiver[m->triangle_corners[3 * (size_t)tri + k]];
+            if (r != ANIMRAD_NO_RECEIVER)
+                corners += s->unoccluded[(size_t)r * n + j];
+        }
+        double middle = ff_point_polygon(centroid, normal, sf->loop_points, s->loop_sizes + shooter->first_loop,
+                                         shooter->loop_count, sf->plane_normal, sf->size, scratch);
+        sum += area * (corners / 12 + 0.75 * middle);
+    }
+    return sum;
+}
+
+static bool face_near_shooter(const mesh *m, uint32_t geo, const solver *s, const face_ref *fr,
+                              const shooter_frame *sf)
+{
+    double center[3] = {0, 0, 0}, v[9], radius = 0;
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + i], v);
+        for (int a = 0; a < 9; a++)
+            center[a % 3] += v[a] / (3.0 * fr->tri_count);
+    }
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + i], v);
+        for (int k = 0; k < 3; k++) {
+            double d[3] = {v[3 * k] - center[0], v[3 * k + 1] - center[1], v[3 * k + 2] - center[2]};
+            radius = fmax(radius, sqrt(dot3(d, d)));
+        }
+    }
+    /* The distance from the face's centre to the disk around the shooter. */
+    double d[3] = {center[0] - sf->center[0], center[1] - sf->center[1], center[2] - sf->center[2]};
+    double height = dot3(d, sf->plane_normal);
+    double in_plane = fmax(0.0, sqrt(fmax(0.0, dot3(d, d) - height * height)) - sf->radius);
+    return height * height + in_plane * in_plane < NEAR_FIELD * NEAR_FIELD * radius * radius;
+}
+
+/* Pass 3: the power each face takes from the shot, A_f F_fs times visibility, per active frame.
+ * The corner quadrature (each corner's point value standing for its corner area) over-estimates
+ * it next to the shooter, by 2 % on a coarse closed box: a corner on an edge shared with the
+ * shooter sees half of it while most of its area sees far less. At reflectance 0.99 that is more
+ * than a shot may reflect, and scaling such shots down darkened the furnace by 60 %. So the
+ * unoccluded power is integrated over the face on fine sub-triangles (the same points for every
+ * shooter: the exact point form factors from each point to all shooters of a closed scene sum to
+ * 1, so every face still takes exactly its area from all of them together), times the visible
+ * fraction of its corners' rays. Farther than NEAR_FIELD a cheaper rule does as well
+ * (face_far_energy). Point values (what receivers gather and the user sees) stay the exact point
+ * form factors at the corners. */
+static void face_energy_pass(const animrad_scene *scene, solver *s, const shot *sh, thread_state *ts, uint32_t threads)
 {
     uint32_t n = sh->active_count;
+#pragma omp parallel for schedule(static) num_threads(threads) if (s->receiver_count >= PARALLEL_MINIMUM)
+    for (uint32_t r = 0; r < s->receiver_count; r++) {
+        const double *contrib = s->contrib + (size_t)r * n, *unoccluded = s->unoccluded + (size_t)r * n;
+        bool uniform = true;
+        for (uint32_t j = 1; j < n && uniform; j++)
+            uniform = contrib[j] == contrib[0] && unoccluded[j] == unoccluded[0];
+        s->receiver_uniform[r] = uniform;
+    }
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (s->face_count >= PARALLEL_MINIMUM)
+    for (uint32_t face = 0; face < s->face_count; face++) {
+        thread_state *t = &ts[omp_get_thread_num()];
+        const face_ref *fr = &s->faces[face];
+        const mesh *m = &scene->meshes[fr->mesh];
+        const mesh_solver *ms = &s->meshes[fr->mesh];
+        bool shooter_static = sh->patch == UINT32_MAX || sh->shooter_static;
+        bool uniform = ms->geo_frames == 1 && shooter_static;
+        for (uint32_t k = 0; k < fr->corner_count && uniform; k++) {
+            uint32_t r = ms->corner_receiver[s->face_corners[fr->first_corner + k]];
+            uniform = r == ANIMRAD_NO_RECEIVER || s->receiver_uniform[r];
+        }
+        s->face_uniform[face] = uniform;
+        double *energy = s->face_energy + (size_t)face * n;
+        double integrated = NAN; /* unoccluded A_f F_fs, computed once when neither face nor shooter moves */
+        for (uint32_t j = 0; j < (uniform ? 1 : n); j++) {
+            uint32_t geo = ms->geo_frames > 1 ? s->active_frames[j] : 0;
+            size_t corner_base = (size_t)geo * m->desc.corner_count;
+            double seen = 0, unoccluded = 0;
+            for (uint32_t k = 0; k < fr->corner_count; k++) {
+                uint32_t c = s->face_corners[fr->first_corner + k];
+                uint32_t r = ms->corner_receiver[c];
+                if (r == ANIMRAD_NO_RECEIVER)
+                    continue;
+                seen += ms->corner_area[corner_base + c] * s->contrib[(size_t)r * n + j];
+                unoccluded += ms->corner_area[corner_base + c] * s->unoccluded[(size_t)r * n + j];
+            }
+            energy[j] = seen;
+            if (sh->patch == UINT32_MAX || !(seen > 0))
+                continue;
+            if (isnan(integrated) || !(shooter_static && ms->geo_frames == 1)) {
+                const shooter_frame *sf = &s->shooter[sh->shooter_static ? 0 : j];
+                const patch_ref *shooter = &s->patches[sh->patch];
+                integrated = face_near_shooter(m, geo, s, fr, sf)
+                                 ? face_fine_energy(m, geo, s, fr, shooter, sf, t->polygon_scratch)
+                                 : face_far_energy(m, ms, geo, s, fr, shooter, sf, n, j, t->polygon_scratch);
+            }
+            energy[j] = integrated * fmin(1.0, seen / unoccluded);
+        }
+    }
+}
+
+static inline double face_energy(const solver *s, uint32_t face, uint32_t n, uint32_t j)
+{
+    return s->face_energy[(size_t)face * n + (s->face_uniform[face] ? 0 : j)];
+}
+
+/* Keeps every shot from creating energy: where the faces together would reflect more than
+ * ANIMRAD_MAX_REFLECTANCE of what a face shooter sends in a frame (overlapping coplanar faces;
+ * the sub-triangle quadrature's error, at most 0.4 % on a closed box of 3x3 faces a wall), that
+ * frame's transfer is scaled down, so the residual always shrinks. Summed in face order:
+ * deterministic. */
+static void bound_energy(const solver *s, const shot *sh, double *scale)
+{
+    uint32_t n = sh->active_count;
+    double shared = 0;
+    for (uint32_t face = 0; face < s->face_count; face++)
+        if (s->face_uniform[face])
+            shared += s->face_rho_max[face] * s->face_energy[(size_t)face * n];
     for (uint32_t j = 0; j < n; j++) {
         scale[j] = 1;
         if (sh->patch == UINT32_MAX)
             continue;
-        uint32_t frame = s->active_frames[j];
-        double shooter_area = patch_area(s, sh->patch, frame), reflected = 0;
-        for (uint32_t r = 0; r < s->receiver_count; r++) {
-            double *c = &s->contrib[(size_t)r * n + j];
-            if (!(*c > 0))
-                continue;
-            size_t slot = receiver_slot(s, r, frame);
-            if (*c * s->receiver_area[slot] > shooter_area)
-                *c = shooter_area / s->receiver_area[slot];
-            reflected += *c * s->receiver_rho_area[slot];
-        }
-        double bound = ANIMRAD_MAX_REFLECTANCE * shooter_area;
+        double reflected = shared;
+        for (uint32_t face = 0; face < s->face_count; face++)
+            if (!s->face_uniform[face])
+                reflected += s->face_rho_max[face] * s->face_energy[(size_t)face * n + j];
+        double bound = ANIMRAD_MAX_REFLECTANCE * patch_area(s, sh->patch, s->active_frames[j]);
         if (reflected > bound)
             scale[j] = bound / reflected;
     }
@@ -1281,22 +1457,6 @@ static void bound_energy(solver *s, const shot *sh, double *scale)
 static inline double unshot_power(const double *dl, double area)
 {
     return (fabs(dl[0]) + fabs(dl[1]) + fabs(dl[2])) * area;
-}
-
-/* A face's gain from the shot in active frame j: the corner-area-weighted contributions of its
- * corners' receivers (area times the face's average of F * visibility). */
-static double face_incoming(const solver *s, const mesh *m, const mesh_solver *ms, const face_ref *fr, uint32_t frame,
-                            uint32_t n, uint32_t j)
-{
-    size_t corner_base = (size_t)(ms->geo_frames > 1 ? frame : 0) * m->desc.corner_count;
-    double incoming = 0;
-    for (uint32_t k = 0; k < fr->corner_count; k++) {
-        uint32_t c = s->face_corners[fr->first_corner + k];
-        uint32_t r = ms->corner_receiver[c];
-        if (r != ANIMRAD_NO_RECEIVER)
-            incoming += ms->corner_area[corner_base + c] * s->contrib[(size_t)r * n + j];
-    }
-    return incoming;
 }
 
 /* Transfers the shot: receivers gather, faces gain reflected unshot radiance, and the residual
@@ -1310,16 +1470,13 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
 #pragma omp parallel for schedule(static) num_threads(threads) if (s->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < s->receiver_count; r++) {
         const double *contrib = s->contrib + (size_t)r * n;
-        bool uniform = true;
         for (uint32_t j = 0; j < n; j++) {
-            uniform = uniform && contrib[j] == contrib[0];
             if (!(contrib[j] > 0))
                 continue;
             double *g = s->gathered + ((size_t)r * frames + s->active_frames[j]) * 3;
             for (int c = 0; c < 3; c++)
                 g[c] += scale[j] * contrib[j] * sh->radiance[3 * j + c];
         }
-        s->receiver_uniform[r] = uniform;
     }
     uint32_t chunks = (s->patch_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (s->patch_count >= PARALLEL_MINIMUM / 16)
@@ -1332,21 +1489,13 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
         for (uint32_t patch = chunk * REDUCTION_CHUNK; patch < end; patch++) {
             const patch_ref *pr = &s->patches[patch];
             const mesh *m = &scene->meshes[pr->mesh];
-            const mesh_solver *ms = &s->meshes[pr->mesh];
-            /* Faces of static geometry whose receivers got the same in every frame are summed once
-             * for all frames; the others frame by frame. */
+            /* Faces that took the same in every frame are summed once; the others frame by frame. */
             double shared_incoming = 0;
             uint32_t varying_count = 0;
             for (uint32_t q = 0; q < pr->face_count; q++) {
                 uint32_t face = s->patch_faces[pr->first_face + q];
-                const face_ref *fr = &s->faces[face];
-                bool same_every_frame = ms->geo_frames == 1;
-                for (uint32_t k = 0; k < fr->corner_count && same_every_frame; k++) {
-                    uint32_t r = ms->corner_receiver[s->face_corners[fr->first_corner + k]];
-                    same_every_frame = r == ANIMRAD_NO_RECEIVER || s->receiver_uniform[r];
-                }
-                if (same_every_frame)
-                    shared_incoming += face_incoming(s, m, ms, fr, 0, n, 0);
+                if (s->face_uniform[face])
+                    shared_incoming += s->face_energy[(size_t)face * n];
                 else
                     varying[varying_count++] = face;
             }
@@ -1358,7 +1507,7 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
                 if (area > 0 && mesh_present(m, frame)) {
                     double incoming = shared_incoming;
                     for (uint32_t q = 0; q < varying_count; q++)
-                        incoming += face_incoming(s, m, ms, &s->faces[varying[q]], frame, n, j);
+                        incoming += face_energy(s, varying[q], n, j);
                     if (incoming > 0) {
                         const float *rho = patch_reflectance(scene, s, patch, frame);
                         for (int c = 0; c < 3; c++)
@@ -1439,13 +1588,15 @@ static void run_shot(solve_run *run, shot *sh)
     double t1 = now_seconds();
     visibility_pass(s, sh, run->threads, run->thread_count);
     double t2 = now_seconds();
+    face_energy_pass(run->scene, s, sh, run->threads, run->thread_count);
+    double t3 = now_seconds();
     bound_energy(s, sh, s->scale);
     transfer(run->scene, s, sh, s->scale, run->thread_count, run->options.mode == ANIMRAD_MODE_SIMULTANEOUS,
              !run->options.overshoot);
-    double t3 = now_seconds();
-    stats->seconds_form_factors += t1 - t0;
+    double t4 = now_seconds();
+    stats->seconds_form_factors += (t1 - t0) + (t3 - t2);
     stats->seconds_visibility += t2 - t1;
-    stats->seconds_bookkeeping += t3 - t2;
+    stats->seconds_bookkeeping += t4 - t3;
 }
 
 /* Shoots a patch into the given frames (those in which it has unshot radiance). */
@@ -1510,6 +1661,8 @@ static void refresh_residuals(solve_run *run)
     for (uint32_t f = 0; f < s->frames; f++)
         s->active_frames[f] = f;
     memset(s->contrib, 0, (size_t)s->receiver_count * s->frames * sizeof *s->contrib);
+    memset(s->face_energy, 0, (size_t)s->face_count * s->frames * sizeof *s->face_energy);
+    memset(s->face_uniform, 0, s->face_count * sizeof *s->face_uniform);
     memset(s->shot_radiance, 0, (size_t)s->frames * 3 * sizeof *s->shot_radiance);
     for (uint32_t f = 0; f < s->frames; f++)
         s->scale[f] = 1;
@@ -1728,6 +1881,9 @@ animrad_result animrad_solve(animrad_scene *scene, const animrad_options *option
     if (run.options.tolerance == 0 && run.options.max_shots == 0 && run.options.shooter_sequence_length == 0)
         run.options.tolerance = DEFAULT_TOLERANCE;
     run.thread_count = run.options.threads ? run.options.threads : (uint32_t)omp_get_num_procs();
+    result = animrad_check_memory(scene, &run.options);
+    if (result != ANIMRAD_OK)
+        return result;
 
     scene->solve_started = true;
     memset(&scene->stats, 0, sizeof scene->stats);

@@ -18,18 +18,19 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <embree3/rtcore.h>
+#include "embree_compat.h"
 
 struct visibility {
     RTCDevice device;
     RTCScene static_scene, dynamic_scene;
     bool has_static, has_dynamic;
+    double origin[3]; /* the centre of the scene's bounding box: Embree's coordinates start there */
     char error[512]; /* written by the device's error callback */
 };
 
-/* The intersect context handed to the filter: Embree passes it through untouched. */
+/* The query context handed to the filter: Embree passes it through untouched. */
 typedef struct mask_context {
-    struct RTCIntersectContext embree; /* first, so the filter can cast back */
+    embree_query embree; /* first, so the filter can cast back */
     visibility_query *query;
 } mask_context;
 
@@ -87,7 +88,9 @@ static bool attach_mesh(visibility *v, RTCScene scene, const mesh *m, uint32_t f
         rtcReleaseGeometry(geometry);
         return false;
     }
-    memcpy(vertices, mesh_positions(m, frame), (size_t)m->desc.vertex_count * 3 * sizeof(float));
+    const float *positions = mesh_positions(m, frame);
+    for (size_t k = 0; k < (size_t)m->desc.vertex_count * 3; k++)
+        vertices[k] = (float)(positions[k] - v->origin[k % 3]);
     size_t next = 0;
     for (uint32_t t = 0; t < m->desc.triangle_count; t++) {
         if (m->triangle_valid[t]) {
@@ -99,6 +102,8 @@ static bool attach_mesh(visibility *v, RTCScene scene, const mesh *m, uint32_t f
         rtcSetGeometryUserData(geometry, (void *)(uintptr_t)frame);
         rtcSetGeometryMask(geometry, 1u << (frame & 31));
         rtcSetGeometryOccludedFilterFunction(geometry, frame_mask_filter);
+    } else {
+        rtcSetGeometryMask(geometry, ~0u); /* every ray: Embree 4's default mask is 1, not all bits */
     }
     rtcCommitGeometry(geometry);
     rtcAttachGeometry(scene, geometry);
@@ -140,6 +145,17 @@ animrad_result visibility_build(animrad_scene *scene, uint32_t threads, visibili
         visibility_destroy(v);
         return ANIMRAD_ERROR_EMBREE;
     }
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+        const mesh *m = &scene->meshes[i];
+        size_t values = (size_t)m->desc.vertex_count * 3 * (m->desc.positions_per_frame ? scene->frame_count : 1);
+        for (size_t k = 0; k < values; k++) {
+            lo[k % 3] = fmin(lo[k % 3], m->positions[k]);
+            hi[k % 3] = fmax(hi[k % 3], m->positions[k]);
+        }
+    }
+    for (int a = 0; a < 3; a++)
+        v->origin[a] = lo[a] <= hi[a] ? 0.5 * (lo[a] + hi[a]) : 0;
     v->static_scene = new_scene(v->device);
     v->dynamic_scene = new_scene(v->device);
     bool ok = v->static_scene && v->dynamic_scene;
@@ -168,6 +184,12 @@ animrad_result visibility_build(animrad_scene *scene, uint32_t threads, visibili
     }
     *out = v;
     return ANIMRAD_OK;
+}
+
+void visibility_local_point(const visibility *v, const double x[3], float out[3])
+{
+    for (int a = 0; a < 3; a++)
+        out[a] = (float)(x[a] - v->origin[a]);
 }
 
 void visibility_destroy(visibility *v)
@@ -248,11 +270,10 @@ void visibility_trace(const visibility *v, visibility_query *q, const float orig
     q->rays += count;
 
     mask_context context;
-    rtcInitIntersectContext(&context.embree);
-    context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT; /* one origin, one target patch */
+    embree_query_init_coherent(&context.embree); /* one origin, one target patch */
     context.query = q;
     if (v->has_static)
-        rtcOccluded16(valid, v->static_scene, &context.embree, &rays);
+        embree_occluded16(valid, v->static_scene, &context.embree, &rays);
 
     uint32_t unblocked = 0;
     for (uint32_t i = 0; i < count; i++) {
@@ -268,6 +289,6 @@ void visibility_trace(const visibility *v, visibility_query *q, const float orig
     }
     if (v->has_dynamic && unblocked > 0) {
         q->dynamic_rays += unblocked;
-        rtcOccluded16(valid, v->dynamic_scene, &context.embree, &rays);
+        embree_occluded16(valid, v->dynamic_scene, &context.embree, &rays);
     }
 }

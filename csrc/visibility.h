@@ -27,6 +27,11 @@ typedef struct visibility_query {
 animrad_result visibility_build(animrad_scene *scene, uint32_t threads, visibility **out);
 void visibility_destroy(visibility *v);
 
+/* Rays are traced in coordinates centred on the scene's bounding box, so a scene far from the world
+ * origin keeps float's precision in the small offsets that start rays off their surfaces. Converts
+ * a world point to them. */
+void visibility_local_point(const visibility *v, const double x[3], float out[3]);
+
 animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count);
 void visibility_query_free(visibility_query *q);
 

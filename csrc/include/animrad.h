@@ -268,8 +268,52 @@ static inline uint64_t animrad_face_id(uint32_t mesh_index, uint32_t face_index)
 
 /* Solves every frame. options may be NULL (defaults). The scene needs at least one mesh. May be
  * called again (it starts from scratch each time). Returns ANIMRAD_OK, ANIMRAD_ERROR_CANCELLED
- * (partial results readable), or an error (no results, also none of an earlier solve). */
+ * (partial results readable), or an error (no results, also none of an earlier solve), among them
+ * ANIMRAD_ERROR_LIMIT when the memory estimate (below) exceeds animrad_memory_budget(). */
 ANIMRAD_API animrad_result animrad_solve(animrad_scene *scene, const animrad_options *options);
+
+/* ---------------------------------------------------------------------------------------------
+ * Memory. A solve first estimates the bytes it will need: the scene's own copies, the receivers,
+ * faces and patches, the per-frame solver state (receivers and faces times frames), the per-frame
+ * shooter geometry and the ray tracing structures (one copy per frame of every mesh that is not
+ * static). Receivers are counted as corners, so for smooth meshes the estimate is an upper bound;
+ * the shot history (40 bytes per shot) is left out. When the estimate exceeds
+ * animrad_memory_budget(), or a size overflows, animrad_solve refuses with ANIMRAD_ERROR_LIMIT
+ * before allocating anything, and its message gives the estimate and names the mesh needing most.
+ * ------------------------------------------------------------------------------------------- */
+
+/* The sizes of one mesh, as an animrad_mesh_desc would give them, for estimating without arrays. */
+typedef struct animrad_mesh_counts {
+    uint32_t vertex_count, triangle_count, corner_count, face_count;
+    uint32_t largest_face_triangles; /* triangles of the face with the most [0: triangle_count] */
+    uint8_t positions_per_frame;     /* positions and normals given per frame */
+    uint8_t reflectance_per_frame;
+    uint8_t has_emission;
+    uint8_t emission_per_frame;
+    uint8_t has_presence;            /* a presence array: traced per frame like a moving mesh */
+} animrad_mesh_counts;
+
+/* Estimates the bytes a solve of mesh_count meshes (meshes may be NULL when 0) and light_count
+ * lights over frame_count frames with options (NULL: defaults) needs, as animrad_solve does, and
+ * writes it to *out_bytes. Returns ANIMRAD_OK; ANIMRAD_ERROR_LIMIT when the faces, triangles or
+ * corners of all meshes reach 2^32 or a size does not fit 64 bits (*out_bytes is then UINT64_MAX
+ * for an overflow, else the estimate); ANIMRAD_ERROR_INVALID_ARGUMENT for a NULL out_bytes, NULL
+ * meshes with a nonzero count, or frame_count outside 1 .. ANIMRAD_MAX_FRAMES. Allocates nothing. */
+ANIMRAD_API animrad_result animrad_estimate_memory(uint32_t frame_count, const animrad_mesh_counts *meshes,
+                                                   uint32_t mesh_count, uint32_t light_count,
+                                                   const animrad_options *options, uint64_t *out_bytes);
+
+/* The same for the meshes and lights added to scene (its largest faces found from its triangles,
+ * with a scratch array of 4 bytes per face). Codes as animrad_estimate_memory, plus
+ * ANIMRAD_ERROR_OUT_OF_MEMORY when the scratch array cannot be had. The scene's message is not
+ * changed. */
+ANIMRAD_API animrad_result animrad_scene_estimate_memory(const animrad_scene *scene, const animrad_options *options,
+                                                         uint64_t *out_bytes);
+
+/* The most bytes a solve may need: the machine's physical memory, or the process's address space
+ * or data limit (RLIMIT_AS, RLIMIT_DATA) when lower. A solve beyond it would swap for hours or be
+ * killed by the system, taking the host application with it. */
+ANIMRAD_API uint64_t animrad_memory_budget(void);
 
 /* ---------------------------------------------------------------------------------------------
  * Results and statistics (after animrad_solve returned ANIMRAD_OK or ANIMRAD_ERROR_CANCELLED)

@@ -12,7 +12,7 @@ endfunction()
 function(animrad_internal_test name)
   add_executable(${name} ${name}.c test_util.c ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/csrc ${PROJECT_SOURCE_DIR}/csrc/include)
-  target_link_libraries(${name} PRIVATE animrad embree OpenMP::OpenMP_C m)
+  target_link_libraries(${name} PRIVATE animrad animrad_embree OpenMP::OpenMP_C m)
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 animrad_test(test_scene_file)
@@ -32,6 +32,12 @@ animrad_test(test_limits)
 animrad_test(test_accuracy_walls)
 animrad_test(test_accuracy_range)
 animrad_test(test_accuracy_scale)
+animrad_test(test_accuracy_time)
+# Case 11 needs the door fixture exported from Blender: tests/blender/test_accuracy_door.py runs it
+# with that scene file, so ctest only builds it.
+animrad_test(test_accuracy_door)
+set_tests_properties(test_accuracy_door PROPERTIES DISABLED TRUE)
 # Cases of docs/ACCURACY.md the solver does not meet yet (open work, see that file): run them with
 # `ctest -L accuracy-open`; tests/run.sh leaves them out so they do not hide regressions elsewhere.
-set_tests_properties(test_accuracy_furnace test_accuracy_range test_accuracy_scale PROPERTIES LABELS accuracy-open)
+add_test(NAME test_accuracy_range_rooms COMMAND test_accuracy_range rooms)
+set_tests_properties(test_accuracy_range_rooms test_accuracy_time PROPERTIES LABELS accuracy-open)

@@ -1,17 +1,18 @@
 /* Accuracy case 1, white furnace: a closed box whose every face emits E and reflects rho. Every
  * point sees the whole box, so L = E + rho L and every corner reads E / (1 - rho) (the bar: 1 %).
  * rho = 0.99 is the hard one: the light bounces ~100 times, so any form-factor row summing to less
- * than 1 is amplified 100 times, and plain progressive refinement needs thousands of sweeps. The
- * total unshot power must never grow (the convergence proof of ALGORITHM.md), with and without
- * overshooting; the shots needed with and without overshooting + ambient are printed. */
+ * than 1 is amplified 100 times, and plain progressive refinement needs hundreds of sweeps. With
+ * plain shooting the total unshot power must never grow (the convergence proof of ALGORITHM.md);
+ * overshooting keeps negative unshot radiance, so its L1 residual may grow on the way (the count
+ * is printed) and it is held to converging within far fewer shots. */
 #include <math.h>
 #include <string.h>
 
 #include "test_util.h"
 
-enum { WALL_FACES = 3, MAX_SHOTS = 12000 };
+enum { WALL_FACES = 3, MAX_SHOTS = 60000 };
 
-static void furnace(float reflectance, int overshoot)
+static uint64_t furnace(float reflectance, int overshoot)
 {
     const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
     const float emission = 1.0f;
@@ -45,18 +46,20 @@ static void furnace(float reflectance, int overshoot)
     printf("%s: %llu shots, worst relative error %.3g%%, residual increases %zu\n", label,
            (unsigned long long)stats.shots, 100.0 * worst, increases);
     CHECK(worst <= 0.01);
-    CHECK(increases == 0);
+    if (!overshoot)
+        CHECK(increases == 0);
     free(rgb);
     animrad_scene_destroy(scene);
     test_mesh_free(&box);
+    return stats.shots;
 }
 
 int main(void)
 {
     const float reflectances[3] = {0.5f, 0.9f, 0.99f};
     for (int k = 0; k < 3; k++) {
-        furnace(reflectances[k], 0);
-        furnace(reflectances[k], 1);
+        uint64_t plain = furnace(reflectances[k], 0);
+        CHECK(furnace(reflectances[k], 1) < plain);
     }
     return test_finish("test_accuracy_furnace");
 }

@@ -13,8 +13,10 @@ static animrad_scene *room(double scale, double offset, const float lamp_emissio
 {
     test_mesh walls = {0}, crate = {0}, lamp = {0};
     double lo[3], hi[3], crate_lo[3], crate_hi[3], lamp_origin[3];
-    const double room_hi[3] = {4, 4, 3}, box_lo[3] = {2.5, 2.5, 0}, box_hi[3] = {3.3, 3.3, 0.8},
-                 lamp_at[3] = {1.5, 1.5, 2.9};
+    /* Multiples of 2^-10, the float spacing at 1e4: the room moved there is the same room, not one
+     * whose lamp float rounding has moved by 5e-4 (which alone changes the ceiling by 1 %). */
+    const double room_hi[3] = {4, 4, 3}, box_lo[3] = {2.5, 2.5, 0}, box_hi[3] = {3.25, 3.25, 0.8125},
+                 lamp_at[3] = {1.5, 1.5, 2.875};
     for (int a = 0; a < 3; a++) {
         lo[a] = offset;
         hi[a] = offset + scale * room_hi[a];

@@ -11,7 +11,7 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   if(NOT CMAKE_BUILD_TYPE)
     set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
   endif()
-  find_package(embree 3 REQUIRED)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/animrad_embree.cmake)
   find_package(OpenMP REQUIRED COMPONENTS C)
 endif()
 
@@ -30,7 +30,8 @@ set(ANIMRAD_LIBRARY_SOURCES
   ${ANIMRAD_ROOT}/csrc/visibility.c
   ${ANIMRAD_ROOT}/csrc/shoot.c
   ${ANIMRAD_ROOT}/csrc/results.c
-  ${ANIMRAD_ROOT}/csrc/scene_file.c)
+  ${ANIMRAD_ROOT}/csrc/scene_file.c
+  ${ANIMRAD_ROOT}/csrc/memory.c)
 # shoot.c calls clock_gettime without asking for POSIX; gcc's headers happen to, clang's do not.
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 add_compile_options(-Wall -Wextra -pedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -41,7 +42,7 @@ function(animrad_fuzz_target name)
   target_include_directories(${name} PRIVATE ${ANIMRAD_ROOT}/csrc ${ANIMRAD_ROOT}/csrc/include)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer ${ANIMRAD_FUZZ_SANITIZERS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer ${ANIMRAD_FUZZ_SANITIZERS})
-  target_link_libraries(${name} PRIVATE embree OpenMP::OpenMP_C m)
+  target_link_libraries(${name} PRIVATE animrad_embree OpenMP::OpenMP_C m)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 animrad_fuzz_target(fuzz_scene_file)
@@ -51,5 +52,5 @@ animrad_fuzz_target(fuzz_api)
 add_executable(make_corpus make_corpus.c ${ANIMRAD_ROOT}/tests/c/test_util.c ${ANIMRAD_LIBRARY_SOURCES})
 target_include_directories(make_corpus PRIVATE ${ANIMRAD_ROOT}/csrc ${ANIMRAD_ROOT}/csrc/include
                            ${ANIMRAD_ROOT}/tests/c)
-target_link_libraries(make_corpus PRIVATE embree OpenMP::OpenMP_C m)
+target_link_libraries(make_corpus PRIVATE animrad_embree OpenMP::OpenMP_C m)
 set_target_properties(make_corpus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
