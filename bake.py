@@ -67,24 +67,52 @@ def load_addon(before_register=None):
     return module
 
 
+def _blender_message(error):
+    """A Blender operator's error without its "Error: " prefix, on one line."""
+    return " ".join(str(error).replace("Error: ", "").split())
+
+
 def save(output):
-    if output is None:
-        bpy.ops.wm.save_mainfile()  # Blender writes a temporary file, renames it and keeps .blend1
-        return
-    output = os.path.abspath(output)
-    temporary = os.path.join(os.path.dirname(output), ".%s.%d.tmp.blend" % (os.path.basename(output), os.getpid()))
+    """Saves in place (Blender keeps the previous file as .blend1) or to output, through a temporary
+    file renamed over it. When the save fails, the previous file is intact and no temporary file is
+    left behind (Blender writes "<file>@" first and may leave it when a write fails)."""
+    target = os.path.abspath(output) if output is not None else bpy.data.filepath
+    temporary = os.path.join(os.path.dirname(target), ".%s.%d.tmp.blend" % (os.path.basename(target), os.getpid()))
+    leftovers = [target + "@"] if output is None else [temporary, temporary + "@"]
+    leftovers = [path for path in leftovers if not os.path.exists(path)]  # never remove what was there
     try:
-        bpy.ops.wm.save_as_mainfile(filepath=temporary, copy=True)
-        os.replace(temporary, output)
+        if output is None:
+            bpy.ops.wm.save_mainfile()
+        else:
+            bpy.ops.wm.save_as_mainfile(filepath=temporary, copy=True)
+            os.replace(temporary, target)
+    except RuntimeError as error:  # Blender's message names its own temporary file: name the target
+        message = _blender_message(error).replace(temporary + "@", target).replace(target + "@", target)
+        raise OSError("cannot save %s: %s" % (target, message.replace(temporary, target))) from None
+    except OSError as error:
+        raise OSError("cannot save %s: %s" % (target, error.strerror or error)) from None
     finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
+        for path in leftovers:
+            if os.path.lexists(path):
+                os.remove(path)
+
+
+def check_writable(output):
+    """Refuses before baking when the file cannot be saved where it goes (a bake lost at the end is
+    the worst case): its folder must exist and take new files (the temporary file, Blender's .blend1)."""
+    folder = os.path.dirname(os.path.abspath(output) if output is not None else bpy.data.filepath)
+    if not os.path.isdir(folder):
+        raise SystemExit("error: cannot save to %s: the folder does not exist" % folder)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise SystemExit("error: cannot save to %s: the folder is not writable" % folder)
 
 
 def main(argv):
     arguments = parse_arguments(argv)
     if not bpy.data.filepath:
         raise SystemExit("error: open a saved .blend file: blender -b scene.blend -P bake.py -- ...")
+    if not arguments.export_only:
+        check_writable(arguments.output)
     addon = load_addon()
     overrides = {
         "tolerance": arguments.tolerance, "max_shots": arguments.max_shots, "samples": arguments.samples,

@@ -87,7 +87,7 @@ class BakeJob:
         if self.settings.frame_end < self.settings.frame_start:
             raise BakeError("the frame range %d..%d is empty" % (self.settings.frame_start, self.settings.frame_end))
         started = time.perf_counter()
-        data = export.gather(self.context, self.frames)
+        data = export.gather(self.context, self.frames, check_memory=self._check_memory)
         scene = native.Scene(len(data.frames))
         self._native = scene
         self._mesh_indices = [scene.add_mesh(m.name, m.triangle_vertices, m.triangle_corners, m.triangle_faces,
@@ -103,6 +103,31 @@ class BakeJob:
         self.report.frames = len(data.frames)
         self._describe_meshes()
         self.report.export_seconds = time.perf_counter() - started
+
+    def _memory_needed(self, counts: List[dict], light_count: int):
+        s = self.settings
+        frames = len(self.frames)
+        solve, within_limits = native.estimate_memory(frames, counts, light_count, samples=s.samples,
+                                                      patch_faces=s.patch_faces, threads=s.threads)
+        return solve + sum(export.held_bytes(c, frames) for c in counts), within_limits
+
+    def _check_memory(self, objects: dict, light_count: int) -> None:
+        """Refuses, before the export reads a single frame, a bake that would not fit in memory."""
+        needed, within_limits = self._memory_needed(list(objects.values()), light_count)
+        budget = native.memory_budget()
+        if within_limits and needed <= budget:
+            return
+        largest, largest_needs = max(((name, self._memory_needed([c], 0)[0]) for name, c in objects.items()),
+                                     key=lambda item: item[1])
+        frames = len(self.frames)
+        if not within_limits:
+            raise BakeError("the scene is too large for the solver over %d frames (2^32 or more faces, triangles or "
+                            "face corners in all, or a size beyond 64 bits); object '%s' is the largest"
+                            % (frames, largest))
+        raise BakeError("baking %d frames needs about %.1f GB of memory (estimate: %d bytes), more than the %.1f GB "
+                        "budget (this machine's memory or the process's limit); object '%s' needs the most "
+                        "(%.1f GB): bake fewer frames, or simplify or hide that object"
+                        % (frames, needed / 1e9, needed, budget / 1e9, largest, largest_needs / 1e9))
 
     def _describe_meshes(self) -> None:
         for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):

@@ -80,32 +80,33 @@ class _MeshTrack:
     def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
         """Reads the evaluated object in a frame it renders in."""
         self.present[frame_index] = 1
-        if self.empty:
+        if self.topology is not None and self.static:
+            self._sample_surfaces(frame_index, frame, surfaces)
             return
-        if self.topology is not None:
-            self.slot_surfaces[frame_index] = surfaces(self.name, self.slots, frame)
-            if self.static:
-                return
         mesh = evaluated_obj.to_mesh()
         try:
             self._read(mesh, evaluated_obj, frame_index, frame, surfaces)
         finally:
             evaluated_obj.to_mesh_clear()
 
+    def _sample_surfaces(self, frame_index: int, frame: int, surfaces) -> None:
+        if not self.empty:
+            self.slot_surfaces[frame_index] = surfaces(self.name, self.slots, frame)
+
     def _read(self, mesh, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
         matrix = np.array(evaluated_obj.matrix_world, dtype=np.float64)
         loop_vertices = _ints(mesh.loops, "vertex_index", len(mesh.loops))
         if self.topology is None:
             self._read_topology(mesh, evaluated_obj, matrix, loop_vertices)
-            self.slot_surfaces[frame_index] = surfaces(self.name, self.slots, frame)
-            if self.empty:
-                return
         elif (len(mesh.vertices) != self.vertex_count or not np.array_equal(loop_vertices, self.loop_vertices)):
             raise BakeError("object '%s': its topology changes over the frame range (frame %d has %d vertices "
                             "and %d face corners instead of %d and %d); apply the modifier that changes it or "
                             "bake the animation to shape keys"
                             % (self.name, frame, len(mesh.vertices), len(loop_vertices), self.vertex_count,
                                len(self.loop_vertices)))
+        self._sample_surfaces(frame_index, frame, surfaces)
+        if self.empty:  # still read every frame: a modifier may give it faces later (then it is refused)
+            return
         if geometry.flips_winding(matrix) != self.flipped:
             raise BakeError("object '%s': its scale changes sign over the frame range; keep it mirrored or "
                             "unmirrored throughout" % self.name)
@@ -138,6 +139,25 @@ class _MeshTrack:
                             "evaluated); the bake is stored per face corner of the mesh, so apply those "
                             "modifiers first (Object > Apply)" % (self.name, len(self.obj.data.loops),
                                                                  self.corner_count))
+
+    def counts(self, depsgraph) -> dict:
+        """Sizes for the memory estimate (animrad_mesh_counts), from the object as evaluated in the
+        current frame; everything is assumed to change per frame unless the object is certainly static."""
+        evaluated = self.obj.evaluated_get(depsgraph)
+        mesh = evaluated.to_mesh()  # None when the object cannot give a mesh (nothing to bake then)
+        try:
+            face_triangles = np.maximum(_ints(mesh.polygons, "loop_total", len(mesh.polygons)) - 2, 0) \
+                if mesh is not None else np.zeros(0, dtype=np.int32)
+            vertex_count, corner_count = (len(mesh.vertices), len(mesh.loops)) if mesh is not None else (0, 0)
+        finally:
+            evaluated.to_mesh_clear()
+        moving = not self.static
+        animated = any(slot.material is not None and is_animated(slot.material) for slot in self.obj.material_slots)
+        return {"vertex_count": vertex_count, "triangle_count": int(face_triangles.sum()),
+                "corner_count": corner_count, "face_count": len(face_triangles),
+                "largest_face_triangles": int(face_triangles.max(initial=0)), "positions_per_frame": moving,
+                "reflectance_per_frame": animated, "has_emission": True, "emission_per_frame": animated,
+                "has_presence": moving}
 
     def finish(self) -> Optional[MeshData]:
         if not self.present.any() or self.empty or self.topology is None:
@@ -235,8 +255,19 @@ def _check_write_targets(tracks: List[_MeshTrack], meshes: List[MeshData]) -> No
                             % (", ".join("'%s'" % o for o in sorted(objects)), mesh_name))
 
 
-def gather(context, frames: List[int]) -> SceneData:
-    """Evaluates every frame (restoring the current frame afterwards) and returns the scene data."""
+def held_bytes(counts: dict, frame_count: int) -> int:
+    """What the export itself holds of an object besides the library's copy: per-frame positions and
+    normals (float32 xyz) in per-frame lists and once more stacked."""
+    if not counts["positions_per_frame"]:
+        return 0
+    return 2 * 12 * (counts["vertex_count"] + counts["corner_count"]) * frame_count
+
+
+def gather(context, frames: List[int], check_memory=None) -> SceneData:
+    """Evaluates every frame (restoring the current frame afterwards) and returns the scene data.
+
+    check_memory({object name: counts}, light count), when given, runs before any frame is read and
+    raises BakeError when the bake would not fit in memory."""
     scene, view_layer = context.scene, context.view_layer
     if not frames or frames[0] < 0 or frames[-1] > LAST_FRAME:
         raise BakeError("the frame range must lie within 0..%d (attribute names have four digits)" % LAST_FRAME)
@@ -247,6 +278,9 @@ def gather(context, frames: List[int]) -> SceneData:
     tracks = [_MeshTrack(o, len(frames)) for o in objects if o.type in GEOMETRY_TYPES]
     light_tracks = [lights.LightTrack(o) for o in objects if lights.is_exported_light(o)]
     light_objects = [o for o in objects if lights.is_exported_light(o)]
+    if check_memory is not None:
+        depsgraph = context.evaluated_depsgraph_get()
+        check_memory({t.name: t.counts(depsgraph) for t in tracks if renders(t.obj)}, len(light_objects))
     for obj in objects:
         if obj.is_instancer:
             scene_data.warn("object '%s' instances other objects; instances are not part of the bake "
@@ -289,4 +323,10 @@ def gather(context, frames: List[int]) -> SceneData:
     _warn_about_world(scene, scene_data)
     if not any(m.write_back for m in scene_data.meshes):
         raise BakeError("nothing to bake: no mesh object renders in frames %d..%d" % (frames[0], frames[-1]))
+    emitting = (any(m.emission is not None for m in scene_data.meshes)
+                or any(light.intensity.any() for light in scene_data.lights))
+    if not emitting:
+        scene_data.warn("nothing emits light in frames %d..%d (no emissive material, no light with power), so the "
+                        "bake of %s is black" % (frames[0], frames[-1],
+                                                 ", ".join("'%s'" % m.name for m in scene_data.meshes if m.write_back)))
     return scene_data

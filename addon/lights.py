@@ -3,17 +3,21 @@
 Units match Cycles (checked against Cycles renders of a diffuse plane):
   - point and spot lights of power P: radiant intensity P / (4 pi);
   - sun of strength S: irradiance S;
-  - area light of power P and world-space area A: a one-sided emitter of radiance P / (4 A)
-    facing the light's -Z.
+  - area light of power P and world-space area A: a one-sided emitter of radiance P / (pi A)
+    facing the light's -Z (Blender 4.0+; P / (4 A) in 3.x).
 """
 import math
 
+import bpy
 import numpy as np
 
 from . import geometry
 from .scene_data import BakeError, LightData, MeshData, collapse_constant
 
 _DIRECT_TYPES = ('POINT', 'SPOT', 'SUN')
+# Cycles 4.0 made an area light of power P emit exactly P (radiance P / (pi A)); 3.x used P / (4 A).
+# That is the renderer's convention, with nothing in the API to detect it by but the version.
+_AREA_POWER_PER_RADIANCE = math.pi if bpy.app.version >= (4, 0, 0) else 4.0
 
 
 def _matrix(obj) -> np.ndarray:
@@ -63,7 +67,7 @@ class LightTrack:
         if geometry.flips_winding(matrix):
             world = world[::-1].copy()
         area = geometry.polygon_area(world)
-        radiance = power / (4.0 * area) if area > 0 else np.zeros(3)
+        radiance = power / (_AREA_POWER_PER_RADIANCE * area) if area > 0 else np.zeros(3)
         self._outlines.append(world)
         self._colors.append(radiance.astype(np.float32))
         self._directions.append(_direction(matrix))

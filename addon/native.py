@@ -15,6 +15,7 @@ _ADDON_DIR = os.path.dirname(os.path.abspath(__file__))
 _LIBRARY_NAME = "libanimrad.so"
 
 OK = 0
+ERROR_LIMIT = 3
 ERROR_CANCELLED = 6
 
 MODES = {'SIMULTANEOUS': 0, 'PER_FRAME': 1}
@@ -79,6 +80,21 @@ class _LightDesc(ctypes.Structure):
         ("intensity_per_frame", ctypes.c_uint8),
         ("spot_angle", ctypes.c_float),
         ("spot_blend", ctypes.c_float),
+    ]
+
+
+class _MeshCounts(ctypes.Structure):
+    _fields_ = [
+        ("vertex_count", ctypes.c_uint32),
+        ("triangle_count", ctypes.c_uint32),
+        ("corner_count", ctypes.c_uint32),
+        ("face_count", ctypes.c_uint32),
+        ("largest_face_triangles", ctypes.c_uint32),
+        ("positions_per_frame", ctypes.c_uint8),
+        ("reflectance_per_frame", ctypes.c_uint8),
+        ("has_emission", ctypes.c_uint8),
+        ("emission_per_frame", ctypes.c_uint8),
+        ("has_presence", ctypes.c_uint8),
     ]
 
 
@@ -155,6 +171,9 @@ _SIGNATURES = {
     "animrad_get_history": (ctypes.c_int, [_scene_p, ctypes.POINTER(_ShotRecord), ctypes.c_size_t,
                                            ctypes.POINTER(ctypes.c_size_t)]),
     "animrad_scene_write_file": (ctypes.c_int, [_scene_p, ctypes.c_char_p]),
+    "animrad_estimate_memory": (ctypes.c_int, [ctypes.c_uint32, ctypes.POINTER(_MeshCounts), ctypes.c_uint32,
+                                               ctypes.c_uint32, ctypes.POINTER(_Options), _u64p]),
+    "animrad_memory_budget": (ctypes.c_uint64, []),
 }
 
 _library = None
@@ -194,6 +213,33 @@ def load_library():
 def version() -> str:
     number = load_library().animrad_version()
     return "%d.%d.%d" % (number // 10000, number // 100 % 100, number % 100)
+
+
+_UINT32_MAX = 2 ** 32 - 1
+
+
+def estimate_memory(frame_count: int, meshes: List[dict], light_count: int, samples: int = 0,
+                    patch_faces: int = 0, threads: int = 0):
+    """(bytes, within the library's limits) that a solve of meshes (dicts of animrad_mesh_counts
+    fields) over frame_count frames needs (animrad_estimate_memory). A count beyond 32 bits is not
+    within the limits (bytes 0: the library's counts are 32-bit)."""
+    sizes = ("vertex_count", "triangle_count", "corner_count", "face_count")
+    if len(meshes) > _UINT32_MAX or any(m[key] > _UINT32_MAX for m in meshes for key in sizes):
+        return 0, False
+    counts = (_MeshCounts * max(len(meshes), 1))(*(_MeshCounts(**m) for m in meshes))
+    options = _Options(samples=samples, patch_faces=patch_faces, threads=threads)
+    estimate = ctypes.c_uint64()
+    result = load_library().animrad_estimate_memory(frame_count, counts, len(meshes), light_count,
+                                                    ctypes.byref(options), ctypes.byref(estimate))
+    if result not in (OK, ERROR_LIMIT):
+        raise RadiosityError("cannot estimate the memory of %d frames: %s"
+                             % (frame_count, _text(load_library().animrad_result_string(result))), result)
+    return estimate.value, result == OK
+
+
+def memory_budget() -> int:
+    """The most bytes a solve may use (animrad_memory_budget: physical memory or the process's limit)."""
+    return load_library().animrad_memory_budget()
 
 
 def _array(values, dtype, name: str) -> np.ndarray:

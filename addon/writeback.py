@@ -22,6 +22,10 @@ _GROUP_VERSION = 1
 _BAKED_NAME = re.compile(r"radiosity_\d{4}")
 _SET_ASIDE_PREFIX = ".radiosity_previous_"
 
+# Fault injection for tests/blender/test_faults.py: when set, called as hook(mesh name, attribute
+# name) after every attribute is written, so a test can fail the write midway and check the rollback.
+after_attribute_written = None
+
 
 def attribute_name(frame: int) -> str:
     return "radiosity_%04d" % frame
@@ -185,6 +189,8 @@ def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np
         if attribute.name != name:
             raise BakeError("mesh '%s': cannot create attribute '%s'" % (mesh.name, name))
         attribute.data.foreach_set("color", value.ravel())
+        if after_attribute_written is not None:
+            after_attribute_written(mesh.name, name)
     # The display attribute is the one the viewport's attribute shading and renders show.
     _set_active_color(mesh, DISPLAY_ATTRIBUTE, list(colors.keys()).index(DISPLAY_ATTRIBUTE))
 

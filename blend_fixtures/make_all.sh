@@ -7,6 +7,7 @@ blender=${BLENDER:-blender}
 for script in "$here"/make_*.py; do
     name=$(basename "$script" .py)
     name=${name#make_}
+    [ "$name" = hostile ] && continue  # writes a folder of scenes at test time (tests/blender/test_hostile.py)
     echo "fixture: $name.blend"
     "$blender" -b --factory-startup --python-exit-code 1 -P "$script" -- "$here/$name.blend" >/dev/null
 done

@@ -502,6 +502,26 @@ static void check_cancel(void)
     animrad_scene_destroy(reference);
 }
 
+/* The memory estimates validate their arguments like every other call. */
+static void check_estimate_arguments(void)
+{
+    uint64_t bytes = 1;
+    animrad_mesh_counts counts;
+    memset(&counts, 0, sizeof counts);
+    CHECK(animrad_estimate_memory(1, &counts, 1, 0, NULL, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_estimate_memory(1, NULL, 1, 0, NULL, &bytes) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_estimate_memory(0, &counts, 1, 0, NULL, &bytes) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_estimate_memory(ANIMRAD_MAX_FRAMES + 1, &counts, 1, 0, NULL, &bytes) ==
+          ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK_OK(animrad_estimate_memory(1, NULL, 0, 0, NULL, &bytes));
+    CHECK(animrad_scene_estimate_memory(NULL, NULL, &bytes) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    animrad_scene *scene = test_scene_create(2);
+    CHECK(animrad_scene_estimate_memory(scene, NULL, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK_OK(animrad_scene_estimate_memory(scene, NULL, &bytes));
+    CHECK(animrad_memory_budget() > 0);
+    animrad_scene_destroy(scene);
+}
+
 int main(void)
 {
     for (size_t k = 0; k < sizeof bad_inputs / sizeof bad_inputs[0]; k++)
@@ -510,5 +530,6 @@ int main(void)
     check_warnings();
     check_solve_and_results();
     check_cancel();
+    check_estimate_arguments();
     return test_finish("test_api_validation");
 }

@@ -366,6 +366,92 @@ static void test_replaced_normals_stay_finite(void)
     test_mesh_free(&quad);
 }
 
+/* Sizes past the solver's 32-bit indices or past 64 bits are LIMIT, found from counts alone (no
+ * machine holds such a scene, so the estimate is what refuses it in animrad_solve). */
+static void test_estimate_limits(void)
+{
+    animrad_mesh_counts halves[2];
+    memset(halves, 0, sizeof halves);
+    for (int i = 0; i < 2; i++) {
+        halves[i].vertex_count = halves[i].triangle_count = halves[i].corner_count = 3;
+        halves[i].face_count = 1u << 31;
+    }
+    uint64_t bytes = 0;
+    /* 2^32 faces in all: LIMIT, not out of memory, and still an estimate. */
+    CHECK(animrad_estimate_memory(1, halves, 2, 0, NULL, &bytes) == ANIMRAD_ERROR_LIMIT);
+    CHECK(bytes > ((uint64_t)1 << 32) && bytes != UINT64_MAX);
+    halves[1].face_count = (1u << 31) - 2; /* 2^32 - 2 faces: the most the solver indexes */
+    CHECK_OK(animrad_estimate_memory(1, halves, 2, 0, NULL, &bytes));
+    halves[0].corner_count = UINT32_MAX; /* corners count the same way */
+    CHECK(animrad_estimate_memory(1, halves, 2, 0, NULL, &bytes) == ANIMRAD_ERROR_LIMIT);
+
+    /* 200 meshes of UINT32_MAX of everything, per frame, over ANIMRAD_MAX_FRAMES frames and with
+     * the most samples: more than 2^64 bytes, so the sum saturates instead of wrapping. */
+    enum { HUGE_MESHES = 200 };
+    animrad_mesh_counts *huge = calloc(HUGE_MESHES, sizeof *huge);
+    for (int i = 0; huge && i < HUGE_MESHES; i++) {
+        huge[i] = (animrad_mesh_counts){UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX, 0, 1, 1, 1, 1, 1};
+    }
+    animrad_options options;
+    memset(&options, 0, sizeof options);
+    options.samples = 1024;
+    CHECK(huge && animrad_estimate_memory(ANIMRAD_MAX_FRAMES, huge, HUGE_MESHES, UINT32_MAX, &options, &bytes) ==
+                      ANIMRAD_ERROR_LIMIT);
+    CHECK(bytes == UINT64_MAX);
+    free(huge);
+}
+
+/* The estimate grows with the frames: for a static mesh of quads, 32 bytes per corner and frame
+ * (gathered radiance, contributions) and 24 per face (unshot radiance), plus per-frame scratch. */
+static void test_estimate_grows_with_frames(void)
+{
+    test_mesh grid = {0};
+    const double origin[3] = {0, 0, 0}, u[3] = {1, 0, 0}, v[3] = {0, 1, 0};
+    test_mesh_add_grid(&grid, origin, u, v, 10, 0.5f, 1.0f);
+    uint64_t bytes[2] = {0, 0};
+    const uint32_t frames[2] = {10, 1010};
+    for (int i = 0; i < 2; i++) {
+        animrad_scene *scene = test_scene_create(frames[i]);
+        animrad_mesh_desc desc = test_mesh_desc(&grid, "grid");
+        test_add_mesh(scene, &desc);
+        CHECK_OK(animrad_scene_estimate_memory(scene, NULL, &bytes[i]));
+        animrad_scene_destroy(scene);
+    }
+    uint64_t per_frame = (bytes[1] - bytes[0]) / 1000;
+    CHECK(per_frame >= 38u * grid.corner_count && per_frame <= 64u * grid.corner_count);
+    test_mesh_free(&grid);
+}
+
+/* A solve that needs more than the budget is refused with LIMIT before it allocates: the message
+ * gives the estimate and names the mesh, and the scene is not frozen (meshes can still be added).
+ * The address space is limited, so the budget is the same on every machine and an attempt to
+ * allocate would fail. */
+static void case_solve_over_budget_refused(void)
+{
+    struct rlimit limit = {2048u << 20, 2048u << 20};
+    CHECK(setrlimit(RLIMIT_AS, &limit) == 0);
+    CHECK(animrad_memory_budget() == (uint64_t)limit.rlim_cur);
+    test_mesh grid = {0}, lamp;
+    const double origin[3] = {0, 0, 0}, u[3] = {1, 0, 0}, v[3] = {0, 1, 0};
+    test_mesh_add_grid(&grid, origin, u, v, 100, 0.5f, 1.0f); /* 40000 corners */
+    animrad_scene *scene = test_scene_create(ANIMRAD_MAX_FRAMES);
+    animrad_mesh_desc desc = test_mesh_desc(&grid, "big grid");
+    test_add_mesh(scene, &desc);
+    uint64_t bytes = 0;
+    CHECK_OK(animrad_scene_estimate_memory(scene, NULL, &bytes));
+    CHECK(bytes > 40000ull * ANIMRAD_MAX_FRAMES * 32); /* gathered radiance and contributions alone */
+    check_refused(scene, animrad_solve(scene, NULL), ANIMRAD_ERROR_LIMIT, "mesh 'big grid'");
+    char estimate[32];
+    snprintf(estimate, sizeof estimate, "%llu bytes", (unsigned long long)bytes);
+    CHECK(strstr(animrad_scene_last_error(scene), estimate) != NULL);
+    animrad_scene_destroy(unit_quad_scene(1, 0.0f, &lamp));
+    desc = test_mesh_desc(&lamp, "lamp");
+    CHECK_OK(animrad_scene_add_mesh(scene, &desc, NULL));
+    animrad_scene_destroy(scene);
+    test_mesh_free(&grid);
+    test_mesh_free(&lamp);
+}
+
 int main(void)
 {
     if (!mkdtemp(scratch_dir)) {
@@ -375,6 +461,8 @@ int main(void)
     test_frame_count_limits();
     test_option_limits();
     test_replaced_normals_stay_finite();
+    test_estimate_limits();
+    test_estimate_grows_with_frames();
     run_isolated("hostile scene file counts", case_hostile_file_counts);
     run_isolated("scene file path is a named pipe", case_fifo_path);
     run_isolated("solve at ANIMRAD_MAX_FRAMES", case_max_frames_solve);
@@ -383,6 +471,7 @@ int main(void)
     run_isolated("point light at 1e20", case_far_point_light);
     run_isolated("geometry at 1e19", case_far_geometry_refused);
     run_isolated("largest coordinates", case_largest_coordinates_solve);
+    run_isolated("solve over the memory budget", case_solve_over_budget_refused);
     rmdir(scratch_dir);
     return test_finish("test_limits");
 }

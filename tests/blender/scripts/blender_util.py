@@ -1,5 +1,6 @@
 """Helpers shared by the inspection scripts that the tests run inside Blender."""
 
+import hashlib
 import json
 import math
 import sys
@@ -58,3 +59,38 @@ def summary(values):
 
 def radiosity_attributes(mesh):
     return sorted(a.name for a in mesh.attributes if a.name.startswith(RADIOSITY_PREFIX))
+
+
+def attribute_digest(attribute):
+    """A digest of an attribute's values (colors, or whatever its single value property is)."""
+    key = "color" if attribute.data_type in ("FLOAT_COLOR", "BYTE_COLOR") else \
+        "vector" if attribute.data_type in ("FLOAT_VECTOR", "FLOAT2") else "value"
+    values = [tuple(getattr(item, key)) if key != "value" else item.value for item in attribute.data]
+    return hashlib.sha256(repr(values).encode()).hexdigest()
+
+
+def snapshot():
+    """Everything a bake may touch in the open file, comparable with ==."""
+    import bpy
+    scene = bpy.context.scene
+    view_layer = bpy.context.view_layer
+    state = {
+        "frame": scene.frame_current,
+        "view_transform": scene.view_settings.view_transform,
+        "material_override": view_layer.material_override.name if view_layer.material_override else None,
+        "data": {kind: sorted(item.name for item in getattr(bpy.data, kind))
+                 for kind in ("objects", "meshes", "materials", "node_groups", "images")},
+        "objects": {},
+    }
+    for obj in scene.objects:
+        entry = {"modifiers": [(m.name, m.type, m.node_group.name if getattr(m, "node_group", None) else None)
+                               for m in obj.modifiers],
+                 "materials": [slot.material.name if slot.material else None for slot in obj.material_slots]}
+        if obj.type == "MESH":
+            mesh = obj.data
+            entry["attributes"] = {a.name: [a.domain, a.data_type, attribute_digest(a)] for a in mesh.attributes}
+            entry["active_color"] = mesh.color_attributes.active_color.name if mesh.color_attributes.active_color \
+                else None
+            entry["render_color_index"] = mesh.color_attributes.render_color_index
+        state["objects"][obj.name] = entry
+    return state

@@ -1,0 +1,183 @@
+"""Hostile scenes for tests/blender/test_hostile.py, written at test time (not committed):
+
+    blender -b --factory-startup -P make_hostile.py -- OUT_DIR [KIND ...]
+
+writes OUT_DIR/KIND.blend for every kind (default: all of KINDS). Most kinds are a lit floor (a 2 m
+floor "Floor" under a 1 m emissive panel "Lamp", frames 1..2) plus one object that is the problem;
+each kind's docstring says what it holds and the test says what the bake must do with it.
+"""
+
+import os
+import sys
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fixture_lib as fx  # noqa: E402
+
+
+def _mesh_object(name, vertices, faces, material=None, edges=()):
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(vertices, list(edges), faces)
+    if material is not None:
+        mesh.materials.append(material)
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def _square(name, z, half, material, facing_up=True):
+    corners = [(-half, -half, z), (half, -half, z), (half, half, z), (-half, half, z)]
+    return _mesh_object(name, corners, [[0, 1, 2, 3] if facing_up else [3, 2, 1, 0]], material)
+
+
+def _lit_floor(frame_end=2, lamp=True):
+    fx.new_scene(1, frame_end)
+    white = fx.principled("White", fx.WHITE)
+    builder = fx.MeshBuilder()
+    builder.plane(2, 0.0, 1, fx.subdivide(-1.0, 1.0, 0.5), fx.subdivide(-1.0, 1.0, 0.5))
+    builder.to_object("Floor", [white])
+    if lamp:
+        _square("Lamp", 1.0, 0.5, fx.emission("LampEmission", (1.0, 1.0, 1.0), 5.0), facing_up=False)
+    return white
+
+
+def nan_vertex():
+    """A quad "NanVertex" with a NaN x coordinate."""
+    white = _lit_floor()
+    _square("NanVertex", 0.5, 0.2, white).data.vertices[0].co.x = float("nan")
+
+
+def inf_vertex():
+    """A quad "InfVertex" with an infinite z coordinate."""
+    white = _lit_floor()
+    _square("InfVertex", 0.5, 0.2, white).data.vertices[2].co.z = float("inf")
+
+
+def degenerate():
+    """"Degenerate": one proper quad, a triangle on a line and a quad whose corners coincide."""
+    white = _lit_floor()
+    vertices = [(-0.2, -0.2, 0.5), (0.2, -0.2, 0.5), (0.2, 0.2, 0.5), (-0.2, 0.2, 0.5),
+                (0.3, 0.0, 0.5), (0.4, 0.0, 0.5), (0.5, 0.0, 0.5),
+                (0.6, 0.6, 0.5), (0.6, 0.6, 0.5), (0.6, 0.6, 0.5), (0.6, 0.6, 0.5)]
+    _mesh_object("Degenerate", vertices, [[0, 1, 2, 3], [4, 5, 6], [7, 8, 9, 10]], white)
+
+
+# An L-shaped outline (unit cells, 1 m above the floor), listed from a corner whose fan of triangles
+# would cover the missing quarter: only a real polygon triangulation gets its area right.
+L_OUTLINE = [(0.5, 0.0), (0.0, 0.0), (0.0, 0.5), (-0.5, 0.5), (-0.5, -0.5), (0.5, -0.5)]
+
+
+def _emitter_material():
+    return fx.emission("PanelEmission", (1.0, 1.0, 1.0), 5.0)
+
+
+def concave():
+    """The only emitter is "Concave", one L-shaped n-gon (6 corners) facing the floor."""
+    _lit_floor(lamp=False)
+    vertices = [(x, y, 1.0) for x, y in L_OUTLINE]
+    _mesh_object("Concave", vertices, [list(range(len(vertices)))[::-1]], _emitter_material())
+
+
+def concave_reference():
+    """The same L as three quads ("Pieces"): what the concave n-gon must light like."""
+    _lit_floor(lamp=False)
+    cells = [(-0.5, -0.5), (0.0, -0.5), (-0.5, 0.0)]
+    vertices, faces = [], []
+    for x, y in cells:
+        base = len(vertices)
+        vertices += [(x, y, 1.0), (x + 0.5, y, 1.0), (x + 0.5, y + 0.5, 1.0), (x, y + 0.5, 1.0)]
+        faces.append([base + 3, base + 2, base + 1, base])
+    _mesh_object("Pieces", vertices, faces, _emitter_material())
+
+
+def edges_only():
+    """"Wire": vertices and edges, no faces."""
+    _lit_floor()
+    _mesh_object("Wire", [(0.0, 0.0, 0.5), (0.3, 0.0, 0.5), (0.3, 0.3, 0.5)], [], edges=[(0, 1), (1, 2)])
+
+
+def empty_scene():
+    """No objects at all."""
+    fx.new_scene(1, 2)
+
+
+def no_emitters():
+    """"Floor" and a box "Crate", nothing emits and there are no lights."""
+    white = _lit_floor(lamp=False)
+    fx.box_object("Crate", (-0.2, -0.2, 0.0), (0.2, 0.2, 0.4), 0.4, white)
+
+
+def bright_base_color():
+    """"Bright": a quad whose Base Color is 4 (reflecting more than it receives)."""
+    _lit_floor()
+    _square("Bright", 0.5, 0.2, fx.principled("TooBright", (4.0, 4.0, 4.0)), facing_up=False)
+
+
+def no_material():
+    """"Bare": a quad without any material slot."""
+    _lit_floor()
+    _square("Bare", 0.5, 0.2, None)
+
+
+def shared_mesh():
+    """"Left" and "Right" use the same mesh data "SharedQuad"."""
+    white = _lit_floor()
+    left = _square("Left", 0.5, 0.1, white)
+    left.data.name = "SharedQuad"
+    left.location.x = -0.5
+    right = bpy.data.objects.new("Right", left.data)
+    right.location.x = 0.5
+    bpy.context.scene.collection.objects.link(right)
+
+
+def topology_build():
+    """"Growing": a 4 x 4 grid under a Build modifier, no faces in frame 1, all 16 by frame 5."""
+    white = _lit_floor(frame_end=6)
+    builder = fx.MeshBuilder()
+    builder.plane(2, 0.5, 1, fx.subdivide(-0.3, 0.3, 0.15), fx.subdivide(-0.3, 0.3, 0.15))
+    growing = builder.to_object("Growing", [white])
+    build = growing.modifiers.new("Build", 'BUILD')
+    build.frame_start, build.frame_duration = 1, 4
+
+
+def topology_array():
+    """"Arrayed": a quad under an Array modifier whose count is keyed 1 in frame 1 and 3 in frame 4."""
+    white = _lit_floor(frame_end=4)
+    arrayed = _square("Arrayed", 0.5, 0.1, white)
+    array = arrayed.modifiers.new("Array", 'ARRAY')
+    for frame, count in ((1, 1), (4, 3)):
+        array.count = count
+        array.keyframe_insert("count", frame=frame)
+
+
+def huge_frames():
+    """"Huge": a moving 300 x 300 grid (90000 faces) under the lamp; over 9999 frames its per-frame
+    positions and normals alone would take about 54 GB."""
+    white = _lit_floor()
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=301, y_subdivisions=301, size=1.5, location=(0.0, 0.0, 0.3))
+    huge = bpy.context.active_object
+    huge.name = "Huge"
+    huge.data.materials.append(white)
+    for frame, x in ((1, 0.0), (2, 0.1)):
+        huge.location.x = x
+        huge.keyframe_insert("location", frame=frame)
+
+
+KINDS = {function.__name__: function for function in (
+    nan_vertex, inf_vertex, degenerate, concave, concave_reference, edges_only, empty_scene, no_emitters,
+    bright_base_color, no_material, shared_mesh, topology_build, topology_array, huge_frames)}
+
+
+def main(argv):
+    if not argv or any(kind not in KINDS for kind in argv[1:]):
+        raise SystemExit("usage: blender -b --factory-startup -P make_hostile.py -- OUT_DIR [KIND ...]; kinds: "
+                         + ", ".join(KINDS))
+    folder = os.path.abspath(argv[0])
+    os.makedirs(folder, exist_ok=True)
+    for kind in argv[1:] or list(KINDS):
+        KINDS[kind]()
+        fx.save(os.path.join(folder, kind + ".blend"))
+
+
+main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])

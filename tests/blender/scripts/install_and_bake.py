@@ -1,0 +1,45 @@
+"""Installs a packaged add-on the way a user does, enables it, bakes the open file with the
+installed copy and reports what it wrote. Arguments: legacy|extension PACKAGE.zip
+
+legacy installs the add-on zip (Preferences > Add-ons > Install), extension the 4.2+ extension
+package into the local "user_default" repository (Get Extensions > Install from Disk). Run it with
+the user folders pointed at an empty temporary folder (blender_run.isolated_user_folders)."""
+
+import os
+import sys
+
+import addon_utils
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_util as util  # noqa: E402
+
+kind, package = util.arguments()
+if kind == "legacy":
+    bpy.ops.preferences.addon_install(filepath=package)
+    module_name = util.ADDON_PACKAGE
+else:
+    bpy.ops.extensions.package_install_files(filepath=package, repo="user_default", enable_on_install=False)
+    module_name = "bl_ext.user_default." + util.ADDON_PACKAGE
+addon_utils.enable(module_name, default_set=True)
+module = sys.modules[module_name]
+
+scene = bpy.context.scene
+scene.animrad.quality = 'DRAFT'
+outcome = bpy.ops.radiosity.bake()
+objects = {}
+for obj in scene.objects:
+    if obj.type == "MESH":
+        mesh = obj.data
+        objects[obj.name] = {
+            "corners": len(mesh.loops),
+            "radiosity": {name: util.summary(util.rgb_values(mesh.attributes[name]))
+                          for name in util.radiosity_attributes(mesh)},
+        }
+util.emit({
+    "enabled": module_name in bpy.context.preferences.addons,
+    "package_folder": os.path.dirname(os.path.abspath(module.__file__)),
+    "library": module.native.load_library()._name,
+    "outcome": sorted(outcome),
+    "objects": objects,
+})
