@@ -26,13 +26,14 @@ DRAFT = ("--tolerance", "0.05", "--samples", "8")
 MOVING_EMITTER = ("--tolerance", "0.01", "--samples", "8")
 
 
-def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS):
-    """Runs Blender in the background and returns the CompletedProcess (text output, not checked)."""
+def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS, env=None):
+    """Runs Blender in the background and returns the CompletedProcess (text output, not checked);
+    env, when given, replaces the inherited environment."""
     command = [BLENDER, "-b", "--factory-startup", "--python-exit-code", "1"]
     if blend is not None:
         command.append(str(blend))
     command.extend(str(argument) for argument in arguments)
-    return subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=env)
 
 
 def describe(process):
@@ -46,9 +47,9 @@ def check(process):
     return process
 
 
-def run_script(script, *arguments, blend=None):
+def run_script(script, *arguments, blend=None, env=None):
     """Runs tests/blender/scripts/<script>.py inside Blender and returns its RESULT json."""
-    process = check(blender("-P", SCRIPTS / f"{script}.py", "--", *arguments, blend=blend))
+    process = check(blender("-P", SCRIPTS / f"{script}.py", "--", *arguments, blend=blend, env=env))
     results = [line[len(RESULT_PREFIX):] for line in process.stdout.splitlines()
                if line.startswith(RESULT_PREFIX)]
     assert len(results) == 1, f"expected one {RESULT_PREFIX!r} line\n" + describe(process)
@@ -72,3 +73,13 @@ def copy_fixture(name, folder):
     """A copy of blend_fixtures/<name>.blend in folder: tests never bake the committed files."""
     folder.mkdir(parents=True, exist_ok=True)
     return Path(shutil.copy(FIXTURES / f"{name}.blend", folder / f"{name}.blend"))
+
+
+def isolated_user_folders(folder):
+    """The environment with Blender's user folders (preferences, scripts, extensions) in an empty
+    folder, so installing an add-on touches neither the machine's Blender nor other tests, and
+    without ANIMRAD_LIBRARY, so an installed add-on loads the library it carries."""
+    env = {key: value for key, value in os.environ.items() if key != "ANIMRAD_LIBRARY"}
+    for kind in ("CONFIG", "SCRIPTS", "EXTENSIONS", "DATAFILES"):
+        env[f"BLENDER_USER_{kind}"] = str(Path(folder) / kind.lower())
+    return env

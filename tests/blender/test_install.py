@@ -1,0 +1,58 @@
+"""The packaged add-on as a user installs it: the add-on zip (CMake target addon_zip) and, where
+Blender has extensions (4.2+), the extension package (target addon_extension) each install into
+empty user folders, enable, and bake the Cornell fixture with the library they carry.
+
+The packages are built in the build tree that holds $ANIMRAD_LIBRARY (else build/)."""
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import blender_run
+from test_bake_cornell import LIGHT_RADIANCE, MESHES
+
+BUILD = Path(os.environ["ANIMRAD_LIBRARY"]).parent if os.environ.get("ANIMRAD_LIBRARY") else blender_run.REPO / "build"
+PACKAGES = {"legacy": ("addon_zip", "animated_radiosity.zip"),
+            "extension": ("addon_extension", "animated_radiosity_extension.zip")}
+
+
+@pytest.fixture(scope="module")
+def has_extensions():
+    """Whether this Blender installs extensions (by feature: the extensions operators exist)."""
+    process = blender_run.check(blender_run.blender(
+        "--python-expr", "import bpy; print('EXTENSIONS', 'extensions' in dir(bpy.ops))"))
+    return "EXTENSIONS True" in process.stdout
+
+
+def build_package(kind):
+    target, name = PACKAGES[kind]
+    process = subprocess.run(["cmake", "--build", str(BUILD), "--target", target],
+                             capture_output=True, text=True, timeout=blender_run.TIMEOUT_SECONDS)
+    assert process.returncode == 0, blender_run.describe(process)
+    return BUILD / name
+
+
+@pytest.mark.parametrize("kind", sorted(PACKAGES))
+def test_installed_package_enables_and_bakes(kind, has_extensions, tmp_path):
+    if kind == "extension" and not has_extensions:
+        pytest.skip("this Blender has no extensions (they came in 4.2): the add-on zip is its package")
+    package = build_package(kind)
+    user = tmp_path / "user"
+    source = blender_run.copy_fixture("cornell", tmp_path)
+    result = blender_run.run_script("install_and_bake", kind, package, blend=source,
+                                    env=blender_run.isolated_user_folders(user))
+
+    assert result["enabled"]
+    installed = Path(result["package_folder"])
+    assert installed.is_relative_to(user), f"{installed} is not the installed copy"
+    assert Path(result["library"]) == installed / "lib" / "libanimrad.so"
+    assert result["outcome"] == ["FINISHED"]
+    for name in MESHES:
+        mesh = result["objects"][name]
+        values = mesh["radiosity"]["radiosity_0001"]
+        assert values["count"] == mesh["corners"] and values["finite"], name
+        assert max(values["max"]) > 0.0, f"{name} receives no light"
+    light = result["objects"]["Light"]["radiosity"]["radiosity_0001"]
+    assert light["max"] == pytest.approx(LIGHT_RADIANCE, rel=1e-4)
