@@ -385,6 +385,140 @@ size_t test_residual_increases(const animrad_scene *scene, double relative_slack
     return increases;
 }
 
+/* The values_per_frame elements of each selected frame of a frame-major array (malloc'd, in
+ * *owned), or the array itself when it is given once. */
+static const void *select_frames(const void *values, size_t element_size, size_t values_per_frame, uint8_t per_frame,
+                                 const uint32_t *frames, uint32_t count, void **owned)
+{
+    *owned = NULL;
+    if (!values || !per_frame)
+        return values;
+    unsigned char *selected = grow(NULL, values_per_frame * count > 0 ? values_per_frame * count : 1, element_size);
+    for (uint32_t k = 0; k < count; k++)
+        memcpy(selected + element_size * values_per_frame * k,
+               (const unsigned char *)values + element_size * values_per_frame * frames[k], element_size * values_per_frame);
+    *owned = selected;
+    return selected;
+}
+
+animrad_scene *test_scene_frames(const animrad_scene *source, const uint32_t *frames, uint32_t count)
+{
+    for (uint32_t k = 0; k < count; k++)
+        CHECK(frames[k] < animrad_scene_frame_count(source));
+    animrad_scene *scene = test_scene_create(count);
+    uint8_t keep_per_frame = count > 1;
+    for (uint32_t m = 0; m < animrad_scene_mesh_count(source); m++) {
+        animrad_mesh_desc desc;
+        CHECK_OK(animrad_scene_get_mesh(source, m, &desc));
+        void *positions, *normals, *reflectance, *emission, *presence;
+        desc.positions = select_frames(desc.positions, sizeof(float), 3 * (size_t)desc.vertex_count,
+                                       desc.positions_per_frame, frames, count, &positions);
+        desc.corner_normals = select_frames(desc.corner_normals, sizeof(float), 3 * (size_t)desc.corner_count,
+                                            desc.positions_per_frame, frames, count, &normals);
+        desc.reflectance = select_frames(desc.reflectance, sizeof(float), 3 * (size_t)desc.face_count,
+                                         desc.reflectance_per_frame, frames, count, &reflectance);
+        desc.emission = select_frames(desc.emission, sizeof(float), 3 * (size_t)desc.face_count,
+                                      desc.emission_per_frame, frames, count, &emission);
+        desc.presence = select_frames(desc.presence, 1, 1, 1, frames, count, &presence);
+        desc.positions_per_frame &= keep_per_frame;
+        desc.reflectance_per_frame &= keep_per_frame;
+        desc.emission_per_frame &= keep_per_frame;
+        test_add_mesh(scene, &desc);
+        free(positions);
+        free(normals);
+        free(reflectance);
+        free(emission);
+        free(presence);
+    }
+    for (uint32_t l = 0; l < animrad_scene_light_count(source); l++) {
+        animrad_light_desc light;
+        CHECK_OK(animrad_scene_get_light(source, l, &light));
+        void *position, *direction, *intensity;
+        light.position = select_frames(light.position, sizeof(float), 3, light.transform_per_frame, frames, count,
+                                       &position);
+        light.direction = select_frames(light.direction, sizeof(float), 3, light.transform_per_frame, frames, count,
+                                        &direction);
+        light.intensity = select_frames(light.intensity, sizeof(float), 3, light.intensity_per_frame, frames, count,
+                                        &intensity);
+        light.transform_per_frame &= keep_per_frame;
+        light.intensity_per_frame &= keep_per_frame;
+        animrad_result result = animrad_scene_add_light(scene, &light, NULL);
+        if (result != ANIMRAD_OK) {
+            fprintf(stderr, "add_light(%u) returned %s: %s\n", l, animrad_result_string(result),
+                    animrad_scene_last_error(scene));
+            test_failures++;
+        }
+        free(position);
+        free(direction);
+        free(intensity);
+    }
+    return scene;
+}
+
+uint64_t *test_shooter_sequence(const animrad_scene *scene, uint32_t skip_mesh, size_t *out_length)
+{
+    size_t count = 0, length = 0;
+    animrad_shot_record *history = test_history(scene, &count);
+    uint64_t *sequence = grow(NULL, count ? count : 1, sizeof *sequence);
+    for (size_t k = 0; k < count; k++)
+        if ((uint32_t)(history[k].shooter >> 32) != skip_mesh)
+            sequence[length++] = history[k].shooter;
+    free(history);
+    *out_length = length;
+    return sequence;
+}
+
+void test_solve_replay(animrad_scene *scene, const uint64_t *sequence, size_t length)
+{
+    animrad_options options;
+    memset(&options, 0, sizeof options);
+    options.threads = 1;
+    options.shooter_sequence = sequence;
+    options.shooter_sequence_length = length;
+    test_solve(scene, &options);
+    animrad_stats stats;
+    CHECK_OK(animrad_get_stats(scene, &stats));
+    CHECK(stats.shots == length);
+}
+
+size_t test_nonfinite_values(const animrad_scene *scene)
+{
+    size_t nonfinite = 0;
+    for (uint32_t frame = 0; frame < animrad_scene_frame_count(scene); frame++) {
+        for (uint32_t mesh = 0; mesh < animrad_scene_mesh_count(scene); mesh++) {
+            size_t count = 0;
+            float *rgb = test_corner_radiance(scene, mesh, frame, &count);
+            for (size_t k = 0; k < count; k++)
+                nonfinite += !isfinite(rgb[k]);
+            free(rgb);
+        }
+    }
+    return nonfinite;
+}
+
+long test_peak_memory_kib(void)
+{
+    FILE *status = fopen("/proc/self/status", "r");
+    if (!status)
+        return -1;
+    char line[256];
+    long kib = -1;
+    while (fgets(line, sizeof line, status))
+        if (sscanf(line, "VmHWM: %ld kB", &kib) == 1)
+            break;
+    fclose(status);
+    return kib;
+}
+
+void test_reset_peak_memory(void)
+{
+    FILE *clear_refs = fopen("/proc/self/clear_refs", "w");
+    if (clear_refs) {
+        fputs("5", clear_refs); /* "5" resets the peak resident set size to the current one */
+        fclose(clear_refs);
+    }
+}
+
 #define TEST_PI 3.14159265358979323846
 
 /* A rectangle [0, x] x [0, y] at unit height over the receiver (odd in x and in y). */

@@ -127,6 +127,26 @@ size_t test_check_same_history(const animrad_scene *a, const animrad_scene *b);
  * more than relative_slack; prints the first. */
 size_t test_residual_increases(const animrad_scene *scene, double relative_slack, const char *label);
 
+/* The shooters of the last solve in shot order (malloc'd, the caller frees), without the shots of
+ * mesh skip_mesh (UINT32_MAX keeps all): a replay sequence for a scene without that mesh. */
+uint64_t *test_shooter_sequence(const animrad_scene *scene, uint32_t skip_mesh, size_t *out_length);
+
+/* Solves replaying exactly these shooters (one thread), checking that every one was shot. */
+void test_solve_replay(animrad_scene *scene, const uint64_t *sequence, size_t length);
+
+/* The number of non-finite corner values over every mesh and frame of a solved scene. */
+size_t test_nonfinite_values(const animrad_scene *scene);
+
+/* A new scene holding frames[0..count-1] of source (every mesh and light, with the same indices):
+ * frame k of the result is frame frames[k] of source. Per-frame data stays per frame only when
+ * count > 1, so a one-frame slice traces every mesh as static. Failures are counted. */
+animrad_scene *test_scene_frames(const animrad_scene *source, const uint32_t *frames, uint32_t count);
+
+/* Peak resident memory of the process in KiB since the last test_reset_peak_memory(), or -1 where
+ * the kernel does not report it (/proc/self/status VmHWM; reset through /proc/self/clear_refs). */
+long test_peak_memory_kib(void);
+void test_reset_peak_memory(void);
+
 /* Closed-form point-to-rectangle form factors (Howell's catalogue), independent of the library.
  * Parallel: a receiver facing a rectangle at distance height, the rectangle spanning
  * [x0, x1] x [y0, y1] in the receiver's frame (the receiver at the origin).

@@ -1,0 +1,71 @@
+"""Accuracy case 12 (docs/ACCURACY.md), Cycles cross-check: a converged bake of the Cornell room
+(blend_fixtures/cornell.blend) against Cycles baked at the same corners by tools/cycles_bake.py
+(path tracing, 32 diffuse bounces, adaptive sampling and clamping off, materials rewired to
+libanimrad's Lambertian one-sided model), at interior corners: those no surface outside their own
+face's plane comes within INTERIOR_MARGIN of (half a face of the fixture: room edges, box contacts
+and the ceiling next to the lamp are left out, where Cycles shades exactly at the vertex and
+libanimrad inside the face).
+
+Figures, over every interior corner value (RGB) of Room, ShortBox and TallBox, with the reference
+the mean of two Cycles seeds: relative RMS = |ours - ref| / |ref| (2-norms), bias =
+sum(ours - ref) / sum(ref); the reference's own noise is |seed0 - seed1| / |ref| / 2 (the RMS error
+of the mean of two seeds)."""
+
+import sys
+
+import numpy as np
+
+import blender_run
+
+sys.path.insert(0, str(blender_run.REPO / "tools"))
+import cycles_bake  # noqa: E402  (load() needs numpy only)
+
+OBJECTS = ("Room", "ShortBox", "TallBox")
+ATTRIBUTE = "radiosity_0001"
+INTERIOR_MARGIN = 0.05  # make_cornell.py: faces of 0.1
+OURS = ("--tolerance", "1e-3", "--no-viewing")  # 16 visibility samples (the default)
+CYCLES_SAMPLES = 1024
+SEEDS = (0, 1)
+RMS_BAR, BIAS_BAR = 0.05, 0.03
+NOISE_BAR = 0.02  # the reference must be well below the RMS bar for the comparison to mean anything
+
+
+def crosscheck_figures(ours, references):
+    """(relative RMS, bias, reference noise) of ours against the mean of two references (arrays of
+    the same shape)."""
+    reference = 0.5 * (references[0] + references[1])
+    norm = np.linalg.norm(reference)
+    relative_rms = np.linalg.norm(ours - reference) / norm
+    bias = (ours - reference).sum() / reference.sum()
+    noise = np.linalg.norm(references[0] - references[1]) / norm / 2.0
+    return float(relative_rms), float(bias), float(noise)
+
+
+def cycles_bake_run(blend, seed, output):
+    return blender_run.check(blender_run.blender(
+        "-P", blender_run.REPO / "tools" / "cycles_bake.py", "--", "--objects", ",".join(OBJECTS),
+        "--samples", CYCLES_SAMPLES, "--seed", seed, "--interior-margin", INTERIOR_MARGIN,
+        "--attributes", ATTRIBUTE, "--output", output, blend=blend))
+
+
+def test_converged_cornell_bake_matches_cycles_at_interior_corners(tmp_path):
+    source = blender_run.copy_fixture("cornell", tmp_path)
+    baked = tmp_path / "cornell_baked.blend"
+    blender_run.check(blender_run.bake(source, "--output", baked, *OURS))
+    runs = []
+    for seed in SEEDS:
+        cycles_bake_run(baked, seed, tmp_path / f"cycles_{seed}.npz")
+        runs.append(cycles_bake.load(tmp_path / f"cycles_{seed}.npz"))
+    extras = runs[0][2]  # the interior masks and our attribute (the same file for both seeds)
+    interior = {name: extras[(name, "interior")] for name in OBJECTS}
+    for name, mask in interior.items():
+        assert mask.mean() > 0.5, f"{name}: only {mask.sum()} of {mask.size} corners are interior"
+    assert all(frames == [1] for _, frames, _ in runs)
+    ours = np.concatenate([extras[(name, ATTRIBUTE)][interior[name]] for name in OBJECTS])
+    references = [np.concatenate([values[name][0][interior[name]] for name in OBJECTS]) for values, _, _ in runs]
+    relative_rms, bias, noise = crosscheck_figures(ours, references)
+    print(f"Cycles cross-check: {len(ours)} interior corners, relative RMS {100 * relative_rms:.2f} %, "
+          f"bias {100 * bias:+.2f} %, Cycles noise {100 * noise:.2f} % ({CYCLES_SAMPLES} samples, 2 seeds)")
+    assert noise <= NOISE_BAR, f"the Cycles reference is too noisy: {100 * noise:.2f} %"
+    assert relative_rms <= RMS_BAR, f"relative RMS {100 * relative_rms:.2f} %, bias {100 * bias:+.2f} %"
+    assert abs(bias) <= BIAS_BAR, f"bias {100 * bias:+.2f} %, relative RMS {100 * relative_rms:.2f} %"
