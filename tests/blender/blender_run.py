@@ -65,6 +65,22 @@ def error_lines(process):
     return [line for line in (process.stdout + process.stderr).splitlines() if line.startswith("error:")]
 
 
+def check_refused(process, *needles):
+    """A refused bake: non-zero exit, no traceback, one `error:` line holding every needle."""
+    assert process.returncode != 0, describe(process)
+    errors = error_lines(process)
+    assert len(errors) == 1, describe(process)
+    for needle in needles:
+        assert needle in errors[0], errors[0]
+    assert "Traceback" not in process.stderr, describe(process)
+
+
+def check_untouched(source, digest):
+    """The input .blend is byte for byte what it was, and nothing was written next to it."""
+    assert file_digest(source) == digest
+    assert sorted(os.listdir(Path(source).parent)) == [Path(source).name], "files left next to the input"
+
+
 def file_digest(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 

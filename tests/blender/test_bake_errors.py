@@ -5,14 +5,6 @@ import pytest
 import blender_run
 
 
-def assert_refused(process, *names):
-    assert process.returncode != 0, blender_run.describe(process)
-    errors = blender_run.error_lines(process)
-    assert len(errors) == 1, blender_run.describe(process)
-    for name in names:
-        assert name in errors[0], errors[0]
-
-
 @pytest.fixture(scope="module")
 def broken_scenes(tmp_path_factory):
     folder = tmp_path_factory.mktemp("broken")
@@ -30,7 +22,7 @@ def test_broken_scene_is_refused_and_left_unchanged(broken_scenes, tmp_path, kin
     digest = blender_run.file_digest(source)
     output = tmp_path / "out.blend"
     process = blender_run.bake(source, *(["--output", output] if with_output else []))
-    assert_refused(process, *names)
+    blender_run.check_refused(process, *names)
     assert blender_run.file_digest(source) == digest
     assert not output.exists()
     assert not source.with_suffix(".blend1").exists()
@@ -40,7 +32,7 @@ def test_inverted_frame_range_is_refused(tmp_path):
     source = blender_run.copy_fixture("moving_emitter", tmp_path)
     digest = blender_run.file_digest(source)
     process = blender_run.bake(source, "--frames", "5:2", "--output", tmp_path / "out.blend")
-    assert_refused(process, "5", "2")
+    blender_run.check_refused(process, "5", "2")
     assert blender_run.file_digest(source) == digest
     assert not (tmp_path / "out.blend").exists()
 

@@ -33,13 +33,8 @@ def copy_scene(small_scene, folder):
 
 
 def assert_nothing_written(process, source, digest, *needles):
-    assert process.returncode != 0, blender_run.describe(process)
-    errors = blender_run.error_lines(process)
-    assert len(errors) == 1, blender_run.describe(process)
-    for needle in needles:
-        assert needle in errors[0], errors[0]
-    assert blender_run.file_digest(source) == digest
-    assert sorted(os.listdir(source.parent)) == [source.name], "files left next to the input"
+    blender_run.check_refused(process, *needles)
+    blender_run.check_untouched(source, digest)
 
 
 def test_write_back_failing_midway_rolls_back_exactly(baked):

@@ -39,14 +39,8 @@ def bake_copy(hostile_scenes, tmp_path, kind, *options, limits=None):
 
 
 def assert_refused(process, source, digest, *names):
-    assert process.returncode != 0, blender_run.describe(process)
-    errors = blender_run.error_lines(process)
-    assert len(errors) == 1, blender_run.describe(process)
-    for name in names:
-        assert name in errors[0], errors[0]
-    assert "Traceback" not in process.stderr, blender_run.describe(process)
-    assert blender_run.file_digest(source) == digest
-    assert sorted(os.listdir(source.parent)) == [source.name], "a refused bake left files behind"
+    blender_run.check_refused(process, *names)
+    blender_run.check_untouched(source, digest)
 
 
 def assert_baked_with_warning(process, source, digest, *names):

@@ -50,16 +50,24 @@ static double worst_difference(const animrad_scene *a, uint32_t a_mesh, uint32_t
     return worst;
 }
 
+/* The room lit by its lamp alone: what each part of the two-emitter scenes must read, scaled. */
+static animrad_scene *solve_reference(const test_mesh *room, const test_mesh *lamp, uint32_t *room_index)
+{
+    animrad_options options = solve_options();
+    animrad_scene *reference = test_scene_create(1);
+    *room_index = test_add_test_mesh(reference, room, "room");
+    test_add_test_mesh(reference, lamp, "lamp");
+    test_solve(reference, &options);
+    return reference;
+}
+
 static void dynamic_range(void)
 {
     test_mesh room = {0}, lamp = {0};
     add_room(&room, &lamp, 0, 1.0f);
     animrad_options options = solve_options();
-
-    animrad_scene *reference = test_scene_create(1);
-    uint32_t room_index = test_add_test_mesh(reference, &room, "room");
-    test_add_test_mesh(reference, &lamp, "lamp");
-    test_solve(reference, &options);
+    uint32_t room_index = 0;
+    animrad_scene *reference = solve_reference(&room, &lamp, &room_index);
 
     /* Separate frames. */
     animrad_scene *frames = test_scene_create(2);
@@ -92,10 +100,8 @@ static void dynamic_range_rooms(void)
     add_room(&room, &lamp, 0, 1.0f);
     add_room(&other_room, &dim_lamp, 3, 1.0f);
     animrad_options options = solve_options();
-    animrad_scene *reference = test_scene_create(1);
-    uint32_t room_index = test_add_test_mesh(reference, &room, "room");
-    test_add_test_mesh(reference, &lamp, "lamp");
-    test_solve(reference, &options);
+    uint32_t room_index = 0;
+    animrad_scene *reference = solve_reference(&room, &lamp, &room_index);
 
     animrad_scene *rooms = test_scene_create(1);
     test_add_test_mesh(rooms, &room, "room");
