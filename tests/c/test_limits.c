@@ -422,7 +422,10 @@ static void test_estimate_grows_with_frames(void)
     test_mesh_free(&grid);
 }
 
-/* A solve that needs more than the budget is refused with LIMIT before it allocates: the message
+#if !defined(__SANITIZE_ADDRESS__)
+/* AddressSanitizer maps its shadow memory as it goes: under a limited address space it aborts, so
+ * this case runs in the plain build only.
+ * A solve that needs more than the budget is refused with LIMIT before it allocates: the message
  * gives the estimate and names the mesh, and the scene is not frozen (meshes can still be added).
  * The address space is limited, so the budget is the same on every machine and an attempt to
  * allocate would fail. */
@@ -451,6 +454,7 @@ static void case_solve_over_budget_refused(void)
     test_mesh_free(&grid);
     test_mesh_free(&lamp);
 }
+#endif
 
 int main(void)
 {
@@ -471,7 +475,9 @@ int main(void)
     run_isolated("point light at 1e20", case_far_point_light);
     run_isolated("geometry at 1e19", case_far_geometry_refused);
     run_isolated("largest coordinates", case_largest_coordinates_solve);
+#if !defined(__SANITIZE_ADDRESS__)
     run_isolated("solve over the memory budget", case_solve_over_budget_refused);
+#endif
     rmdir(scratch_dir);
     return test_finish("test_limits");
 }
