@@ -38,7 +38,7 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
     patch_faces: IntProperty(
         name="Patch Faces", default=1, min=1, max=256,
         description="Most coplanar adjacent faces of one material shot together as one patch: far fewer "
-                    "shots on finely subdivided meshes, slightly less accurate near large patches")
+                    "shots on finely subdivided meshes, but less accurate (a patch shoots its faces' average light)")
     mode: EnumProperty(
         name="Mode", default='SIMULTANEOUS',
         items=[('SIMULTANEOUS', "Simultaneous", "One shooter order for all frames: no flicker"),
