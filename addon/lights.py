@@ -1,7 +1,8 @@
 """Blender lights to animrad (touches bpy): sampled once per frame by the exporter.
 
 Units match Cycles (checked against Cycles renders of a diffuse plane):
-  - point and spot lights of power P: radiant intensity P / (4 pi);
+  - point and spot lights of power P: radiant intensity P / (4 pi), a spot dimmed by the cosine
+    to its axis in 3.x only;
   - sun of strength S: irradiance S;
   - area light of power P and world-space area A: a one-sided emitter of radiance P / (pi A)
     facing the light's -Z (Blender 4.0+; P / (4 A) in 3.x).
@@ -16,8 +17,11 @@ from .scene_data import BakeError, LightData, MeshData, collapse_constant
 
 _DIRECT_TYPES = ('POINT', 'SPOT', 'SUN')
 # Cycles 4.0 made an area light of power P emit exactly P (radiance P / (pi A)); 3.x used P / (4 A).
-# That is the renderer's convention, with nothing in the API to detect it by but the version.
-_AREA_POWER_PER_RADIANCE = math.pi if bpy.app.version >= (4, 0, 0) else 4.0
+# It also stopped dimming a spot by the cosine to its axis. Those are the renderer's conventions,
+# with nothing in the API to detect them by but the version.
+_CYCLES_4 = bpy.app.version >= (4, 0, 0)
+_AREA_POWER_PER_RADIANCE = math.pi if _CYCLES_4 else 4.0
+_SPOT_TYPE = 'SPOT_UNDIMMED' if _CYCLES_4 else 'SPOT'
 
 
 def _matrix(obj) -> np.ndarray:
@@ -83,7 +87,8 @@ class LightTrack:
         direction = collapse_constant(np.stack(self._directions))
         if position.ndim != direction.ndim:  # the API takes both as often
             position, direction = np.stack(self._positions), np.stack(self._directions)
-        return LightData(name=self.name, type=self.type, position=position, direction=direction,
+        light_type = _SPOT_TYPE if self.type == 'SPOT' else self.type
+        return LightData(name=self.name, type=light_type, position=position, direction=direction,
                          intensity=collapse_constant(np.stack(self._colors)),
                          spot_angle=self.spot_angle, spot_blend=self.spot_blend)
 

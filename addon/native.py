@@ -19,7 +19,7 @@ ERROR_LIMIT = 3
 ERROR_CANCELLED = 6
 
 MODES = {'SIMULTANEOUS': 0, 'PER_FRAME': 1}
-LIGHT_TYPES = {'POINT': 0, 'SPOT': 1, 'SUN': 2}
+LIGHT_TYPES = {'POINT': 0, 'SPOT': 1, 'SUN': 2, 'SPOT_UNDIMMED': 3}
 
 _u8p = ctypes.POINTER(ctypes.c_uint8)
 _u32p = ctypes.POINTER(ctypes.c_uint32)

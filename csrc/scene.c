@@ -576,9 +576,10 @@ animrad_result animrad_scene_add_light(animrad_scene *scene, const animrad_light
     animrad_result result = ANIMRAD_OK;
     uint32_t transforms = desc->transform_per_frame ? scene->frame_count : 1;
     uint32_t intensities = desc->intensity_per_frame ? scene->frame_count : 1;
-    bool has_position = desc->type == ANIMRAD_LIGHT_POINT || desc->type == ANIMRAD_LIGHT_SPOT;
-    bool has_direction = desc->type == ANIMRAD_LIGHT_SPOT || desc->type == ANIMRAD_LIGHT_SUN;
-    if (desc->type != ANIMRAD_LIGHT_POINT && desc->type != ANIMRAD_LIGHT_SPOT && desc->type != ANIMRAD_LIGHT_SUN) {
+    bool spot = desc->type == ANIMRAD_LIGHT_SPOT || desc->type == ANIMRAD_LIGHT_SPOT_UNDIMMED;
+    bool has_position = desc->type == ANIMRAD_LIGHT_POINT || spot;
+    bool has_direction = spot || desc->type == ANIMRAD_LIGHT_SUN;
+    if (desc->type != ANIMRAD_LIGHT_POINT && !spot && desc->type != ANIMRAD_LIGHT_SUN) {
         animrad_set_error(scene, "light '%s': unknown type %d", l.name, (int)desc->type);
         result = ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
@@ -597,7 +598,7 @@ animrad_result animrad_scene_add_light(animrad_scene *scene, const animrad_light
             result = ANIMRAD_ERROR_INVALID_ARGUMENT;
         }
     }
-    if (result == ANIMRAD_OK && desc->type == ANIMRAD_LIGHT_SPOT &&
+    if (result == ANIMRAD_OK && spot &&
         (!(desc->spot_angle > 0 && desc->spot_angle <= 3.14159265f) ||
          !(desc->spot_blend >= 0 && desc->spot_blend <= 1))) {
         animrad_set_error(scene, "light '%s': spot angle %g must be in (0, pi] and blend %g in [0, 1]", l.name,

@@ -537,7 +537,7 @@ static animrad_result read_light_arrays(file_reader *r, uint32_t index, animrad_
     l->name = a->name;
     set_context(r, "light", index, a->name);
     TRY(read_u32(r, "type", &type));
-    if (type > ANIMRAD_LIGHT_SUN)
+    if (type > ANIMRAD_LIGHT_SPOT_UNDIMMED)
         return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s has unknown type %u", r->context, type);
     l->type = (animrad_light_type)type;
     TRY(read_u32(r, "flags", &flags));

@@ -1106,15 +1106,15 @@ static double light_factor(const light *l, uint32_t frame, const double p[3], co
     if (cos_receiver <= 0)
         return 0;
     double spot = 1;
-    if (l->desc.type == ANIMRAD_LIGHT_SPOT) {
-        /* Cycles' spot: the cosine to the axis, times a smoothstep over blend * (1 - cos(half
-         * angle)) inside the cone edge. */
+    if (l->desc.type == ANIMRAD_LIGHT_SPOT || l->desc.type == ANIMRAD_LIGHT_SPOT_UNDIMMED) {
+        /* Cycles' spot: the cosine to the axis (Cycles 3 only), times a smoothstep over
+         * blend * (1 - cos(half angle)) inside the cone edge. */
         const float *dir = l->direction + 3 * (size_t)t;
         double x = -(d[0] * dir[0] + d[1] * dir[1] + d[2] * dir[2]) / r;
         double edge = cos(0.5 * l->desc.spot_angle);
         if (x <= edge)
             return 0;
-        spot = x;
+        spot = l->desc.type == ANIMRAD_LIGHT_SPOT ? x : 1;
         double spread = (1 - edge) * l->desc.spot_blend;
         if (spread > 0 && x - edge < spread) {
             double u = (x - edge) / spread;

@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 repo="$PWD"
 lane="$repo/build-trixie"
 root="$lane/root"
-packages="blender libembree-dev python3-numpy python3-pytest cmake gcc libc6-dev make xvfb xauth libgl1-mesa-dri"
+packages="blender libembree-dev python3-numpy python3-pytest cmake gcc libc6-dev make xvfb xauth libgl1-mesa-dri e2fsprogs"
 mirror="${TRIXIE_MIRROR:-http://deb.debian.org/debian}"
 build="${BUILD:-build}"
 

@@ -190,8 +190,9 @@ ANIMRAD_API animrad_result animrad_scene_get_mesh_info(const animrad_scene *scen
 typedef enum animrad_light_type {
     ANIMRAD_LIGHT_POINT = 0, /* radiant intensity I: irradiance I cos(theta) / r^2 */
     ANIMRAD_LIGHT_SPOT = 1,  /* a point light limited to a cone around direction and, as in
-                                Cycles, dimmed by the cosine of the angle to that axis */
-    ANIMRAD_LIGHT_SUN = 2    /* parallel light from -direction: irradiance I cos(theta) */
+                                Cycles 3, dimmed by the cosine of the angle to that axis */
+    ANIMRAD_LIGHT_SUN = 2,   /* parallel light from -direction: irradiance I cos(theta) */
+    ANIMRAD_LIGHT_SPOT_UNDIMMED = 3 /* a spot as in Cycles 4: not dimmed inside its cone */
 } animrad_light_type;
 
 typedef struct animrad_light_desc {

@@ -5,6 +5,7 @@ and no temporary file behind."""
 import contextlib
 import os
 import resource
+import shutil
 import signal
 import subprocess
 
@@ -65,7 +66,7 @@ def read_only(folder):
         finally:
             os.chmod(folder, 0o755)
         return
-    if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode != 0:
+    if not shutil.which("chattr") or subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode:
         pytest.skip("running as root on a file system without chattr +i: no way to make a folder read-only")
     try:
         yield
