@@ -868,15 +868,8 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
         scene->meshes[i].info.receiver_count = end - s->meshes[i].first_receiver;
     }
     /* Scene extent: patches are sized by it, and sun rays must leave the scene. */
-    double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
-    for (uint32_t i = 0; i < scene->mesh_count; i++) {
-        const mesh *m = &scene->meshes[i];
-        size_t values = (size_t)m->desc.vertex_count * 3 * s->meshes[i].geo_frames;
-        for (size_t k = 0; k < values; k++) {
-            lo[k % 3] = fmin(lo[k % 3], m->positions[k]);
-            hi[k % 3] = fmax(hi[k % 3], m->positions[k]);
-        }
-    }
+    double lo[3], hi[3];
+    visibility_bounds(s->vis, lo, hi);
     double diagonal[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
     s->scene_diagonal = sqrt(dot3(diagonal, diagonal));
     s->sun_distance = s->scene_diagonal > 0 ? 2 * s->scene_diagonal : 1;
@@ -1436,14 +1429,15 @@ static inline double face_energy(const solver *s, uint32_t face, uint32_t n, uin
 static void bound_energy(const solver *s, const shot *sh, double *scale)
 {
     uint32_t n = sh->active_count;
+    for (uint32_t j = 0; j < n; j++)
+        scale[j] = 1;
+    if (sh->patch == UINT32_MAX)
+        return;
     double shared = 0;
     for (uint32_t face = 0; face < s->face_count; face++)
         if (s->face_uniform[face])
             shared += s->face_rho_max[face] * s->face_energy[(size_t)face * n];
     for (uint32_t j = 0; j < n; j++) {
-        scale[j] = 1;
-        if (sh->patch == UINT32_MAX)
-            continue;
         double reflected = shared;
         for (uint32_t face = 0; face < s->face_count; face++)
             if (!s->face_uniform[face])

@@ -24,7 +24,8 @@ struct visibility {
     RTCDevice device;
     RTCScene static_scene, dynamic_scene;
     bool has_static, has_dynamic;
-    double origin[3]; /* the centre of the scene's bounding box: Embree's coordinates start there */
+    double lo[3], hi[3]; /* the scene's bounding box over every frame (zero when it has no vertex) */
+    double origin[3];    /* its centre: Embree's coordinates start there */
     char error[512]; /* written by the device's error callback */
 };
 
@@ -154,8 +155,11 @@ animrad_result visibility_build(animrad_scene *scene, uint32_t threads, visibili
             hi[k % 3] = fmax(hi[k % 3], m->positions[k]);
         }
     }
-    for (int a = 0; a < 3; a++)
-        v->origin[a] = lo[a] <= hi[a] ? 0.5 * (lo[a] + hi[a]) : 0;
+    for (int a = 0; a < 3; a++) {
+        v->lo[a] = lo[a] <= hi[a] ? lo[a] : 0;
+        v->hi[a] = lo[a] <= hi[a] ? hi[a] : 0;
+        v->origin[a] = 0.5 * (v->lo[a] + v->hi[a]);
+    }
     v->static_scene = new_scene(v->device);
     v->dynamic_scene = new_scene(v->device);
     bool ok = v->static_scene && v->dynamic_scene;
@@ -184,6 +188,14 @@ animrad_result visibility_build(animrad_scene *scene, uint32_t threads, visibili
     }
     *out = v;
     return ANIMRAD_OK;
+}
+
+void visibility_bounds(const visibility *v, double lo[3], double hi[3])
+{
+    for (int a = 0; a < 3; a++) {
+        lo[a] = v->lo[a];
+        hi[a] = v->hi[a];
+    }
 }
 
 void visibility_local_point(const visibility *v, const double x[3], float out[3])

@@ -32,6 +32,9 @@ void visibility_destroy(visibility *v);
  * a world point to them. */
 void visibility_local_point(const visibility *v, const double x[3], float out[3]);
 
+/* The scene's bounding box over every frame, as built (zero for a scene without vertices). */
+void visibility_bounds(const visibility *v, double lo[3], double hi[3]);
+
 animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count);
 void visibility_query_free(visibility_query *q);
 
