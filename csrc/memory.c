@@ -24,7 +24,7 @@
  * builds (measured order of magnitude; its vertex and index buffers are counted separately). */
 #define EMBREE_BYTES_PER_TRIANGLE 128u
 /* The solver's per-frame arrays other than the shooter geometry (residuals, areas, masks, ...). */
-#define BYTES_PER_FRAME 160u
+#define BYTES_PER_FRAME 168u
 /* Faces per chunk of the residual reduction (REDUCTION_CHUNK in shoot.c). */
 #define REDUCTION_CHUNK 256u
 /* Indices into all meshes' faces, triangles and corners are 32 bits (see build_faces). */
@@ -112,6 +112,12 @@ static void add_mesh_bytes(byte_count *c, scene_totals *totals, const animrad_me
     add_bytes(c, N, o->samples, 32);
     add_bytes(c, C, frames, 40);
     add_bytes(c, N, frames, 32);
+    /* Its chunks of the residual reduction [32 per frame, 5] and its component: unshot sums, power
+     * after the lights, areas and ambient term per frame [96]; union-find, weight, scratch [100]. */
+    add_bytes(c, N / REDUCTION_CHUNK + 1, frames, 32);
+    add_bytes(c, N / REDUCTION_CHUNK + 1, 5, 1);
+    add_bytes(c, frames, 96, 1);
+    add_bytes(c, 100, 1, 1);
     /* Ray tracing: vertices [12], indices [12] and the BVH, once for a static mesh, once per frame
      * for any other. */
     uint64_t copies = m->positions_per_frame || m->has_presence ? frames : 1;
@@ -134,7 +140,6 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
 {
     add_bytes(c, totals->triangles, 36 + 12, 1); /* patch boundary edges, faces around vertices */
     add_bytes(c, totals->corners, 32 + 9, 1);    /* receiver centroids, corner grouping */
-    add_bytes(c, (totals->faces + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK, frames, 32);
     add_bytes(c, frames, BYTES_PER_FRAME, 1);
     add_bytes(c, frames, totals->largest_loop_vertices, 24); /* each frame's shooter outline */
     add_bytes(c, frames, o->samples, 60);                     /* its sample points, normals, targets */

@@ -101,6 +101,10 @@ typedef struct shooter_frame {
     double area;
 } shooter_frame;
 
+/* A frame's sums per component (component_sums): unshot power, power after the lights, unshot
+ * radiance * area (3), area, reflectance * area (3). */
+enum { SUM_RESIDUAL, SUM_INITIAL, SUM_UNSHOT, SUM_AREA = SUM_UNSHOT + 3, SUM_REFLECTED, COMPONENT_SUMS = SUM_REFLECTED + 3 };
+
 struct solver {
     uint32_t frames, mesh_count;
     mesh_solver *meshes;
@@ -137,7 +141,21 @@ struct solver {
     double *unshot_sum;       /* frames * 3: sum of unshot radiance * area (ambient) */
     double *area_total;       /* frames */
     double *rho_average;      /* frames * 3 */
-    double *partial;          /* patch chunks * frames * 4: residual reduction */
+    uint32_t chunk_count;     /* the residual reduction's chunks: patches of one mesh each */
+    uint32_t *chunk_first;    /* chunk_count + 1: each chunk's first patch */
+    uint8_t *chunk_took;      /* chunk_count: whether the shot reached any of its patches */
+    double *partial;          /* chunk_count * frames * 4: residual reduction */
+    /* Stopping is relative per independent part of the scene: meshes that exchanged light are
+     * joined into one component (union-find), and a component's unshot power is compared with its
+     * own power after the lights, per frame. */
+    uint32_t *component;          /* mesh_count: union-find parent */
+    double *mesh_unshot;          /* mesh_count * frames * 4: unshot power, unshot radiance * area */
+    double *mesh_initial;         /* mesh_count * frames: unshot power after the lights */
+    double *mesh_area;            /* mesh_count * frames * 4: area, reflectance * area */
+    double *mesh_ambient;         /* mesh_count * frames * 3: the ambient term of its component */
+    double *component_scratch;    /* mesh_count * (COMPONENT_SUMS + 1): a frame's sums, peaks */
+    double *component_weight;     /* mesh_count: shooter priority factor of the mesh's component */
+    double *relative;             /* frames: the largest relative residual of any component */
     double *unoccluded;       /* receiver_count * frames: unoccluded form factor */
     double *contrib;          /* receiver_count * frames: form factor times visibility */
     bool *receiver_uniform;   /* receiver_count: the same contribution in every active frame */
@@ -211,12 +229,16 @@ static void free_patches(solver *s)
     free(s->unshot);
     free(s->max_power);
     free(s->partial);
+    free(s->chunk_first);
+    free(s->chunk_took);
     s->patches = NULL;
     s->patch_faces = s->patch_tris = s->face_patch = s->loop_sizes = s->loop_vertices = NULL;
     s->patch_area_slot = NULL;
     s->patch_area = s->unshot = s->max_power = s->partial = NULL;
     s->patch_samples = NULL;
-    s->patch_count = s->max_loop_vertices = s->max_loop_size = s->patch_limit = 0;
+    s->chunk_first = NULL;
+    s->chunk_took = NULL;
+    s->patch_count = s->max_loop_vertices = s->max_loop_size = s->patch_limit = s->chunk_count = 0;
     for (uint32_t f = 0; s->shooter && f < s->frames; f++) {
         free(s->shooter[f].loop_points);
         s->shooter[f].loop_points = NULL;
@@ -253,6 +275,14 @@ void solver_destroy(solver *s)
     free(s->unshot_sum);
     free(s->area_total);
     free(s->rho_average);
+    free(s->component);
+    free(s->mesh_unshot);
+    free(s->mesh_initial);
+    free(s->mesh_area);
+    free(s->mesh_ambient);
+    free(s->component_scratch);
+    free(s->component_weight);
+    free(s->relative);
     free(s->unoccluded);
     free(s->contrib);
     free(s->receiver_uniform);
@@ -718,6 +748,32 @@ static void build_patch_boundary(const animrad_scene *scene, solver *s, patch_re
         s->max_loop_vertices = p->loop_vertex_count;
 }
 
+/* The residual reduction's chunks: up to REDUCTION_CHUNK consecutive patches of one mesh, so the
+ * sums per mesh (for the components) come out of the same fixed-order reduction. */
+static bool build_chunks(solver *s)
+{
+    for (int pass = 0; pass < 2; pass++) {
+        uint32_t count = 0, first = 0;
+        for (uint32_t p = 0; p < s->patch_count; p++) {
+            if (p > 0 && s->patches[p].mesh == s->patches[first].mesh && p - first < REDUCTION_CHUNK)
+                continue;
+            if (pass == 1)
+                s->chunk_first[count] = p;
+            first = p;
+            count++;
+        }
+        if (pass == 0) {
+            s->chunk_count = count;
+            s->chunk_first = animrad_calloc((size_t)count + 1, sizeof *s->chunk_first);
+            s->chunk_took = animrad_calloc(count ? count : 1, sizeof *s->chunk_took);
+            if (!s->chunk_first || !s->chunk_took)
+                return false;
+        }
+    }
+    s->chunk_first[s->chunk_count] = s->patch_count;
+    return true;
+}
+
 /* Groups faces into shooting patches by growing each from its first free face over faces that
  * share a vertex, are coplanar with it in every frame and have its material. */
 static bool build_patches(const animrad_scene *scene, solver *s, uint32_t limit)
@@ -820,7 +876,7 @@ static bool build_patches(const animrad_scene *scene, solver *s, uint32_t limit)
         slots += s->meshes[s->patches[p].mesh].geo_frames;
     }
     s->patch_area = s->patch_area_slot ? animrad_calloc(slots ? slots : 1, sizeof *s->patch_area) : NULL;
-    if (!s->patch_area)
+    if (!s->patch_area || !build_chunks(s))
         return false;
     s->patch_limit = limit;
     for (uint32_t p = 0; p < s->patch_count; p++) {
@@ -940,8 +996,7 @@ static inline const float *patch_reflectance(const animrad_scene *scene, const s
 /* Allocates the per-solve state (first solve) and resets it to the initial emission. */
 static bool reset_state(const animrad_scene *scene, solver *s)
 {
-    size_t frames = s->frames;
-    size_t chunks = (s->patch_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
+    size_t frames = s->frames, meshes = s->mesh_count ? s->mesh_count : 1, chunks = s->chunk_count;
 #define ALLOCATE(field, count)                                   \
     if (!s->field && !(s->field = animrad_calloc(count, sizeof *s->field))) \
         return false;
@@ -954,6 +1009,14 @@ static bool reset_state(const animrad_scene *scene, solver *s)
     ALLOCATE(area_total, frames)
     ALLOCATE(rho_average, frames * 3)
     ALLOCATE(partial, (chunks ? chunks : 1) * frames * 4)
+    ALLOCATE(component, meshes)
+    ALLOCATE(mesh_unshot, meshes * frames * 4)
+    ALLOCATE(mesh_initial, meshes * frames)
+    ALLOCATE(mesh_area, meshes * frames * 4)
+    ALLOCATE(mesh_ambient, meshes * frames * 3)
+    ALLOCATE(component_scratch, meshes * (COMPONENT_SUMS + 1))
+    ALLOCATE(component_weight, meshes)
+    ALLOCATE(relative, frames)
     ALLOCATE(unoccluded, (size_t)s->receiver_count * frames)
     ALLOCATE(contrib, (size_t)s->receiver_count * frames)
     ALLOCATE(receiver_uniform, s->receiver_count)
@@ -981,6 +1044,15 @@ static bool reset_state(const animrad_scene *scene, solver *s)
     }
     memset(s->gathered, 0, (size_t)s->receiver_count * frames * 3 * sizeof(double));
     memset(s->partial, 0, (chunks ? chunks : 1) * frames * 4 * sizeof(double));
+    memset(s->mesh_unshot, 0, meshes * frames * 4 * sizeof(double));
+    memset(s->mesh_initial, 0, meshes * frames * sizeof(double));
+    memset(s->mesh_area, 0, meshes * frames * 4 * sizeof(double));
+    memset(s->mesh_ambient, 0, meshes * frames * 3 * sizeof(double));
+    memset(s->relative, 0, frames * sizeof(double));
+    for (uint32_t i = 0; i < s->mesh_count; i++) {
+        s->component[i] = i;
+        s->component_weight[i] = 1;
+    }
     memset(s->area_total, 0, frames * sizeof(double));
     memset(s->rho_average, 0, frames * 3 * sizeof(double));
     for (uint32_t p = 0; p < s->patch_count; p++) {
@@ -995,9 +1067,14 @@ static bool reset_state(const animrad_scene *scene, solver *s)
             for (int c = 0; c < 3; c++)
                 dl[c] = present && emission ? emission[3 * (size_t)seed + c] : 0;
             if (present) {
+                double *mesh_area = s->mesh_area + ((size_t)pr->mesh * frames + f) * 4;
                 s->area_total[f] += area;
-                for (int c = 0; c < 3; c++)
-                    s->rho_average[3 * f + c] += area * mesh_reflectance(m, f)[3 * (size_t)seed + c];
+                mesh_area[0] += area;
+                for (int c = 0; c < 3; c++) {
+                    double reflected = area * mesh_reflectance(m, f)[3 * (size_t)seed + c];
+                    s->rho_average[3 * f + c] += reflected;
+                    mesh_area[1 + c] += reflected;
+                }
             }
         }
     }
@@ -1472,15 +1549,14 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
                 g[c] += scale[j] * contrib[j] * sh->radiance[3 * j + c];
         }
     }
-    uint32_t chunks = (s->patch_count + REDUCTION_CHUNK - 1) / REDUCTION_CHUNK;
+    uint32_t chunks = s->chunk_count;
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (s->patch_count >= PARALLEL_MINIMUM / 16)
     for (uint32_t chunk = 0; chunk < chunks; chunk++) {
-        uint64_t chunk_end = ((uint64_t)chunk + 1) * REDUCTION_CHUNK;
-        uint32_t end = chunk_end < s->patch_count ? (uint32_t)chunk_end : s->patch_count;
         uint32_t varying[ANIMRAD_MAX_PATCH_FACES];
+        bool took = false;
         for (uint32_t j = 0; j < n; j++)
             memset(s->partial + ((size_t)chunk * frames + s->active_frames[j]) * 4, 0, 4 * sizeof(double));
-        for (uint32_t patch = chunk * REDUCTION_CHUNK; patch < end; patch++) {
+        for (uint32_t patch = s->chunk_first[chunk]; patch < s->chunk_first[chunk + 1]; patch++) {
             const patch_ref *pr = &s->patches[patch];
             const mesh *m = &scene->meshes[pr->mesh];
             /* Faces that took the same in every frame are summed once; the others frame by frame. */
@@ -1503,6 +1579,7 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
                     for (uint32_t q = 0; q < varying_count; q++)
                         incoming += face_energy(s, varying[q], n, j);
                     if (incoming > 0) {
+                        took = true;
                         const float *rho = patch_reflectance(scene, s, patch, frame);
                         for (int c = 0; c < 3; c++)
                             dl[c] += rho[c] * scale[j] * (incoming / area) * sh->radiance[3 * j + c];
@@ -1526,28 +1603,158 @@ static void transfer(const animrad_scene *scene, solver *s, const shot *sh, cons
                 largest = fmax(largest, unshot_power(s->unshot + ((size_t)patch * frames + f) * 3, patch_area(s, patch, f)));
             s->max_power[patch] = largest;
         }
+        s->chunk_took[chunk] = took;
     }
     for (uint32_t j = 0; j < n; j++) {
         uint32_t frame = s->active_frames[j];
-        double sums[4] = {0, 0, 0, 0};
-        for (uint32_t chunk = 0; chunk < chunks; chunk++)
+        double sums[4] = {0, 0, 0, 0}, mesh_sums[4] = {0, 0, 0, 0};
+        for (uint32_t chunk = 0; chunk < chunks; chunk++) {
+            const double *partial = s->partial + ((size_t)chunk * frames + frame) * 4;
+            uint32_t mesh_index = s->patches[s->chunk_first[chunk]].mesh;
             for (int k = 0; k < 4; k++)
-                sums[k] += s->partial[((size_t)chunk * frames + frame) * 4 + k];
+                mesh_sums[k] += partial[k];
+            if (chunk + 1 == chunks || s->patches[s->chunk_first[chunk + 1]].mesh != mesh_index) {
+                for (int k = 0; k < 4; k++) {
+                    s->mesh_unshot[((size_t)mesh_index * frames + frame) * 4 + k] = mesh_sums[k];
+                    sums[k] += mesh_sums[k];
+                    mesh_sums[k] = 0;
+                }
+            }
+        }
         s->residual[frame] = sums[0];
         for (int c = 0; c < 3; c++)
             s->unshot_sum[3 * frame + c] = sums[1 + c];
     }
 }
 
-/* The ambient estimate of Cohen, Chen, Wallace & Greenberg (1988): the unshot power spread
- * uniformly and reflected by an average surface, per frame and channel. */
-static double ambient_term(const solver *s, uint32_t frame, int channel)
+/* ---------------------------------------------------------------------------------------------
+ * Components: the stopping rule and the shooter order relative per independent part of a frame.
+ * Two closed rooms, one lit 1e6 times brighter than the other, never exchange light; measured
+ * against the whole frame's power the dim room would count as converged before its lamp is shot.
+ * ------------------------------------------------------------------------------------------- */
+
+static uint32_t component_root(solver *s, uint32_t mesh_index)
 {
-    double area = s->area_total[frame];
-    if (!(area > 0))
-        return 0;
-    double rho = s->rho_average[3 * frame + channel];
-    return s->unshot_sum[3 * frame + channel] / area / (1 - rho);
+    while (s->component[mesh_index] != mesh_index) {
+        s->component[mesh_index] = s->component[s->component[mesh_index]]; /* path halving */
+        mesh_index = s->component[mesh_index];
+    }
+    return mesh_index;
+}
+
+/* Joins the meshes a shot reached with the shooter's mesh (a light's receivers with each other).
+ * The lower mesh index becomes the root, so components do not depend on the order of joins. */
+static void join_components(solver *s, const shot *sh)
+{
+    uint32_t anchor = sh->patch != UINT32_MAX ? component_root(s, s->patches[sh->patch].mesh) : UINT32_MAX;
+    for (uint32_t chunk = 0; chunk < s->chunk_count; chunk++) {
+        if (!s->chunk_took[chunk])
+            continue;
+        uint32_t root = component_root(s, s->patches[s->chunk_first[chunk]].mesh);
+        if (anchor == UINT32_MAX || root == anchor) {
+            anchor = root;
+            continue;
+        }
+        uint32_t low = root < anchor ? root : anchor;
+        s->component[root + anchor - low] = low;
+        anchor = low;
+    }
+}
+
+/* A frame's sums per component, at each root's index (COMPONENT_SUMS a mesh): unshot power,
+ * power after the lights, unshot radiance * area (3), area, reflectance * area (3). */
+static void component_sums(solver *s, uint32_t frame, double *sums)
+{
+    memset(sums, 0, (size_t)s->mesh_count * COMPONENT_SUMS * sizeof *sums);
+    for (uint32_t i = 0; i < s->mesh_count; i++) {
+        size_t at = (size_t)i * s->frames + frame;
+        double *root = sums + (size_t)component_root(s, i) * COMPONENT_SUMS;
+        root[SUM_RESIDUAL] += s->mesh_unshot[4 * at];
+        root[SUM_INITIAL] += s->mesh_initial[at];
+        for (int k = 0; k < 3; k++)
+            root[SUM_UNSHOT + k] += s->mesh_unshot[4 * at + 1 + k];
+        for (int k = 0; k < 4; k++)
+            root[SUM_AREA + k] += s->mesh_area[4 * at + k];
+    }
+}
+
+/* Each mesh's shooter priority factor from per-root reference powers: 1 while at most one
+ * component has power (the paper's order, exactly), else the inverse of its component's power,
+ * so a dim part is shot as soon as its unshot power is as large, against its own light, as the
+ * bright part's. */
+static void set_component_weights(solver *s, const double *reference, size_t stride)
+{
+    uint32_t live = 0;
+    for (uint32_t i = 0; i < s->mesh_count; i++)
+        live += s->component[i] == i && reference[i * stride] > 0;
+    for (uint32_t i = 0; i < s->mesh_count; i++) {
+        double power = reference[component_root(s, i) * stride];
+        s->component_weight[i] = live > 1 && power > 0 ? 1 / power : 1;
+    }
+}
+
+/* The ambient estimate of Cohen, Chen, Wallace & Greenberg (1988): unshot power spread uniformly
+ * and reflected by an average surface, for one channel. */
+static double ambient_estimate(double unshot, double area, double reflected)
+{
+    return area > 0 ? unshot / area / (1 - reflected / area) : 0;
+}
+
+/* After each shot: every frame's largest relative residual over its components, each mesh's
+ * ambient term (over its own component while more than one holds power: the bright part's
+ * unshot light cannot reach the dim one; a mesh in no such component gets none), and the
+ * simultaneous solve's priority factors (against each component's largest power after the
+ * lights). A component without power after the lights cannot hold unshot power (light reaches a
+ * mesh only by joining it to the shooter's component); if it ever did, it is measured against
+ * the frame. */
+static void update_components(solver *s)
+{
+    uint32_t meshes = s->mesh_count;
+    double *sums = s->component_scratch, *peak = s->component_scratch + (size_t)meshes * COMPONENT_SUMS;
+    memset(peak, 0, meshes * sizeof *peak);
+    for (uint32_t f = 0; f < s->frames; f++) {
+        component_sums(s, f, sums);
+        double largest = 0;
+        uint32_t live = 0;
+        for (uint32_t i = 0; i < meshes; i++) {
+            const double *root = sums + (size_t)i * COMPONENT_SUMS;
+            if (s->component[i] != i)
+                continue;
+            if (root[SUM_INITIAL] > 0)
+                largest = fmax(largest, root[SUM_RESIDUAL] / root[SUM_INITIAL]);
+            else if (root[SUM_RESIDUAL] > 0 && s->initial[f] > 0)
+                largest = fmax(largest, root[SUM_RESIDUAL] / s->initial[f]);
+            live += root[SUM_INITIAL] > 0 || root[SUM_RESIDUAL] > 0;
+            peak[i] = fmax(peak[i], root[SUM_INITIAL]);
+        }
+        s->relative[f] = largest;
+        for (uint32_t i = 0; i < meshes; i++) {
+            double *ambient = s->mesh_ambient + ((size_t)i * s->frames + f) * 3;
+            const double *root = sums + (size_t)component_root(s, i) * COMPONENT_SUMS;
+            bool powered = root[SUM_INITIAL] > 0 || root[SUM_RESIDUAL] > 0;
+            for (int c = 0; c < 3; c++) {
+                if (live <= 1)
+                    ambient[c] = ambient_estimate(s->unshot_sum[3 * f + c], s->area_total[f],
+                                                  s->rho_average[3 * f + c] * s->area_total[f]);
+                else
+                    ambient[c] =
+                        powered ? ambient_estimate(root[SUM_UNSHOT + c], root[SUM_AREA], root[SUM_REFLECTED + c]) : 0;
+            }
+        }
+    }
+    set_component_weights(s, peak, 1);
+}
+
+/* The per-frame solve's priority factors for one frame. */
+static void frame_component_weights(solver *s, uint32_t frame)
+{
+    component_sums(s, frame, s->component_scratch);
+    set_component_weights(s, s->component_scratch + SUM_INITIAL, COMPONENT_SUMS);
+}
+
+static inline double ambient_term(const solver *s, uint32_t mesh_index, uint32_t frame, int channel)
+{
+    return s->mesh_ambient[((size_t)mesh_index * s->frames + frame) * 3 + channel];
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -1587,6 +1794,7 @@ static void run_shot(solve_run *run, shot *sh)
     bound_energy(s, sh, s->scale);
     transfer(run->scene, s, sh, s->scale, run->thread_count, run->options.mode == ANIMRAD_MODE_SIMULTANEOUS,
              !run->options.overshoot);
+    join_components(s, sh);
     double t4 = now_seconds();
     stats->seconds_form_factors += (t1 - t0) + (t3 - t2);
     stats->seconds_visibility += t2 - t1;
@@ -1618,7 +1826,7 @@ static void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, 
              * radiance: a larger over-relaxation factor than 1.5 diverges on bright closed rooms. */
             double over = 0;
             if (run->options.overshoot)
-                over = fmax(-0.5 * fabs(dl[c]), fmin(0.5 * fabs(dl[c]), rho[c] * ambient_term(s, frame, c)));
+                over = fmax(-0.5 * fabs(dl[c]), fmin(0.5 * fabs(dl[c]), rho[c] * ambient_term(s, s->patches[patch].mesh, frame, c)));
             sh.radiance[3 * j + c] = dl[c] + over;
             dl[c] = -over;
         }
@@ -1666,7 +1874,7 @@ static void refresh_residuals(solve_run *run)
 
 static double relative_residual(const solver *s, uint32_t frame)
 {
-    return s->initial[frame] > 0 ? s->residual[frame] / s->initial[frame] : 0;
+    return s->relative[frame];
 }
 
 static double largest_relative_residual(const solver *s)
@@ -1715,6 +1923,7 @@ static animrad_result after_shot(solve_run *run, uint32_t patch, uint32_t frame,
     animrad_scene *scene = run->scene;
     solver *s = run->s;
     scene->stats.shots++;
+    update_components(s);
     double relative = frame == UINT32_MAX ? largest_relative_residual(s) : relative_residual(s, frame);
     if (!record_shot(scene, patch_face_id(s, patch), frame, now_seconds() - run->start, total_residual(s),
                      largest_relative_residual(s))) {
@@ -1762,12 +1971,14 @@ static animrad_result solve_simultaneous(solve_run *run)
             break;
         if (o->tolerance > 0 && largest_relative_residual(s) <= o->tolerance)
             break;
-        /* The paper's eq. 1: the patch with the largest unshot power in any frame; ties to the first. */
+        /* The paper's eq. 1: the patch with the largest unshot power in any frame, weighed by its
+         * component's light while parts of the scene are still independent; ties to the first. */
         uint32_t best = UINT32_MAX;
         double best_power = 0;
         for (uint32_t patch = 0; patch < s->patch_count; patch++) {
-            if (s->max_power[patch] > best_power) {
-                best_power = s->max_power[patch];
+            double power = s->max_power[patch] * s->component_weight[s->patches[patch].mesh];
+            if (power > best_power) {
+                best_power = power;
                 best = patch;
             }
         }
@@ -1795,8 +2006,10 @@ static animrad_result solve_per_frame(solve_run *run)
                 break;
             uint32_t best = UINT32_MAX;
             double best_power = 0;
+            frame_component_weights(s, frame);
             for (uint32_t patch = 0; patch < s->patch_count; patch++) {
-                double power = unshot_power(s->unshot + ((size_t)patch * s->frames + frame) * 3, patch_area(s, patch, frame));
+                double power = unshot_power(s->unshot + ((size_t)patch * s->frames + frame) * 3, patch_area(s, patch, frame)) *
+                               s->component_weight[s->patches[patch].mesh];
                 if (power > best_power) {
                     best_power = power;
                     best = patch;
@@ -1926,6 +2139,9 @@ animrad_result animrad_solve(animrad_scene *scene, const animrad_options *option
         for (uint32_t i = 0; i < scene->light_count; i++)
             shoot_light(&run, &scene->lights[i]);
         memcpy(s->initial, s->residual, s->frames * sizeof *s->initial);
+        for (size_t k = 0; k < (size_t)s->mesh_count * s->frames; k++)
+            s->mesh_initial[k] = s->mesh_unshot[4 * k];
+        update_components(s);
         result = run.options.mode == ANIMRAD_MODE_SIMULTANEOUS ? solve_simultaneous(&run) : solve_per_frame(&run);
     }
 
@@ -1965,7 +2181,7 @@ void solver_corner_radiance(const animrad_scene *scene, uint32_t mesh_index, uin
     double ambient[3] = {0, 0, 0};
     if (s->ambient)
         for (int c = 0; c < 3; c++)
-            ambient[c] = ambient_term(s, frame, c);
+            ambient[c] = ambient_term(s, mesh_index, frame, c);
     for (uint32_t corner = 0; corner < m->desc.corner_count; corner++) {
         float *out = out_rgb + 3 * (size_t)corner;
         uint32_t face = ms->corner_face[corner];

@@ -2,8 +2,9 @@
  * relative, so the dim emitter's light must still be resolved: compared with a solve of its scene
  * alone, within 1 %.
  *   - separate frames: one room, the lamp emits 1e6 in frame 0 and 1 in frame 1;
- *   - separate rooms: two closed rooms in one frame, one lit by 1e6, the other by 1 (run with the
- *     argument "rooms": still open, the rule is relative to the whole frame's power).
+ *   - separate rooms: two closed rooms in one frame, one lit by 1e6, the other by 1 (the rule is
+ *     relative per independent part of the frame), plain and with overshooting and the ambient term
+ *     (each room's ambient light from its own unshot light).
  * Case 10, long runs: 100,000 shots on a tiny closed box (rho 0.99, so the unshot light is still
  * far from underflowing) stay finite and match the solve converged to 1e-9 within 1e-5. */
 #include <math.h>
@@ -23,11 +24,12 @@ static void add_room(test_mesh *room, test_mesh *lamp, double x_offset, float em
     test_mesh_add_grid(lamp, lamp_origin, lamp_u, lamp_v, 1, 0.0f, emission);
 }
 
-static animrad_options solve_options(void)
+static animrad_options solve_options(int ambient)
 {
     animrad_options options;
     memset(&options, 0, sizeof options);
     options.threads = 1;
+    options.ambient = options.overshoot = ambient != 0;
     return options; /* the default tolerance, 1e-3: the rule under test */
 }
 
@@ -51,9 +53,10 @@ static double worst_difference(const animrad_scene *a, uint32_t a_mesh, uint32_t
 }
 
 /* The room lit by its lamp alone: what each part of the two-emitter scenes must read, scaled. */
-static animrad_scene *solve_reference(const test_mesh *room, const test_mesh *lamp, uint32_t *room_index)
+static animrad_scene *solve_reference(const test_mesh *room, const test_mesh *lamp, uint32_t *room_index,
+                                      int ambient)
 {
-    animrad_options options = solve_options();
+    animrad_options options = solve_options(ambient);
     animrad_scene *reference = test_scene_create(1);
     *room_index = test_add_test_mesh(reference, room, "room");
     test_add_test_mesh(reference, lamp, "lamp");
@@ -65,9 +68,9 @@ static void dynamic_range(void)
 {
     test_mesh room = {0}, lamp = {0};
     add_room(&room, &lamp, 0, 1.0f);
-    animrad_options options = solve_options();
+    animrad_options options = solve_options(0);
     uint32_t room_index = 0;
-    animrad_scene *reference = solve_reference(&room, &lamp, &room_index);
+    animrad_scene *reference = solve_reference(&room, &lamp, &room_index, 0);
 
     /* Separate frames. */
     animrad_scene *frames = test_scene_create(2);
@@ -94,14 +97,14 @@ static void dynamic_range(void)
     test_mesh_free(&lamp);
 }
 
-static void dynamic_range_rooms(void)
+static void dynamic_range_rooms(int ambient)
 {
     test_mesh room = {0}, lamp = {0}, other_room = {0}, dim_lamp = {0};
     add_room(&room, &lamp, 0, 1.0f);
     add_room(&other_room, &dim_lamp, 3, 1.0f);
-    animrad_options options = solve_options();
+    animrad_options options = solve_options(ambient);
     uint32_t room_index = 0;
-    animrad_scene *reference = solve_reference(&room, &lamp, &room_index);
+    animrad_scene *reference = solve_reference(&room, &lamp, &room_index, ambient);
 
     animrad_scene *rooms = test_scene_create(1);
     test_add_test_mesh(rooms, &room, "room");
@@ -114,9 +117,13 @@ static void dynamic_range_rooms(void)
     uint32_t dim_room_index = test_add_test_mesh(rooms, &other_room, "dim room");
     test_add_test_mesh(rooms, &dim_lamp, "dim lamp");
     test_solve(rooms, &options);
+    animrad_stats stats;
+    CHECK(animrad_get_stats(rooms, &stats) == ANIMRAD_OK);
     double bright = worst_difference(rooms, room_index, 0, reference, room_index, 1e6);
     double dim = worst_difference(rooms, dim_room_index, 0, reference, room_index, 1);
-    printf("dynamic range, separate rooms: worst relative error %.3g%% in the bright room, %.3g%% in the dim one\n",
+    printf("dynamic range, separate rooms%s: %llu shots, worst relative error %.3g%% in the bright room, %.3g%% in "
+           "the dim one\n",
+           ambient ? " (overshooting, ambient term)" : "", (unsigned long long)stats.shots,
            100 * bright, 100 * dim);
     CHECK(bright <= 0.01);
     CHECK(dim <= 0.01);
@@ -138,7 +145,7 @@ static void long_run(void)
     animrad_scene *converged = test_scene_create(1), *long_scene = test_scene_create(1);
     uint32_t mesh = test_add_test_mesh(converged, &box, "box");
     test_add_test_mesh(long_scene, &box, "box");
-    animrad_options options = solve_options();
+    animrad_options options = solve_options(0);
     options.tolerance = 1e-9;
     test_solve(converged, &options);
     options.tolerance = 0;
@@ -163,13 +170,11 @@ static void long_run(void)
     test_mesh_free(&box);
 }
 
-int main(int argc, char **argv)
+int main(void)
 {
-    if (argc > 1 && strcmp(argv[1], "rooms") == 0) {
-        dynamic_range_rooms();
-        return test_finish("test_accuracy_range rooms");
-    }
     dynamic_range();
+    dynamic_range_rooms(0);
+    dynamic_range_rooms(1);
     long_run();
     return test_finish("test_accuracy_range");
 }
