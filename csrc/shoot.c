@@ -47,6 +47,9 @@
  * triangles: a vertex on a wall's edge would otherwise lie in the plane of the adjacent wall and
  * see it edge-on (form factor 0), losing the light of every corner of a room. */
 #define RECEIVER_INSET 1e-4
+/* Where a surface passes through a vertex, its corners on either side get receivers this fraction
+ * of the way in (find_separated): far more than the ray offset, so each is clearly on its side. */
+#define SEPARATED_INSET 1e-2
 /* Ray ends leave their surface by this fraction of the local patch size (plus float rounding of
  * the coordinates), so no ray hits the face it starts or ends on, at any scene scale. */
 #define RAY_OFFSET 1e-4
@@ -79,6 +82,7 @@ typedef struct sample_ref {
 typedef struct receiver_ref {
     uint32_t mesh, vertex;
     uint32_t first_corner, corner_count; /* into solver.receiver_corners (mesh-local corners) */
+    bool separated; /* its vertex's corners were split by a surface through it (find_separated) */
 } receiver_ref;
 
 typedef struct mesh_solver {
@@ -405,8 +409,80 @@ static bool normals_equal(const float *a, const float *b)
     return true;
 }
 
-/* Groups the corners of valid triangles by vertex and first-frame normal into receivers. */
-static bool build_receivers(const animrad_scene *scene, solver *s)
+/* Area-weighted unit normal of a list of mesh triangles in a geo frame; returns their area. */
+static double triangles_normal(const mesh *m, uint32_t geo, const uint32_t *tris, uint32_t count, double normal[3])
+{
+    double sum[3] = {0, 0, 0}, area = 0;
+    for (uint32_t j = 0; j < count; j++) {
+        double v[9], n[3];
+        triangle_corners_double(m, geo, tris[j], v);
+        double a = triangle_normal(v, n);
+        for (int k = 0; k < 3; k++)
+            sum[k] += a * n[k];
+        area += a;
+    }
+    double length = sqrt(dot3(sum, sum));
+    for (int k = 0; k < 3; k++)
+        normal[k] = length > 0 ? sum[k] / length : 0;
+    return area;
+}
+
+/* A point SEPARATED_INSET of the way from a corner's vertex to its face's centroid, lifted off the
+ * face by the ray offset, in geo frame geo: where the corner's own side of its vertex is probed. */
+static void corner_probe(const solver *s, const mesh *m, const mesh_solver *ms, uint32_t vertex, uint32_t corner,
+                         uint32_t geo, float out[3])
+{
+    const face_ref *fr = &s->faces[ms->first_face + ms->corner_face[corner]];
+    double normal[3], centroid[3] = {0, 0, 0}, point[3];
+    double area = triangles_normal(m, geo, s->face_tris + fr->first_tri, fr->tri_count, normal);
+    for (uint32_t j = 0; j < fr->tri_count && area > 0; j++) {
+        double v[9], n[3];
+        triangle_corners_double(m, geo, s->face_tris[fr->first_tri + j], v);
+        double weight = triangle_normal(v, n) / (3 * area);
+        for (int a = 0; a < 3; a++)
+            centroid[a] += weight * (v[a] + v[3 + a] + v[6 + a]);
+    }
+    const float *positions = mesh_positions(m, geo);
+    for (int a = 0; a < 3; a++) {
+        double at = positions[3 * (size_t)vertex + a];
+        point[a] = area > 0 ? at + SEPARATED_INSET * (centroid[a] - at) : at;
+    }
+    double offset = ray_offset(s->vis, point, area);
+    for (int a = 0; a < 3; a++)
+        point[a] += offset * normal[a];
+    visibility_local_point(s->vis, point, out);
+}
+
+/* For corners of one vertex with the same normal, whether a surface passes through the vertex
+ * between the seed corner's face and each candidate's (in any frame): the segment between their
+ * probes is blocked. Sharing one receiver there would carry light through a wall that meets the
+ * vertex (an object standing in or passing through it) to the faces on its far side. */
+static void find_separated(const animrad_scene *scene, const solver *s, visibility_query *q, uint64_t *frames,
+                           uint32_t mesh_index, uint32_t vertex, uint32_t seed, const uint32_t *candidates,
+                           uint32_t count, bool *separated)
+{
+    const mesh *m = &scene->meshes[mesh_index];
+    const mesh_solver *ms = &s->meshes[mesh_index];
+    float origin[3], targets[VISIBILITY_PACKET][3];
+    for (uint32_t k = 0; k < count; k++)
+        separated[k] = false;
+    for (uint32_t g = 0; g < ms->geo_frames; g++) {
+        memset(frames, 0, q->mask_words * sizeof *frames);
+        for (uint32_t f = ms->geo_frames > 1 ? g : 0; f < (ms->geo_frames > 1 ? g + 1 : s->frames); f++)
+            frames[f >> 6] |= (uint64_t)1 << (f & 63);
+        corner_probe(s, m, ms, vertex, seed, g, origin);
+        for (uint32_t k = 0; k < count; k++)
+            corner_probe(s, m, ms, vertex, candidates[k], g, targets[k]);
+        visibility_trace(s->vis, q, origin, (const float (*)[3])targets, count, frames);
+        for (uint32_t k = 0; k < count; k++)
+            separated[k] = separated[k] || memcmp(q->masks + (size_t)k * q->mask_words, frames,
+                                                  q->mask_words * sizeof *frames) != 0;
+    }
+}
+
+/* Groups the corners of valid triangles by vertex and first-frame normal into receivers, split
+ * where a surface passes through the vertex between their faces (find_separated). */
+static bool group_receivers(const animrad_scene *scene, solver *s, visibility_query *query, uint64_t *frames)
 {
     size_t total_corners = 0;
     for (uint32_t i = 0; i < scene->mesh_count; i++)
@@ -461,26 +537,45 @@ static bool build_receivers(const animrad_scene *scene, solver *s)
                 vertex_corners[vertex_start[corner_vertex[c]] + fill[corner_vertex[c]]++] = c;
         const float *normals = mesh_corner_normals(m, 0);
         for (uint32_t v = 0; v < d->vertex_count; v++) {
-            for (uint32_t j = vertex_start[v]; j < vertex_start[v + 1]; j++) {
+            uint32_t first_of_vertex = s->receiver_count, end = vertex_start[v + 1];
+            bool split = false;
+            for (uint32_t j = vertex_start[v]; j < end; j++) {
                 uint32_t c = vertex_corners[j];
                 if (ms->corner_receiver[c] != ANIMRAD_NO_RECEIVER)
                     continue;
-                /* A new receiver: this corner and every later corner of the vertex with its normal. */
+                /* A new receiver: this corner and every later corner of the vertex with its normal
+                 * and nothing between their faces. */
                 receiver_ref *r = &s->receivers[s->receiver_count];
                 r->mesh = i;
                 r->vertex = v;
                 r->first_corner = next_corner;
-                for (uint32_t k = j; k < vertex_start[v + 1]; k++) {
-                    uint32_t other = vertex_corners[k];
-                    if (ms->corner_receiver[other] == ANIMRAD_NO_RECEIVER &&
-                        normals_equal(normals + 3 * (size_t)c, normals + 3 * (size_t)other)) {
-                        ms->corner_receiver[other] = s->receiver_count;
-                        s->receiver_corners[next_corner++] = other;
+                ms->corner_receiver[c] = s->receiver_count;
+                s->receiver_corners[next_corner++] = c;
+                r->corner_count = 1;
+                uint32_t candidates[VISIBILITY_PACKET], count = 0;
+                bool separated[VISIBILITY_PACKET];
+                for (uint32_t k = j + 1; k <= end; k++) {
+                    uint32_t other = k < end ? vertex_corners[k] : 0;
+                    if (k < end && ms->corner_receiver[other] == ANIMRAD_NO_RECEIVER &&
+                        normals_equal(normals + 3 * (size_t)c, normals + 3 * (size_t)other))
+                        candidates[count++] = other;
+                    if (count == 0 || (count < VISIBILITY_PACKET && k < end))
+                        continue;
+                    find_separated(scene, s, query, frames, i, v, c, candidates, count, separated);
+                    for (uint32_t q = 0; q < count; q++) {
+                        split = split || separated[q];
+                        if (separated[q])
+                            continue;
+                        ms->corner_receiver[candidates[q]] = s->receiver_count;
+                        s->receiver_corners[next_corner++] = candidates[q];
                         r->corner_count++;
                     }
+                    count = 0;
                 }
                 s->receiver_count++;
             }
+            for (uint32_t r = first_of_vertex; r < s->receiver_count; r++)
+                s->receivers[r].separated = split;
         }
         free(vertex_start);
         free(vertex_corners);
@@ -491,7 +586,18 @@ static bool build_receivers(const animrad_scene *scene, solver *s)
     return true;
 }
 
-/* Largest reflectance of a face over channels and frames: bounds what its corners reflect. */
+static bool build_receivers(const animrad_scene *scene, solver *s)
+{
+    visibility_query query;
+    if (visibility_query_init(&query, s->frames) != ANIMRAD_OK)
+        return false;
+    uint64_t *frames = animrad_calloc(query.mask_words, sizeof *frames);
+    bool ok = frames && group_receivers(scene, s, &query, frames);
+    free(frames);
+    visibility_query_free(&query);
+    return ok;
+}
+
 /* Each face's largest reflectance over channels and frames, for the energy bound. */
 static bool build_face_reflectance(const animrad_scene *scene, solver *s)
 {
@@ -572,10 +678,11 @@ static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
                     length = sqrt(dot3(normal, normal));
                 }
                 const double *acc = centroid + 4 * (size_t)r;
+                double inset = rr->separated ? SEPARATED_INSET : RECEIVER_INSET;
                 double *point = s->receiver_point + 3 * slot;
                 for (int a = 0; a < 3; a++) {
                     double vertex = positions[3 * (size_t)rr->vertex + a];
-                    point[a] = vertex + (acc[3] > 0 ? RECEIVER_INSET * (acc[a] / acc[3] - vertex) : 0);
+                    point[a] = vertex + (acc[3] > 0 ? inset * (acc[a] / acc[3] - vertex) : 0);
                     s->receiver_normal[3 * slot + a] = normal[a] / length;
                 }
                 s->receiver_offset[slot] = ray_offset(s->vis, point, area);
@@ -584,24 +691,6 @@ static bool build_receiver_geometry(const animrad_scene *scene, solver *s)
     }
     free(centroid);
     return ok;
-}
-
-/* Area-weighted unit normal of a list of mesh triangles in a geo frame; returns their area. */
-static double triangles_normal(const mesh *m, uint32_t geo, const uint32_t *tris, uint32_t count, double normal[3])
-{
-    double sum[3] = {0, 0, 0}, area = 0;
-    for (uint32_t j = 0; j < count; j++) {
-        double v[9], n[3];
-        triangle_corners_double(m, geo, tris[j], v);
-        double a = triangle_normal(v, n);
-        for (int k = 0; k < 3; k++)
-            sum[k] += a * n[k];
-        area += a;
-    }
-    double length = sqrt(dot3(sum, sum));
-    for (int k = 0; k < 3; k++)
-        normal[k] = length > 0 ? sum[k] / length : 0;
-    return area;
 }
 
 static double face_normal(const animrad_scene *scene, const solver *s, uint32_t face, uint32_t geo, double normal[3])

@@ -69,7 +69,7 @@ in_chroot sh -ec '
     echo "== C tests (trixie: build/)"
     cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
     cmake --build build -j"$jobs"
-    ctest --test-dir build --output-on-failure -LE accuracy-open
+    ctest --test-dir build --output-on-failure
     echo "== Blender tests (trixie)"
     ANIMRAD_LIBRARY=/animrad/build/libanimrad.so python3 -m pytest -q -p no:cacheprovider tests/blender
 '

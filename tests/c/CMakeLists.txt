@@ -37,7 +37,3 @@ animrad_test(test_accuracy_time)
 # with that scene file, so ctest only builds it.
 animrad_test(test_accuracy_door)
 set_tests_properties(test_accuracy_door PROPERTIES DISABLED TRUE)
-# Cases of docs/ACCURACY.md the solver does not meet yet (open work, see that file): run them with
-# `ctest -L accuracy-open`; tests/run.sh leaves them out so they do not hide regressions elsewhere.
-add_test(NAME test_accuracy_time_wall COMMAND test_accuracy_time wall)
-set_tests_properties(test_accuracy_time_wall PROPERTIES LABELS accuracy-open)

@@ -9,8 +9,9 @@
  *   - a box moving through the zero-thickness wall between a lit and a closed dark room: no NaN, and
  *     when the wall plane falls on the box's grid lines (no face straddles it) the dark room and the
  *     box's faces on its side read exactly 0 in every frame; when faces straddle it, the dark room
- *     reads exactly 0 in the frames where the box is wholly on one side (the leak through straddling
- *     faces is printed). Run with the argument "wall": still open (docs/ACCURACY.md);
+ *     reads exactly 0 in the frames where the box is wholly on one side, and while it crosses, the
+ *     light that its straddling faces (one radiosity each, lit on one side) carry over stays below
+ *     1 % of the lit room's mean;
  *   - a TV whose color changes every frame: each frame equals the one-frame solve of its color;
  *   - a static scene of 1, 65 and 1000 frames: every frame bitwise equal to the one-frame solve;
  *     the peak resident memory of each solve is printed. */
@@ -268,6 +269,8 @@ static void box_through_wall(const double box_x[WALL_FRAMES], int aligned)
         if (aligned || !straddles) {
             CHECK(lit_b == 0);
             CHECK(lit_box_beyond == 0);
+        } else {
+            CHECK(sum_b <= 0.01 * sum_a);
         }
         free(rgb_a);
         free(rgb_b);
@@ -375,20 +378,17 @@ static void static_frames(void)
     animrad_scene_destroy(single);
 }
 
-int main(int argc, char **argv)
+int main(void)
 {
-    if (argc > 1 && strcmp(argv[1], "wall") == 0) {
-        /* Near side of the box: wholly in room A, then the wall on its grid lines 3, 2 and 1, then
-         * wholly in room B. The straddling variant puts the wall inside faces. */
-        const double aligned[WALL_FRAMES] = {1.25, 1.625, 1.75, 1.875, 2.25};
-        const double straddling[WALL_FRAMES] = {1.3, 1.7, 1.8, 1.9, 2.3};
-        box_through_wall(aligned, 1);
-        box_through_wall(straddling, 0);
-        return test_finish("test_accuracy_time wall");
-    }
+    /* Near side of the box: wholly in room A, then the wall on its grid lines 3, 2 and 1, then
+     * wholly in room B. The straddling variant puts the wall inside faces. */
+    const double aligned[WALL_FRAMES] = {1.25, 1.625, 1.75, 1.875, 2.25};
+    const double straddling[WALL_FRAMES] = {1.3, 1.7, 1.8, 1.9, 2.3};
     static_frames(); /* first, while the process's memory is fresh: the peaks then show each solve */
     emitter_switching_off();
     object_appearing();
     tv_colors();
+    box_through_wall(aligned, 1);
+    box_through_wall(straddling, 0);
     return test_finish("test_accuracy_time");
 }
