@@ -30,6 +30,7 @@ static const char usage_text[] =
     "                                 [simultaneous]\n"
     "  --max-shots N      stop after N shots (per frame in per-frame mode)\n"
     "  --tolerance T      stop when unshot / initial unshot power <= T in every frame\n"
+    "                     (per independent part of a frame: animrad.h)\n"
     "  --samples K        shooter samples (visibility rays per receiver), 1..1024 [16]\n"
     "  --patch-faces N    most coplanar faces shot together as one patch, 1..256 [1]\n"
     "  --threads N        worker threads [0 = all cores]\n"

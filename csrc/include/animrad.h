@@ -228,8 +228,15 @@ typedef enum animrad_mode {
     ANIMRAD_MODE_PER_FRAME = 1     /* each frame on its own with its own shooter order (baseline) */
 } animrad_mode;
 
+/* The residual of a frame: the largest, over the independent parts of the frame, of their unshot
+ * power / their unshot power after the lights. A part is a set of meshes that have exchanged light
+ * (a shot from one reached another); so a dim room beside a far brighter one, with no light between
+ * them, converges to the same relative tolerance as the bright one. While more than one part holds
+ * light, the shooter order weighs each patch by its part's light and the ambient term is each
+ * part's own; otherwise both are the paper's (largest unshot power over all frames). */
+
 /* Progress callback: called after every shot with the fraction done (0..1, an estimate), the shots
- * so far and the current residual (largest over frames of unshot power / initial unshot power).
+ * so far and the current residual (largest over frames of the frame's residual, above).
  * Return nonzero to cancel: the solve returns ANIMRAD_ERROR_CANCELLED, the partial results stay
  * readable and the scene can be solved again. Called on the thread that called animrad_solve. */
 typedef int (*animrad_progress_fn)(void *user_data, double fraction, uint64_t shots, double residual);
@@ -240,8 +247,8 @@ typedef struct animrad_options {
     uint64_t max_shots;         /* stop after this many shots (in per-frame mode: per frame)
                                    unless nothing is left to shoot or the tolerance is reached
                                    first [0 = no limit] */
-    double tolerance;           /* stop when in every frame unshot power / initial unshot power
-                                   <= tolerance [0 = 1e-3 when max_shots is 0, else no tolerance] */
+    double tolerance;           /* stop when every frame's residual (above) <= tolerance
+                                   [0 = 1e-3 when max_shots is 0, else no tolerance] */
     uint32_t samples;           /* shooter samples (visibility rays per receiver), 1..1024 [16] */
     uint32_t threads;           /* worker threads, at most ANIMRAD_MAX_THREADS [0 = all cores];
                                    results do not depend on it */
@@ -333,7 +340,7 @@ typedef struct animrad_stats {
     uint64_t dynamic_rays;     /* rays that were tested against dynamic geometry */
     uint64_t filter_calls;     /* dynamic-geometry hits seen by the mask filter */
     uint64_t form_factors;     /* receiver-shooter form factors evaluated */
-    double residual;           /* final: largest over frames of unshot / initial unshot power */
+    double residual;           /* final: largest over frames of the frame's residual */
     double seconds_build;      /* receivers, samples and Embree BVHs */
     double seconds_visibility; /* ray queries */
     double seconds_form_factors;
@@ -353,7 +360,7 @@ typedef struct animrad_shot_record {
     uint32_t frame;    /* per-frame mode: the frame shot; simultaneous: UINT32_MAX (all) */
     double seconds;    /* since the solve started, after this shot */
     double residual;   /* total unshot power over all frames after this shot */
-    double relative;   /* largest over frames of unshot / initial unshot power after this shot */
+    double relative;   /* largest over frames of the frame's residual after this shot */
 } animrad_shot_record;
 
 /* Copies up to capacity shot records (one per shot, in order) to out_records (may be NULL when
