@@ -130,6 +130,7 @@ class _Stats(ctypes.Structure):
         ("form_factors", ctypes.c_uint64),
         ("residual", ctypes.c_double),
         ("seconds_build", ctypes.c_double),
+        ("seconds_bvh", ctypes.c_double),
         ("seconds_visibility", ctypes.c_double),
         ("seconds_form_factors", ctypes.c_double),
         ("seconds_bookkeeping", ctypes.c_double),

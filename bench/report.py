@@ -157,17 +157,21 @@ def cycles_section(r, name, title, error_time):
 
 def speedup_vs_cycles(data, error_time):
     """The best ratio (per-frame Cycles time / solver time) at equal error against the Cycles
-    reference, over the solver's points; Cycles' time at an error from the power law fitted to its
-    bakes (error ~ time^b, b about -1/2: Monte Carlo noise)."""
+    reference, over the solver's points whose error lies within the range Cycles' bakes span (no
+    extrapolation of Cycles); Cycles' time at an error from the power law fitted to its bakes
+    (error ~ time^b, b about -1/2: Monte Carlo noise)."""
     frames = data["frames_total"]
     cycles = [c for c in data["cycles"] if c["error_vs_cycles"]]
     if len(cycles) < 2:
         return None
     slope, intercept = np.polyfit(np.log([c["error_vs_cycles"] for c in cycles]),
                                   np.log([c["seconds_per_frame"] * frames for c in cycles]), 1)
+    lowest, highest = min(c["error_vs_cycles"] for c in cycles), max(c["error_vs_cycles"] for c in cycles)
     best = None
     for key, points in data["runs"].items():
         for p in points:
+            if not lowest <= p["error_vs_cycles"] <= highest:
+                continue
             cycles_seconds = math.exp(intercept + slope * math.log(p["error_vs_cycles"]))
             ratio = cycles_seconds / p["seconds"]
             if best is None or ratio > best[0]:
@@ -290,7 +294,7 @@ def scaling_section(r, errors):
                      "%.2f" % row["seconds_build"], "%.0f" % row["peak_mib"], "%.0f" % (row["bvh_bytes"] / 2 ** 20),
                      "%.0f" % (row["result_bytes"] / 2 ** 20), "%.1f x" % ratio,
                      "%.0f" % (row["estimate_bytes"] / 2 ** 20) if row.get("estimate_bytes") else "n/a",
-                     "%.1f s" % to_one if to_one else "not measured"])
+                     "%.1f s" % to_one if to_one else ("not reached" if row["faces"] in errors else "not measured")])
     r.table(["faces", "receivers", "ms a shot", "setup s", "peak MiB", "BVH MiB", "result MiB",
              "peak / (BVH + results)", "library's estimate MiB", "time to 1 %"], rows)
     frames = r.load("memory_frames")
@@ -334,7 +338,8 @@ def where_section(r):
     loop = s["seconds_total"] - s["seconds_build"]
     other = loop - s["seconds_form_factors"] - s["seconds_visibility"] - s["seconds_bookkeeping"]
     parts = [("export from Blender (bake.py)", b["export_seconds"]), ("read scene file (CLI)", s["seconds_read"]),
-             ("setup: receivers, samples, Embree BVHs", s["seconds_build"]),
+             ("setup: Embree BVHs", s["seconds_bvh"]),
+             ("setup: receivers, samples", s["seconds_build"] - s["seconds_bvh"]),
              ("form factors", s["seconds_form_factors"]), ("ray queries", s["seconds_visibility"]),
              ("bookkeeping (shooter choice, transfer)", s["seconds_bookkeeping"]),
              ("rest of the shot loop", other), ("write-back + save .blend (bake.py)", b["write_seconds"])]
@@ -353,6 +358,17 @@ def where_section(r):
         r.add("```", "")
 
 
+# Only geometry moves there: the paper's setting for flicker (the door fixture's TV changes color every
+# frame, so even one shooter order leaves an error that changes from frame to frame).
+SYNTHETIC_TITLE = "Sliding door, constant light"
+
+
+def flicker_target(r, error_time, scene_label):
+    ratio = flicker_ratio(error_time)
+    r.target("flicker >= 10 x lower than per-frame PR at equal time (%s)" % scene_label,
+             "%.1f x (worst point: %s at %.1f s)" % ratio if ratio else "n/a", ratio[0] >= 10 if ratio else None)
+
+
 def targets_section(r, door_errors, door_cycles, door_error_time, scene_label):
     if door_errors:
         best = None
@@ -368,14 +384,13 @@ def targets_section(r, door_errors, door_cycles, door_error_time, scene_label):
         else:
             r.target("all %d frames to 1 %% RMS error (vs converged) in <= 10 s (%s)" % (door_errors["frames"], scene_label),
                      "not reached: lowest %s after %.1f s (%s)" % (pct(lowest[0], 2), lowest[1], lowest[2]), False)
-        ratio = flicker_ratio(door_errors)
-        r.target("flicker >= 10 x lower than per-frame PR at equal time (%s)" % scene_label,
-                 "%.1f x (worst point: %s at %.1f s)" % ratio if ratio else "n/a", ratio[0] >= 10 if ratio else None)
+        flicker_target(r, door_errors, scene_label)
     if door_cycles:
         best = speedup_vs_cycles(door_cycles, door_error_time)
         r.target(">= 30 x less time than per-frame Cycles at equal error vs the Cycles reference (door)",
-                 "%.0f x (%s, %d shots: error %s in %.1f s; Cycles needs about %.0f s)"
-                 % (best[0], best[4], best[5], pct(best[1]), best[2], best[3]) if best else "n/a",
+                 "%.0f x (%s, %d shots: error %s in %.1f s; Cycles needs about %.0f s; best over the errors "
+                 "Cycles' bakes span)" % (best[0], best[4], best[5], pct(best[1]), best[2], best[3])
+                 if best else "n/a: no run within the errors of Cycles' bakes",
                  best[0] >= 30 if best else None)
 
 
@@ -405,6 +420,7 @@ def main():
     door_5k = error_time_section(body, "door_5k", "Door scene at 5k faces") if body.load("error_time_door_5k") else None
     cornell = error_time_section(body, "cornell", "Cornell room")
     cycles_section(body, "cornell", "Cornell room", cornell)
+    synthetic = error_time_section(body, "synthetic", SYNTHETIC_TITLE) if body.load("error_time_synthetic") else None
     extra_frames_section(body, "extra_frames")
     extra_frames_section(body, "extra_frames_synthetic")
     ceiling_section(body)
@@ -415,14 +431,15 @@ def main():
             faces = sum(m["faces"] for m in benchlib.read_scene(data["scene"])["meshes"])
             times = [t for t in (time_to_error(c["points"], 0.01) for k, c in data["curves"].items()
                                  if k != "perframe") if t]
-            if times:
-                errors_by_faces[faces] = min(times)
+            errors_by_faces[faces] = min(times) if times else None
     scaling_section(body, errors_by_faces)
     where_section(body)
     if door:
         targets_section(body, door, door_cycles, door, "door, 20k faces")
     else:
         targets_section(body, door_5k, None, None, "door at 5k faces: the 20k-face run is missing")
+    if synthetic:
+        flicker_target(body, synthetic, "synthetic sliding door, constant light")
 
     r.add(BEGIN, "", "## Results", "", machine_line(),
           "Mode: %s; the run took %s." % (run_info.get("mode", "?"), run_info.get("duration", "?")), "",

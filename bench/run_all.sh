@@ -1,7 +1,7 @@
 #!/bin/sh
 # The benchmark suite of docs/BENCHMARKS.md in one command, from the repository root:
 #
-#   sh bench/run_all.sh            # full run (about 40 minutes on 2 idle cores): rewrites the results
+#   sh bench/run_all.sh            # full run (about 50 minutes on 2 idle cores): rewrites the results
 #                                  # section of docs/BENCHMARKS.md and docs/images/bench_*.png
 #   sh bench/run_all.sh --quick    # everything at tiny budgets (a few minutes), to check the suite:
 #                                  # writes build-bench/quick/BENCHMARKS.md and its images only
@@ -76,6 +76,7 @@ fi
 if [ "$MODE" = quick ]; then
   REFERENCE=max_shots=30  # quick: a rough stand-in for the converged reference, to exercise the scripts
   DOOR_BUDGETS=3,10 DOOR_PF=1 CORNELL_BUDGETS=10,40 CORNELL_PF=10,40 REPEATS=1
+  SYNTHETIC_BUDGETS=3,10 SYNTHETIC_PF=1
   EXTRA_SHOTS=5 CEILING_SHOTS=5 SCALING_SHOTS=3 WHERE_SHOTS=5 PROFILE_SHOTS=2
   EXTRA_SCENES="1=$SCENES/door_f1.animrad,10=$SCENES/door_f10.animrad,40=$SCENES/door.animrad"
   SYNTHETIC_SCENES="1=$SCENES/synthetic_f1.animrad,10=$SCENES/synthetic_f10.animrad"
@@ -87,6 +88,7 @@ else
   REFERENCE=tolerance=1e-4,overshoot=1  # see "Converged reference" in docs/BENCHMARKS.md
   DOOR_BUDGETS=25,50,100,200,400,800 DOOR_PF=2,5,10,20 CORNELL_BUDGETS=25,50,100,200,400,800
   CORNELL_PF=25,50,100,200,400,800 REPEATS=3
+  SYNTHETIC_BUDGETS=25,50,100,200,400 SYNTHETIC_PF=1,2,5,10,20,40
   EXTRA_SHOTS=200 CEILING_SHOTS=30 SCALING_SHOTS=20 WHERE_SHOTS=200 PROFILE_SHOTS=10
   EXTRA_SCENES="1=$SCENES/door_f1.animrad,10=$SCENES/door_f10.animrad,40=$SCENES/door.animrad,100=$SCENES/door_f100.animrad"
   SYNTHETIC_SCENES="1=$SCENES/synthetic_f1.animrad,10=$SCENES/synthetic_f10.animrad,40=$SCENES/synthetic_f40.animrad,100=$SCENES/synthetic_f100.animrad"
@@ -127,6 +129,10 @@ $PY bench/error_time.py --build "$BUILD" --out "$OUT" --name door --scene "$SCEN
   --reference $REFERENCE --budgets $DOOR_BUDGETS --per-frame-budgets $DOOR_PF --keep-frames 19,20
 $PY bench/error_time.py --build "$BUILD" --out "$OUT" --name cornell --scene "$SCENES/cornell.animrad" \
   --patch-faces 16 --reference $REFERENCE --budgets $CORNELL_BUDGETS --per-frame-budgets $CORNELL_PF --keep-frames 0
+# Flicker where only geometry moves (the door fixture's TV changes color every frame).
+$PY bench/error_time.py --build "$BUILD" --out "$OUT" --name synthetic --scene "$SCENES/synthetic_f40.animrad" \
+  --patch-faces 64 --reference $REFERENCE --budgets $SYNTHETIC_BUDGETS --per-frame-budgets $SYNTHETIC_PF \
+  --methods sim,sim_ambient,perframe
 if [ "$MODE" = full ]; then
   $PY bench/error_time.py --build "$BUILD" --out "$OUT" --name door_5k --scene "$SCENES/door_5k.animrad" \
     --patch-faces 64 --budgets 25,50,100,200,400 --methods sim,sim_ambient,sim_ambient_overshoot

@@ -51,7 +51,7 @@ def main():
     result = {"shots": args.shots, "patch_faces": args.patch_faces, "repeats": args.repeats,
               "bake": {k: benchlib.median([b[k] for b in bakes]) for k in keys},
               "bake_frames": bakes[0]["frames"], "bake_faces": bakes[0]["faces"],
-              "solve": {k: solve[k] for k in ("seconds_read", "seconds_build", "seconds_form_factors",
+              "solve": {k: solve[k] for k in ("seconds_read", "seconds_build", "seconds_bvh", "seconds_form_factors",
                                               "seconds_visibility", "seconds_bookkeeping", "seconds_total",
                                               "shots", "rays", "frames", "faces", "receivers")}}
     benchlib.save_json(args.out, "where_time", result)

@@ -991,7 +991,9 @@ static animrad_result solver_build(animrad_scene *scene, uint32_t threads, solve
     s->frames = scene->frame_count;
     s->mesh_count = scene->mesh_count;
     /* First: receivers' ray offsets depend on the ray tracer's coordinates. */
+    double started = now_seconds();
     animrad_result result = visibility_build(scene, threads, &s->vis);
+    scene->stats.seconds_bvh = now_seconds() - started;
     if (result != ANIMRAD_OK) {
         solver_destroy(s);
         return result;

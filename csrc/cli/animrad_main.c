@@ -371,6 +371,7 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     json_u64_field(file, "form_factors", stats->form_factors);
     json_double_field(file, "residual", stats->residual);
     json_double_field(file, "seconds_build", stats->seconds_build);
+    json_double_field(file, "seconds_bvh", stats->seconds_bvh);
     json_double_field(file, "seconds_visibility", stats->seconds_visibility);
     json_double_field(file, "seconds_form_factors", stats->seconds_form_factors);
     json_double_field(file, "seconds_bookkeeping", stats->seconds_bookkeeping);
@@ -474,9 +475,9 @@ static void print_summary(const cli_arguments *args, const animrad_scene *scene,
     printf("rays       %llu (%llu reached dynamic geometry, %llu filter calls), %llu form factors\n",
            (unsigned long long)stats->rays, (unsigned long long)stats->dynamic_rays,
            (unsigned long long)stats->filter_calls, (unsigned long long)stats->form_factors);
-    printf("seconds    read %.3f, build %.3f, visibility %.3f, form factors %.3f, bookkeeping %.3f, total %.3f"
-           " (%u threads)\n",
-           seconds_read, stats->seconds_build, stats->seconds_visibility, stats->seconds_form_factors,
+    printf("seconds    read %.3f, build %.3f (BVHs %.3f), visibility %.3f, form factors %.3f, bookkeeping %.3f, "
+           "total %.3f (%u threads)\n",
+           seconds_read, stats->seconds_build, stats->seconds_bvh, stats->seconds_visibility, stats->seconds_form_factors,
            stats->seconds_bookkeeping, stats->seconds_total, stats->threads);
     printf("rays/s     %.4g over the solve, %.4g in ray queries\n",
            stats->seconds_total > 0 ? (double)stats->rays / stats->seconds_total : 0.0,

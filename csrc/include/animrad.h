@@ -342,6 +342,7 @@ typedef struct animrad_stats {
     uint64_t form_factors;     /* receiver-shooter form factors evaluated */
     double residual;           /* final: largest over frames of the frame's residual */
     double seconds_build;      /* receivers, samples and Embree BVHs */
+    double seconds_bvh;        /* of seconds_build: Embree's BVHs (0 when an earlier solve's are reused) */
     double seconds_visibility; /* ray queries */
     double seconds_form_factors;
     double seconds_bookkeeping; /* shooter choice, transfers, face updates */

@@ -477,6 +477,7 @@ static void check_cancel(void)
     CHECK_OK(animrad_get_stats(cancelled, &stats));
     CHECK(stats.cancelled == 1);
     CHECK(stats.shots == 3);
+    CHECK(stats.seconds_bvh > 0 && stats.seconds_bvh <= stats.seconds_build); /* the first solve builds them */
     size_t count = 0;
     CHECK_OK(animrad_get_history(cancelled, NULL, 0, &count));
     CHECK(count == 3);
@@ -492,6 +493,7 @@ static void check_cancel(void)
     CHECK_OK(animrad_get_stats(cancelled, &stats));
     CHECK(stats.cancelled == 0);
     CHECK(stats.shots == 30);
+    CHECK(stats.seconds_bvh == 0); /* solving again reuses the BVHs */
     CHECK_OK(solve_logged(reference, &log));
     for (uint32_t f = 0; f < 2; f++)
         test_check_frames_match(cancelled, f, reference, f, 0.0, 0.0);
