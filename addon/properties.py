@@ -28,7 +28,8 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
                ('FINAL', "Final", "Tolerance 0.1%, 32 samples")])
     tolerance: FloatProperty(
         name="Tolerance", default=QUALITY_PRESETS['MEDIUM'][0], min=0.0, max=1.0, precision=4, step=0.01,
-        description="Stop when, in every frame, the unshot power is at most this fraction of the initial power")
+        description="Stop when, in every frame, the unshot power is at most this fraction of the initial power "
+                    "(for each part of the scene that is lit on its own, of that part's power)")
     max_shots: IntProperty(
         name="Max Shots", default=0, min=0,
         description="Stop after this many shots (per frame in per-frame mode); 0 means no limit")
