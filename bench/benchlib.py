@@ -6,6 +6,7 @@
 - running the animrad CLI under /usr/bin/time -v (peak memory) and taking medians;
 - the JSON files every step leaves in the bench output folder, read by report.py.
 """
+import argparse
 import hashlib
 import json
 import os
@@ -128,6 +129,24 @@ def flicker(values, reference):
 
 
 # --- running ----------------------------------------------------------------------------------
+
+def scene_series_arguments(description, named=False):
+    """The command line of a step run on a series of labelled scene files (sweep.py, ceiling.py):
+    --build, --out, [--name,] --scenes LABEL=FILE,..., --shots, --patch-faces, --repeats; the scenes
+    as (label, path) pairs."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--build", required=True)
+    parser.add_argument("--out", required=True)
+    if named:
+        parser.add_argument("--name", required=True)
+    parser.add_argument("--scenes", required=True, help="LABEL=FILE,...")
+    parser.add_argument("--shots", type=int, required=True)
+    parser.add_argument("--patch-faces", type=int, default=1)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    scenes = [item.partition("=")[::2] for item in args.scenes.split(",")]
+    return args, scenes
+
 
 def file_digest(path, *extra):
     digest = hashlib.sha256()

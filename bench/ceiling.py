@@ -6,7 +6,6 @@
 Runs bench_ceiling (see its header) on each scene and writes OUT/ceiling.json, a list of its JSON
 lines with the label added.
 """
-import argparse
 import json
 import os
 import subprocess
@@ -15,17 +14,9 @@ import benchlib
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build", required=True)
-    parser.add_argument("--out", required=True)
-    parser.add_argument("--scenes", required=True, help="LABEL=FILE,...")
-    parser.add_argument("--shots", type=int, required=True)
-    parser.add_argument("--patch-faces", type=int, default=1)
-    parser.add_argument("--repeats", type=int, default=3)
-    args = parser.parse_args()
+    args, scenes = benchlib.scene_series_arguments(__doc__.splitlines()[0])
     rows = []
-    for item in args.scenes.split(","):
-        label, _, path = item.partition("=")
+    for label, path in scenes:
         command = [os.path.join(args.build, "bench_ceiling"), path, "--shots", str(args.shots), "--patch-faces",
                    str(args.patch_faces), "--threads", str(benchlib.THREADS), "--repeats", str(args.repeats)]
         row = json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)

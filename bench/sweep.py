@@ -10,7 +10,6 @@ Embree scenes (bench_ceiling --memory-only: the resident-memory growth of buildi
 library's own estimate of the solve's memory (animrad_scene_estimate_memory). Writes
 OUT/NAME.json with one row per scene, keyed by the label before '='.
 """
-import argparse
 import json
 import os
 import subprocess
@@ -26,18 +25,9 @@ def memory(build, scene_path, patch_faces):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build", required=True)
-    parser.add_argument("--out", required=True)
-    parser.add_argument("--name", required=True)
-    parser.add_argument("--scenes", required=True, help="LABEL=FILE,...")
-    parser.add_argument("--shots", type=int, required=True)
-    parser.add_argument("--patch-faces", type=int, default=1)
-    parser.add_argument("--repeats", type=int, default=3)
-    args = parser.parse_args()
+    args, scenes = benchlib.scene_series_arguments(__doc__.splitlines()[0], named=True)
     rows = []
-    for item in args.scenes.split(","):
-        label, _, path = item.partition("=")
+    for label, path in scenes:
         stats = benchlib.median_run(args.repeats, lambda: benchlib.run_animrad(
             args.build, path, max_shots=args.shots, patch_faces=args.patch_faces))
         scene = benchlib.read_scene(path)
