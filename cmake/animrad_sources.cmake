@@ -15,11 +15,13 @@ set(ANIMRAD_SOURCE_FILES
   csrc/solver/topology.c
   csrc/solver/receivers.c
   csrc/solver/patches.c
+  csrc/solver/patch_tree.c
   csrc/solver/samples.c
   csrc/solver/state.c
   csrc/solver/lights.c
   csrc/solver/form_factor_pass.c
   csrc/solver/visibility_pass.c
+  csrc/solver/hierarchy.c
   csrc/solver/face_energy.c
   csrc/solver/transfer.c
   csrc/solver/components.c

@@ -38,6 +38,8 @@ static const char usage_text[] =
     "  --seed S           rotates the sample pattern [0]\n"
     "  --ambient          add the ambient term to the results\n"
     "  --overshoot        shoot the ambient estimate too\n"
+    "  --opening R        a patch's node is one source where its radius < R * distance,\n"
+    "                     nearer it shoots face by face (0, 1] [0 = the library's default]\n"
     "  --results OUT.bin  write the corner radiance of every mesh and frame\n"
     "  --stats STATS.json write the statistics and the shot history\n"
     "  --quiet            print nothing but errors\n"
@@ -136,6 +138,7 @@ typedef enum option_id {
     OPTION_STATS,
     OPTION_AMBIENT,
     OPTION_OVERSHOOT,
+    OPTION_OPENING,
     OPTION_QUIET,
     OPTION_HELP
 } option_id;
@@ -148,7 +151,8 @@ static const struct {
     {"--mode", OPTION_MODE, 1},       {"--max-shots", OPTION_MAX_SHOTS, 1}, {"--tolerance", OPTION_TOLERANCE, 1},
     {"--samples", OPTION_SAMPLES, 1}, {"--patch-faces", OPTION_PATCH_FACES, 1}, {"--threads", OPTION_THREADS, 1},     {"--seed", OPTION_SEED, 1},
     {"--results", OPTION_RESULTS, 1}, {"--stats", OPTION_STATS, 1},         {"--ambient", OPTION_AMBIENT, 0},
-    {"--overshoot", OPTION_OVERSHOOT, 0}, {"--quiet", OPTION_QUIET, 0},     {"--help", OPTION_HELP, 0},
+    {"--overshoot", OPTION_OVERSHOOT, 0}, {"--opening", OPTION_OPENING, 1}, {"--quiet", OPTION_QUIET, 0},
+    {"--help", OPTION_HELP, 0},
     {"-h", OPTION_HELP, 0},
 };
 
@@ -181,6 +185,10 @@ static int apply_option(cli_arguments *args, option_id id, const char *name, con
     case OPTION_STATS: args->stats_path = value; return EXIT_SOLVED;
     case OPTION_AMBIENT: o->ambient = 1; return EXIT_SOLVED;
     case OPTION_OVERSHOOT: args->experimental.overshoot = 1; return EXIT_SOLVED;
+    case OPTION_OPENING:
+        if (!parse_nonnegative(value, &args->experimental.opening) || args->experimental.opening > 1)
+            return usage_error("--opening needs a number in [0, 1], not '%s'", value);
+        return EXIT_SOLVED;
     case OPTION_QUIET: args->quiet = 1; return EXIT_SOLVED;
     case OPTION_HELP: fputs(usage_text, stdout); return -1;
     }
@@ -364,9 +372,11 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     fprintf(file, ", \"max_shots\": %llu, \"tolerance\": ", (unsigned long long)o->max_shots);
     json_number(file, o->tolerance);
     fprintf(file, ", \"samples\": %u, \"patch_faces\": %u, \"threads\": %u, \"seed\": %u, \"ambient\": %s, "
-                  "\"overshoot\": %s},\n",
+                  "\"overshoot\": %s, \"opening\": ",
             o->samples, o->patch_faces, o->threads, o->seed, o->ambient ? "true" : "false",
             args->experimental.overshoot ? "true" : "false");
+    json_number(file, args->experimental.opening);
+    fputs("},\n", file);
     json_double_field(file, "seconds_read", seconds_read);
     json_u64_field(file, "shots", stats->shots);
     json_u64_field(file, "light_shots", stats->light_shots);

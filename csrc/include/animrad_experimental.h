@@ -17,11 +17,17 @@ extern "C" {
 typedef struct animrad_experimental_options {
     uint32_t struct_size; /* sizeof(animrad_experimental_options), set by the init function */
     uint8_t overshoot;    /* shoot the ambient estimate too (overshooting) [off] */
+    /* The hierarchical shot's opening ratio (docs/ALGORITHM.md §10a): a node of a shooting patch is
+     * one source for a receiver when its radius is below opening * distance; nearer, it is taken
+     * face by face. In (0, 1]; smaller is finer. [0 = ANIMRAD_DEFAULT_OPENING] */
+    double opening;
     /* Replay: when nonzero length, shoot exactly these faces in this order (global face ids: see
      * animrad_face_id), ignoring max_shots and tolerance. Used to compare solves. */
     const uint64_t *shooter_sequence;
     uint64_t shooter_sequence_length;
 } animrad_experimental_options;
+
+#define ANIMRAD_DEFAULT_OPENING 0.5
 
 /* Zeroes *experimental (all off) and sets its struct_size. */
 ANIMRAD_API void animrad_experimental_options_init(animrad_experimental_options *experimental);

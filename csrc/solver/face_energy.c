@@ -15,6 +15,7 @@
  */
 #include <math.h>
 #include <omp.h>
+#include <string.h>
 
 #include "formfactor.h"
 #include "geometry.h"
@@ -110,7 +111,9 @@ static bool face_uniform(const topology *t, const shot *sh, const shot_buffers *
     return uniform;
 }
 
-/* The energy of one face in each active frame it differs in (only [0] when uniform). */
+/* The power one face takes in each active frame it differs in (only [0] when uniform), per
+ * channel: the integrated unoccluded A_f F_fs times its corners' gathered radiance over their
+ * unoccluded form factors (the visible fraction times the radiance the corners see, §10a). */
 static void face_energy_of(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b,
                            thread_state *own, uint32_t face, bool uniform)
 {
@@ -119,22 +122,25 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
     const mesh *m = &t->scene_meshes[fr->mesh];
     const mesh_solver *ms = &t->meshes[fr->mesh];
     bool shooter_static = sh->patch == UINT32_MAX || sh->shooter_static;
-    double *energy = b->face_energy + (size_t)face * n;
     double integrated = NAN; /* unoccluded A_f F_fs, computed once when neither face nor shooter moves */
     for (uint32_t j = 0; j < (uniform ? 1 : n); j++) {
         uint32_t geo = ms->geo_frames > 1 ? sh->active_frames[j] : 0;
         size_t corner_base = (size_t)geo * m->desc.corner_count;
-        double seen = 0, unoccluded = 0;
+        double seen[3] = {0, 0, 0}, unoccluded = 0;
         for (uint32_t k = 0; k < fr->corner_count; k++) {
             uint32_t c = t->face_corners[fr->first_corner + k];
             uint32_t r = ms->corner_receiver[c];
             if (r == ANIMRAD_NO_RECEIVER)
                 continue;
-            seen += ms->corner_area[corner_base + c] * b->contrib[(size_t)r * n + j];
-            unoccluded += ms->corner_area[corner_base + c] * b->unoccluded[(size_t)r * n + j];
+            double area = ms->corner_area[corner_base + c];
+            for (int channel = 0; channel < 3; channel++)
+                seen[channel] += area * b->contrib[((size_t)r * n + j) * 3 + channel];
+            unoccluded += area * b->unoccluded[(size_t)r * n + j];
         }
-        energy[j] = seen;
-        if (sh->patch == UINT32_MAX || !(seen > 0))
+        double *energy = b->face_energy + ((size_t)face * n + j) * 3;
+        for (int channel = 0; channel < 3; channel++)
+            energy[channel] = seen[channel];
+        if (sh->patch == UINT32_MAX || !(unoccluded > 0) || (seen[0] == 0 && seen[1] == 0 && seen[2] == 0))
             continue;
         if (isnan(integrated) || !(shooter_static && ms->geo_frames == 1)) {
             const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
@@ -144,7 +150,8 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
                              : face_far_energy(m, ms, geo, t, ps, fr, shooter, sf, b->unoccluded, n, j,
                                                own->polygon_scratch);
         }
-        energy[j] = integrated * fmin(1.0, seen / unoccluded);
+        for (int channel = 0; channel < 3; channel++)
+            energy[channel] = integrated * (seen[channel] / unoccluded);
     }
 }
 
@@ -154,10 +161,10 @@ void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, sh
     uint32_t n = sh->active_count;
 #pragma omp parallel for schedule(static) num_threads(threads) if (t->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < t->receiver_count; r++) {
-        const double *contrib = b->contrib + (size_t)r * n, *unoccluded = b->unoccluded + (size_t)r * n;
+        const double *contrib = b->contrib + (size_t)r * n * 3, *unoccluded = b->unoccluded + (size_t)r * n;
         bool uniform = true;
         for (uint32_t j = 1; j < n && uniform; j++)
-            uniform = contrib[j] == contrib[0] && unoccluded[j] == unoccluded[0];
+            uniform = memcmp(contrib + 3 * (size_t)j, contrib, 3 * sizeof *contrib) == 0 && unoccluded[j] == unoccluded[0];
         b->receiver_uniform[r] = uniform;
     }
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (t->face_count >= PARALLEL_MINIMUM)
@@ -169,28 +176,29 @@ void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, sh
 }
 
 /* Keeps every shot from creating energy: where the faces together would reflect more than
- * ANIMRAD_MAX_REFLECTANCE of what a face shooter sends in a frame (overlapping coplanar faces;
+ * ANIMRAD_MAX_REFLECTANCE of what a patch sends in a frame and channel (overlapping coplanar faces;
  * the sub-triangle quadrature's error, at most 0.4 % on a closed box of 3x3 faces a wall), that
- * frame's transfer is scaled down, so the residual always shrinks. Summed in face order:
- * deterministic. */
-void bound_energy(const topology *t, const patch_set *ps, const shot *sh, const shot_buffers *b, double *scale)
+ * frame's transfer is scaled down, so the residual always shrinks. What a patch sends is the sum
+ * of its faces' |radiance| * area, which bounds what any sum of their shares can carry. Summed in
+ * face order: deterministic. */
+void bound_energy(const topology *t, const shot *sh, const shot_buffers *b, double *scale)
 {
     uint32_t n = sh->active_count;
     for (uint32_t j = 0; j < n; j++)
         scale[j] = 1;
     if (sh->patch == UINT32_MAX)
         return;
-    double shared = 0;
-    for (uint32_t face = 0; face < t->face_count; face++)
-        if (b->face_uniform[face])
-            shared += t->face_rho_max[face] * b->face_energy[(size_t)face * n];
     for (uint32_t j = 0; j < n; j++) {
-        double reflected = shared;
-        for (uint32_t face = 0; face < t->face_count; face++)
-            if (!b->face_uniform[face])
-                reflected += t->face_rho_max[face] * b->face_energy[(size_t)face * n + j];
-        double bound = ANIMRAD_MAX_REFLECTANCE * patch_area(t, ps, sh->patch, sh->active_frames[j]);
-        if (reflected > bound)
-            scale[j] = bound / reflected;
+        double reflected[3] = {0, 0, 0};
+        for (uint32_t face = 0; face < t->face_count; face++) {
+            const double *energy = b->face_energy + ((size_t)face * n + (b->face_uniform[face] ? 0 : j)) * 3;
+            for (int c = 0; c < 3; c++)
+                reflected[c] += t->face_rho_max[face] * fabs(energy[c]);
+        }
+        for (int c = 0; c < 3; c++) {
+            double bound = ANIMRAD_MAX_REFLECTANCE * b->shot_power[3 * (size_t)j + c];
+            if (reflected[c] > bound)
+                scale[j] = fmin(scale[j], bound / reflected[c]);
+        }
     }
 }

@@ -17,16 +17,16 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
     for (uint32_t r = 0; r < t->receiver_count; r++) {
         thread_state *own = &ts[omp_get_thread_num()];
         const mesh *m = &t->scene_meshes[t->receivers[r].mesh];
-        double *contrib = b->contrib + (size_t)r * n, *unoccluded = b->unoccluded + (size_t)r * n;
+        double *unoccluded = b->unoccluded + (size_t)r * n;
         bool once = t->receiver_static[r] && sh->shooter_static;
         for (uint32_t j = 0; j < n; j++) {
             uint32_t frame = sh->active_frames[j];
             if (once && j > 0) {
-                contrib[j] = unoccluded[j] = contrib[0];
+                unoccluded[j] = unoccluded[0];
                 continue;
             }
             if (!mesh_present(m, frame)) {
-                contrib[j] = unoccluded[j] = 0;
+                unoccluded[j] = 0;
                 continue;
             }
             size_t slot = receiver_slot(t, r, frame);
@@ -40,7 +40,7 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
                 double target[3];
                 factor = light_factor(sh->light, frame, p, normal, t->sun_distance, target);
             }
-            contrib[j] = unoccluded[j] = factor;
+            unoccluded[j] = factor;
             own->form_factors++;
         }
     }

@@ -243,7 +243,8 @@ static void grow_patch(patch_set *ps, const topology *t, const csr *around, uint
 
 /* Every patch of mesh i, seeded by each face not yet in a patch, with its triangles and boundary. */
 static bool build_mesh_patches(patch_set *ps, const topology *t, uint32_t i, uint32_t limit, directed_edge *edges,
-                               uint32_t *next_face, uint32_t *next_tri, uint32_t *loops, uint32_t *loop_vertices)
+                               uint32_t *next_face, uint32_t *next_tri, uint32_t *next_node, uint32_t *loops,
+                               uint32_t *loop_vertices)
 {
     const mesh_solver *ms = &t->meshes[i];
     csr around = {0};
@@ -261,6 +262,12 @@ static bool build_mesh_patches(patch_set *ps, const topology *t, uint32_t i, uin
         ps->face_patch[seed] = index;
         grow_patch(ps, t, &around, index, limit, max_extent, next_face);
         p->face_count = *next_face - p->first_face;
+        if (p->face_count > ps->max_faces)
+            ps->max_faces = p->face_count;
+        if (!patch_tree_build(ps, t, p, next_node)) {
+            csr_free(&around);
+            return false;
+        }
         p->first_tri = *next_tri;
         for (uint32_t q = 0; q < p->face_count; q++) {
             const face_ref *fr = &t->faces[ps->faces[p->first_face + q]];
@@ -307,17 +314,19 @@ bool patches_build(patch_set *ps, const topology *t, uint32_t limit)
     ps->patches = animrad_calloc(t->face_count, sizeof *ps->patches);
     ps->faces = animrad_calloc(t->face_count, sizeof *ps->faces);
     ps->face_patch = animrad_calloc(t->face_count, sizeof *ps->face_patch);
+    ps->nodes = animrad_calloc(2 * (size_t)t->face_count, sizeof *ps->nodes);
     ps->tris = animrad_calloc(total_tris, sizeof *ps->tris);
     ps->loop_sizes = animrad_calloc(total_tris, sizeof *ps->loop_sizes);
     ps->loop_vertices = animrad_calloc(3 * total_tris, sizeof *ps->loop_vertices);
     directed_edge *edges = animrad_calloc(3 * total_tris, sizeof *edges);
-    bool ok = ps->patches && ps->faces && ps->face_patch && ps->tris && ps->loop_sizes && ps->loop_vertices && edges;
+    bool ok = ps->patches && ps->faces && ps->face_patch && ps->nodes && ps->tris && ps->loop_sizes && ps->loop_vertices && edges;
     for (uint32_t f = 0; ok && f < t->face_count; f++)
         ps->face_patch[f] = UINT32_MAX;
-    uint32_t next_face = 0, next_tri = 0, loops = 0, loop_vertices = 0;
+    uint32_t next_face = 0, next_tri = 0, next_node = 0, loops = 0, loop_vertices = 0;
     for (uint32_t i = 0; ok && i < t->mesh_count; i++)
-        ok = build_mesh_patches(ps, t, i, limit, edges, &next_face, &next_tri, &loops, &loop_vertices);
+        ok = build_mesh_patches(ps, t, i, limit, edges, &next_face, &next_tri, &next_node, &loops, &loop_vertices);
     free(edges);
+    ps->node_total = next_node;
     ok = ok && build_patch_areas(ps, t) && build_chunks(ps);
     if (!ok) {
         patches_free(ps);
@@ -333,6 +342,7 @@ void patches_free(patch_set *ps)
     free(ps->faces);
     free(ps->tris);
     free(ps->face_patch);
+    free(ps->nodes);
     free(ps->loop_sizes);
     free(ps->loop_vertices);
     free(ps->area_first);

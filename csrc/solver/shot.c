@@ -10,7 +10,65 @@
 #include "solver.h"
 #include "util.h"
 
-/* The shooter's boundary, plane, samples and ray targets in one frame (§6). */
+/* A face's area-weighted centre, area and the radius around the centre holding its corners. */
+static void face_sphere(const topology *t, uint32_t face, uint32_t geo, double center[3], double *radius,
+                        double *area)
+{
+    const face_ref *fr = &t->faces[face];
+    const mesh *m = &t->scene_meshes[fr->mesh];
+    double v[9], normal[3];
+    *area = *radius = 0;
+    center[0] = center[1] = center[2] = 0;
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
+        double a = triangle_normal(v, normal);
+        for (int k = 0; k < 3; k++)
+            center[k] += a * (v[k] + v[3 + k] + v[6 + k]) / 3;
+        *area += a;
+    }
+    for (int k = 0; k < 3; k++)
+        center[k] = *area > 0 ? center[k] / *area : v[k];
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
+        for (int c = 0; c < 3; c++) {
+            double d[3];
+            sub3(v + 3 * c, center, d);
+            *radius = fmax(*radius, sqrt(dot3(d, d)));
+        }
+    }
+}
+
+/* The spheres and areas of a patch's tree nodes in one geo frame, leaves up (§4a): children come
+ * after their parent. */
+static void prepare_nodes(const topology *t, const patch_set *ps, const patch_ref *pr, uint32_t geo,
+                          shooter_frame *sf)
+{
+    const patch_node *nodes = ps->nodes + pr->first_node;
+    for (uint32_t i = pr->node_count; i-- > 0;) {
+        double *center = sf->node_center + 3 * (size_t)i;
+        if (nodes[i].left == 0) {
+            face_sphere(t, ps->faces[pr->first_face + nodes[i].first], geo, center, &sf->node_radius[i],
+                        &sf->node_area[i]);
+            continue;
+        }
+        uint32_t a = nodes[i].left, b = a + 1;
+        double area = sf->node_area[a] + sf->node_area[b];
+        for (int k = 0; k < 3; k++)
+            center[k] = area > 0 ? (sf->node_area[a] * sf->node_center[3 * a + k] +
+                                    sf->node_area[b] * sf->node_center[3 * b + k]) / area
+                                 : sf->node_center[3 * a + k];
+        double radius = 0;
+        for (uint32_t child = a; child <= b; child++) {
+            double d[3];
+            sub3(sf->node_center + 3 * (size_t)child, center, d);
+            radius = fmax(radius, sqrt(dot3(d, d)) + sf->node_radius[child]);
+        }
+        sf->node_area[i] = area;
+        sf->node_radius[i] = radius;
+    }
+}
+
+/* The shooter's boundary, plane, nodes, samples and ray targets in one frame (§6). */
 static void shooter_prepare(const topology *t, const patch_set *ps, const solve_state *st, uint32_t patch,
                             uint32_t frame, shooter_frame *sf)
 {
@@ -35,6 +93,7 @@ static void shooter_prepare(const topology *t, const patch_set *ps, const solve_
         sf->radius = fmax(sf->radius, sqrt(dot3(d, d)));
     }
     triangles_normal(m, geo, ps->tris + pr->first_tri, pr->tri_count, sf->plane_normal);
+    prepare_nodes(t, ps, pr, geo, sf);
     for (uint32_t k = 0; k < st->samples; k++) {
         const sample_ref *sample = &st->patch_samples[(size_t)patch * st->samples + k];
         double v[9];
@@ -70,11 +129,11 @@ static void run_shot(solve_run *run, shot *sh)
     double t0 = animrad_now_seconds();
     form_factor_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t1 = animrad_now_seconds();
-    visibility_pass(t, s->state.samples, sh, b, run->threads, run->thread_count);
+    visibility_pass(t, ps, &s->state, sh, b, run->threads, run->thread_count);
     double t2 = animrad_now_seconds();
     face_energy_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t3 = animrad_now_seconds();
-    bound_energy(t, ps, sh, b, b->scale);
+    bound_energy(t, sh, b, b->scale);
     transfer(t, ps, sh, b, &s->state, &s->components, run->thread_count,
              run->settings.mode == ANIMRAD_MODE_SIMULTANEOUS, !run->settings.overshoot);
     components_join(&s->components, ps, &s->state, sh);
@@ -84,15 +143,15 @@ static void run_shot(solve_run *run, shot *sh)
     run->scene->stats.seconds_bookkeeping += t4 - t3;
 }
 
-/* The radiance a patch shoots in one frame, leaving its unshot radiance at what it keeps:
- * overshooting (Feda & Purgathofer 1992) also shoots the ambient light the patch is expected to
+/* The radiance a face shoots in one frame, leaving its unshot radiance at what it keeps:
+ * overshooting (Feda & Purgathofer 1992) also shoots the ambient light the face is expected to
  * receive, and keeps its negative as unshot. Capped at half the unshot radiance: a larger
  * over-relaxation factor than 1.5 diverges on bright closed rooms. */
-static void take_unshot(solve_run *run, uint32_t patch, uint32_t frame, double *radiance)
+static void take_unshot(solve_run *run, uint32_t patch, uint32_t face, uint32_t frame, double *radiance)
 {
     solver *s = run->s;
     const topology *t = &s->topology;
-    double *dl = s->state.unshot + ((size_t)patch * t->frames + frame) * 3;
+    double *dl = s->state.unshot + ((size_t)face * t->frames + frame) * 3;
     const float *rho = patch_reflectance(t, &s->patches, patch, frame);
     for (int c = 0; c < 3; c++) {
         double over = 0;
@@ -105,6 +164,44 @@ static void take_unshot(solve_run *run, uint32_t patch, uint32_t frame, double *
     }
 }
 
+/* Takes every face's unshot radiance in active frame j and forms each node's, area-weighted,
+ * and per channel the centre of its power (weighted by |radiance| * area; a face's is its
+ * centre), leaves up (§10a); and the shot's power per channel (for the energy bound, §9). */
+static void take_patch_unshot(solve_run *run, uint32_t patch, uint32_t j, uint32_t n, const shooter_frame *sf)
+{
+    solver *s = run->s;
+    shot_buffers *b = &s->shot;
+    const patch_ref *pr = &s->patches.patches[patch];
+    const patch_node *nodes = s->patches.nodes + pr->first_node;
+    uint32_t frame = b->active_frames[j];
+    double *power = b->shot_power + 3 * (size_t)j;
+    power[0] = power[1] = power[2] = 0;
+    for (uint32_t i = pr->node_count; i-- > 0;) {
+        double *radiance = b->node_radiance + ((size_t)i * n + j) * 3;
+        double *centroid = b->node_centroid + ((size_t)i * n + j) * 9;
+        const double *center = sf->node_center + 3 * (size_t)i;
+        if (nodes[i].left == 0) {
+            take_unshot(run, patch, s->patches.faces[pr->first_face + nodes[i].first], frame, radiance);
+            for (int c = 0; c < 3; c++) {
+                power[c] += sf->node_area[i] * fabs(radiance[c]);
+                memcpy(centroid + 3 * c, center, 3 * sizeof *centroid);
+            }
+            continue;
+        }
+        uint32_t a = nodes[i].left;
+        const double *ra = b->node_radiance + ((size_t)a * n + j) * 3, *rb = ra + 3 * (size_t)n;
+        const double *ca = b->node_centroid + ((size_t)a * n + j) * 9, *cb = ca + 9 * (size_t)n;
+        double area = sf->node_area[i];
+        for (int c = 0; c < 3; c++) {
+            radiance[c] = area > 0 ? (sf->node_area[a] * ra[c] + sf->node_area[a + 1] * rb[c]) / area : 0;
+            double wa = sf->node_area[a] * fabs(ra[c]), wb = sf->node_area[a + 1] * fabs(rb[c]);
+            for (int k = 0; k < 3; k++)
+                centroid[3 * c + k] = wa + wb > 0 ? (wa * ca[3 * c + k] + wb * cb[3 * c + k]) / (wa + wb) : center[k];
+        }
+    }
+    memcpy(b->shot_radiance + 3 * (size_t)j, b->node_radiance + 3 * (size_t)j, 3 * sizeof(double));
+}
+
 void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_t frame_count)
 {
     solver *s = run->s;
@@ -112,18 +209,18 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
     shot_buffers *b = &s->shot;
     const mesh *m = &t->scene_meshes[s->patches.patches[patch].mesh];
     uint32_t n = 0;
-    for (uint32_t i = 0; i < frame_count; i++) {
-        const double *dl = s->state.unshot + ((size_t)patch * t->frames + frames[i]) * 3;
-        if (mesh_present(m, frames[i]) && (dl[0] != 0 || dl[1] != 0 || dl[2] != 0))
+    for (uint32_t i = 0; i < frame_count; i++)
+        if (mesh_present(m, frames[i]) && s->state.patch_power[(size_t)patch * t->frames + frames[i]] > 0)
             b->active_frames[n++] = frames[i];
-    }
     if (n == 0)
         return;
-    shot sh = {.patch = patch, .shooter_static = m->info.is_static, .active_count = n, .radiance = b->shot_radiance};
+    shot sh = {.patch = patch, .shooter_static = m->info.is_static, .active_count = n, .radiance = b->shot_radiance,
+               .node_radiance = b->node_radiance, .node_centroid = b->node_centroid, .opening = run->settings.opening};
     for (uint32_t j = 0; j < n; j++) {
-        take_unshot(run, patch, b->active_frames[j], b->shot_radiance + 3 * j);
+        shooter_frame *sf = &b->shooter[sh.shooter_static ? 0 : j];
         if (!sh.shooter_static || j == 0)
-            shooter_prepare(t, &s->patches, &s->state, patch, b->active_frames[j], &b->shooter[sh.shooter_static ? 0 : j]);
+            shooter_prepare(t, &s->patches, &s->state, patch, b->active_frames[j], sf);
+        take_patch_unshot(run, patch, j, n, sf);
     }
     run_shot(run, &sh);
 }
@@ -155,8 +252,8 @@ void refresh_residuals(solve_run *run)
     shot_buffers *b = &s->shot;
     for (uint32_t f = 0; f < t->frames; f++)
         b->active_frames[f] = f;
-    memset(b->contrib, 0, (size_t)t->receiver_count * t->frames * sizeof *b->contrib);
-    memset(b->face_energy, 0, (size_t)t->face_count * t->frames * sizeof *b->face_energy);
+    memset(b->contrib, 0, (size_t)t->receiver_count * t->frames * 3 * sizeof *b->contrib);
+    memset(b->face_energy, 0, (size_t)t->face_count * t->frames * 3 * sizeof *b->face_energy);
     memset(b->face_uniform, 0, t->face_count * sizeof *b->face_uniform);
     memset(b->shot_radiance, 0, (size_t)t->frames * 3 * sizeof *b->shot_radiance);
     for (uint32_t f = 0; f < t->frames; f++)

@@ -41,7 +41,8 @@ static animrad_result copy_settings(animrad_scene *scene, const animrad_options 
         x = *experimental;
     *out = (solve_settings){.mode = o.mode, .max_shots = o.max_shots, .tolerance = o.tolerance,
                             .samples = o.samples, .threads = o.threads, .seed = o.seed,
-                            .patch_faces = o.patch_faces, .ambient = o.ambient != 0, .overshoot = x.overshoot != 0,
+                            .patch_faces = o.patch_faces, .opening = x.opening, .ambient = o.ambient != 0,
+                            .overshoot = x.overshoot != 0,
                             .sequence = x.shooter_sequence, .sequence_length = x.shooter_sequence_length,
                             .progress = o.progress, .progress_user_data = o.progress_user_data};
     return ANIMRAD_OK;
@@ -64,6 +65,10 @@ static animrad_result check_settings(animrad_scene *scene, const solve_settings 
     if (o->patch_faces > ANIMRAD_MAX_PATCH_FACES) {
         animrad_set_error(scene, "options: %u faces per patch is more than the maximum %u", o->patch_faces,
                           ANIMRAD_MAX_PATCH_FACES);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    if (!(o->opening >= 0 && o->opening <= 1)) {
+        animrad_set_error(scene, "experimental options: opening %g is not in [0, 1]", o->opening);
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
     if (o->samples > ANIMRAD_MAX_SAMPLES) {
@@ -93,6 +98,8 @@ static void apply_defaults(solve_settings *settings)
         settings->samples = ANIMRAD_DEFAULT_SAMPLES;
     if (settings->patch_faces == 0)
         settings->patch_faces = ANIMRAD_DEFAULT_PATCH_FACES;
+    if (settings->opening == 0)
+        settings->opening = ANIMRAD_DEFAULT_OPENING;
     if (settings->tolerance == 0 && settings->max_shots == 0 && settings->sequence_length == 0)
         settings->tolerance = ANIMRAD_DEFAULT_TOLERANCE;
 }
@@ -106,7 +113,11 @@ static bool thread_state_init(thread_state *ts, const solver *s)
     ts->targets = animrad_calloc((size_t)s->state.samples * 3, sizeof(float));
     ts->polygon_scratch = animrad_calloc(9 * (size_t)(s->patches.max_loop_size ? s->patches.max_loop_size : 1),
                                          sizeof(double));
-    return ok && ts->single_frame && ts->visible && ts->weights && ts->targets && ts->polygon_scratch;
+    ts->sample_visible = animrad_calloc((size_t)s->state.samples * s->topology.frames, 1);
+    ts->cut = animrad_calloc(2 * (size_t)s->patches.max_faces, sizeof *ts->cut);
+    ts->cut_factor = animrad_calloc(2 * (size_t)s->patches.max_faces, sizeof *ts->cut_factor);
+    return ok && ts->single_frame && ts->visible && ts->weights && ts->targets && ts->polygon_scratch &&
+           ts->sample_visible && ts->cut && ts->cut_factor;
 }
 
 /* Adds a worker's counters to the statistics and frees its scratch. */
@@ -122,6 +133,9 @@ static void thread_state_finish(thread_state *ts, animrad_stats *stats, animrad_
     free(ts->weights);
     free(ts->targets);
     free(ts->polygon_scratch);
+    free(ts->sample_visible);
+    free(ts->cut);
+    free(ts->cut_factor);
 }
 
 /* The solver of the scene with patches for this solve's size and a fresh state. */

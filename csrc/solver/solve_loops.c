@@ -102,10 +102,8 @@ static uint32_t next_shooter(const solver *s, uint32_t frame)
     uint32_t best = UINT32_MAX;
     double best_power = 0;
     for (uint32_t patch = 0; patch < s->patches.count; patch++) {
-        double power = frame == UINT32_MAX
-                           ? s->state.max_power[patch]
-                           : unshot_power(s->state.unshot + ((size_t)patch * t->frames + frame) * 3,
-                                          patch_area(t, &s->patches, patch, frame));
+        double power = frame == UINT32_MAX ? s->state.max_power[patch]
+                                           : s->state.patch_power[(size_t)patch * t->frames + frame];
         power *= s->components.weight[s->patches.patches[patch].mesh];
         if (power > best_power) {
             best_power = power;

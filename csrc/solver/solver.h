@@ -72,10 +72,18 @@ typedef struct topology {
  * Shooting patches (rebuilt when options.patch_faces changes)
  * ------------------------------------------------------------------------------------------- */
 
+/* A node of a patch's face tree (§4a): faces first .. first + count of the patch (positions in its
+ * face list); children at left and left + 1 (left 0: a leaf, one face). */
+typedef struct patch_node {
+    uint32_t first, count;
+    uint32_t parent, left; /* node indices within the patch; the root is its own parent */
+} patch_node;
+
 /* Coplanar adjacent faces of one mesh with one material (§4). */
 typedef struct patch_ref {
     uint32_t mesh;
-    uint32_t first_face, face_count;               /* into patch_set.faces (global faces) */
+    uint32_t first_face, face_count;               /* into patch_set.faces (global faces), in tree order */
+    uint32_t first_node, node_count;               /* into patch_set.nodes: 2 * face_count - 1 */
     uint32_t first_tri, tri_count;                 /* into patch_set.tris (mesh-local) */
     uint32_t first_loop, loop_count;               /* into patch_set.loop_sizes: boundary loops */
     uint32_t first_loop_vertex, loop_vertex_count; /* into patch_set.loop_vertices (mesh-local) */
@@ -86,6 +94,9 @@ typedef struct patch_set {
     uint32_t count;
     patch_ref *patches;
     uint32_t *faces, *tris, *face_patch;
+    patch_node *nodes;
+    uint32_t node_total; /* nodes of all patches */
+    uint32_t max_faces;  /* the most faces in one patch (its tree has 2 * max_faces - 1 nodes) */
     uint32_t *loop_sizes, *loop_vertices;
     uint32_t max_loop_vertices, max_loop_size;
     size_t *area_first; /* patch -> first of its per-geo-frame areas in area */
@@ -101,14 +112,17 @@ typedef struct patch_set {
 
 typedef struct sample_ref {
     uint32_t tri;      /* mesh-local triangle */
+    uint32_t slot;     /* its face's position in the patch: a patch's samples are sorted by it */
     double wa, wb, wc; /* barycentric weights, fixed for every frame */
 } sample_ref;
 
 typedef struct solve_state {
     uint32_t samples;
     sample_ref *patch_samples; /* patch count * samples */
+    uint32_t *node_samples;    /* per node of patch_set.nodes: first and end of its samples in its patch's */
     double *gathered;          /* receiver_count * frames * 3 */
-    double *unshot;            /* patch count * frames * 3 */
+    double *unshot;            /* face_count * frames * 3: each face's unshot radiance */
+    double *patch_power;       /* patch count * frames: a patch's unshot power, summed over its faces */
     double *max_power;         /* patch count: largest unshot power over frames */
     double *residual;          /* frames: unshot power */
     double *initial;           /* frames: unshot power after the lights */
@@ -143,6 +157,9 @@ typedef struct shooter_frame {
     double *loop_points; /* loop_vertex_count * 3: the patch's boundary */
     double plane_normal[3], size;
     double center[3], radius; /* a disk around the boundary, in the plane: for the near-field test */
+    double *node_center;  /* patch nodes * 3: area-weighted centre of the node's faces */
+    double *node_radius;  /* patch nodes: a sphere around the centre holding the node's faces */
+    double *node_area;    /* patch nodes */
     double *points;  /* samples * 3: sample positions */
     double *normals; /* samples * 3: their triangle's unit normal */
     float *targets;  /* samples * 3: ray targets, offset off the shooter */
@@ -151,13 +168,16 @@ typedef struct shooter_frame {
 
 typedef struct shot_buffers {
     double *unoccluded;      /* receiver_count * frames: unoccluded form factor */
-    double *contrib;         /* receiver_count * frames: form factor times visibility */
+    double *contrib;         /* receiver_count * frames * 3: radiance gathered from the shot */
     bool *receiver_uniform;  /* receiver_count: the same contribution in every active frame */
-    double *face_energy;     /* face_count * frames: A_f F_fs times visibility per active frame */
+    double *face_energy;     /* face_count * frames * 3: power taken per active frame and channel */
     bool *face_uniform;      /* face_count: the same energy in every active frame (stored once) */
     uint32_t *active_frames; /* frames shot in this step */
     uint64_t *frame_mask;    /* the same as a mask */
-    double *shot_radiance;   /* frames * 3 */
+    double *shot_radiance;   /* frames * 3: the shooter's area-weighted unshot radiance */
+    double *node_radiance;   /* largest patch's nodes * frames * 3: each node's, per active frame */
+    double *node_centroid;   /* largest patch's nodes * frames * 9: per channel, the centre of its power */
+    double *shot_power;      /* frames * 3: sum over the shooter's faces of area * |radiance| */
     double *scale;           /* frames: energy bound per active frame */
     shooter_frame *shooter;  /* frames */
 } shot_buffers;
@@ -179,6 +199,9 @@ typedef struct shot {
     const uint32_t *active_frames;
     const uint64_t *frames; /* the active frames as a mask */
     const double *radiance; /* active_count * 3: unshot radiance (or light intensity) shot per frame */
+    const double *node_radiance; /* a patch's: node_count * active_count * 3, the nodes' radiance */
+    const double *node_centroid; /* node_count * active_count * 9: per channel, their power's centre */
+    double opening;         /* a node is one source where its radius < opening * distance (§10a) */
 } shot;
 
 /* Per worker thread: scratch of the passes, sized for the solve. */
@@ -189,6 +212,9 @@ typedef struct thread_state {
     double *weights;         /* samples */
     float *targets;          /* samples * 3 */
     double *polygon_scratch; /* 9 * largest boundary loop */
+    uint8_t *sample_visible; /* samples * frames: each sample's ray got through, per active frame */
+    uint32_t *cut;           /* largest patch's nodes: the nodes a receiver takes the shot from */
+    double *cut_factor;      /* the same: each one's unoccluded form factor */
     uint64_t form_factors;
 } thread_state;
 
@@ -198,6 +224,7 @@ typedef struct solve_settings {
     uint64_t max_shots;
     double tolerance;
     uint32_t samples, threads, seed, patch_faces;
+    double opening; /* §10a: where a patch's node is one source */
     bool ambient, overshoot;
     const uint64_t *sequence; /* replay: shoot exactly these faces' patches in order */
     uint64_t sequence_length;
@@ -223,6 +250,13 @@ static inline size_t receiver_slot(const topology *t, uint32_t r, uint32_t frame
 {
     return t->receiver_slot_first[r] +
            (t->receiver_static[r] || t->meshes[t->receivers[r].mesh].geo_frames == 1 ? 0 : frame);
+}
+
+static inline double face_area(const topology *t, uint32_t face, uint32_t frame)
+{
+    const face_ref *fr = &t->faces[face];
+    const mesh_solver *ms = &t->meshes[fr->mesh];
+    return ms->face_area[(size_t)(ms->geo_frames > 1 ? frame : 0) * t->scene_meshes[fr->mesh].desc.face_count + fr->local];
 }
 
 static inline double patch_area(const topology *t, const patch_set *ps, uint32_t patch, uint32_t frame)
@@ -259,6 +293,9 @@ bool receivers_build(topology *t);
  * then freed). */
 bool patches_build(patch_set *ps, const topology *t, uint32_t limit);
 void patches_free(patch_set *ps);
+/* Reorders patch p's faces into tree order and writes its nodes from *next_node on (§4a). False
+ * when out of memory. */
+bool patch_tree_build(patch_set *ps, const topology *t, patch_ref *p, uint32_t *next_node);
 
 /* ---------------------------------------------------------------------------------------------
  * One solve (state.c, samples.c, shot.c, the passes, transfer.c, components.c)
@@ -269,8 +306,10 @@ void patches_free(patch_set *ps);
 bool solve_state_init(struct solver *s, uint32_t samples, uint32_t seed, bool ambient);
 void solve_state_free(struct solver *s);
 
-/* The stratified samples of every patch (§6). */
-void samples_build(const topology *t, const patch_set *ps, uint32_t samples, uint32_t seed, sample_ref *out);
+/* The stratified samples of every patch (§6), sorted by face within each patch, and the range of
+ * them on each node's faces (node_samples, 2 per node). False when out of memory. */
+bool samples_build(const topology *t, const patch_set *ps, uint32_t samples, uint32_t seed, sample_ref *out,
+                   uint32_t *node_samples);
 
 /* The form factor from a receiver at p (normal n) to a light in a frame, and the ray target (§7). */
 double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double sun_distance,
@@ -279,14 +318,33 @@ double light_factor(const light *l, uint32_t frame, const double p[3], const dou
 /* Pass 1: the unoccluded form factor of every receiver in every active frame (§6). */
 void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,
                       uint32_t threads);
-/* Pass 2: each form factor times the visible fraction of its rays in its frame (§8). */
-void visibility_pass(const topology *t, uint32_t samples, const shot *sh, shot_buffers *b, thread_state *ts,
-                     uint32_t threads);
+/* Pass 2: the radiance each receiver gathers, its form factor times the visible fraction of its
+ * rays in its frame times the shot's radiance, face by face near a patch (§8, §10a). */
+void visibility_pass(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh, shot_buffers *b,
+                     thread_state *ts, uint32_t threads);
+
+/* The hierarchical shot (hierarchy.c, §10a). Whether a receiver at p (normal n) is near enough to
+ * the patch being shot to take it face by face; */
+bool hierarchy_needed(const patch_set *ps, const shot *sh, const shooter_frame *sf, const double p[3],
+                      const double n[3]);
+/* the nodes it takes the shot from (own->cut) with their unoccluded form factors (own->cut_factor),
+ * which sum to factor, the patch's; returns their count; */
+uint32_t hierarchy_cut(const topology *t, const patch_set *ps, const shot *sh, const shooter_frame *sf, uint32_t geo,
+                       const double p[3], const double n[3], double factor, thread_state *own);
+/* and the radiance it gathers through them in frame slot f of own->sample_visible (frame_count
+ * slots), active frame j. */
+void hierarchy_deliver(const patch_set *ps, const solve_state *st, const shot *sh, const shooter_frame *sf,
+                       const thread_state *own, const double p[3], const double n[3], uint32_t count,
+                       uint32_t frame_count, uint32_t f, uint32_t j, double out[3]);
+/* Per channel, how much more a receiver at p takes from node i in active frame j than if its power
+ * sat at the node's centre: the kernel at the power's centre over the kernel at the centre. */
+void hierarchy_dipole(const shot *sh, const shooter_frame *sf, uint32_t i, uint32_t j, const double p[3],
+                      const double n[3], double out[3]);
 /* Pass 3: the power each face takes from the shot, per active frame (§9). */
 void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,
                       uint32_t threads);
 /* The energy bound: scale[j] <= 1 so no frame's transfer reflects more than the shooter sent (§9). */
-void bound_energy(const topology *t, const patch_set *ps, const shot *sh, const shot_buffers *b, double *scale);
+void bound_energy(const topology *t, const shot *sh, const shot_buffers *b, double *scale);
 
 /* Transfers the shot and refreshes the residual reduction (§10). */
 void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot_buffers *b, solve_state *st,

@@ -17,8 +17,10 @@ static bool allocate_state(solve_state *st, const topology *t, const patch_set *
     size_t frames = t->frames, chunks = ps->chunk_count;
     st->samples = samples;
     ALLOCATE(st->patch_samples, (size_t)ps->count * samples)
+    ALLOCATE(st->node_samples, 2 * (size_t)ps->node_total)
     ALLOCATE(st->gathered, (size_t)t->receiver_count * frames * 3)
-    ALLOCATE(st->unshot, (size_t)ps->count * frames * 3)
+    ALLOCATE(st->unshot, (size_t)t->face_count * frames * 3)
+    ALLOCATE(st->patch_power, (size_t)ps->count * frames)
     ALLOCATE(st->max_power, ps->count)
     ALLOCATE(st->residual, frames)
     ALLOCATE(st->initial, frames)
@@ -46,20 +48,26 @@ static bool allocate_components(components *c, const topology *t)
 
 static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patch_set *ps, uint32_t samples)
 {
-    size_t frames = t->frames;
+    size_t frames = t->frames, nodes = 2 * (size_t)ps->max_faces;
     ALLOCATE(b->unoccluded, (size_t)t->receiver_count * frames)
-    ALLOCATE(b->contrib, (size_t)t->receiver_count * frames)
+    ALLOCATE(b->contrib, (size_t)t->receiver_count * frames * 3)
     ALLOCATE(b->receiver_uniform, t->receiver_count)
-    ALLOCATE(b->face_energy, (size_t)t->face_count * frames)
+    ALLOCATE(b->face_energy, (size_t)t->face_count * frames * 3)
     ALLOCATE(b->face_uniform, t->face_count)
     ALLOCATE(b->active_frames, frames)
     ALLOCATE(b->frame_mask, (frames + 63) / 64)
     ALLOCATE(b->shot_radiance, frames * 3)
+    ALLOCATE(b->node_radiance, nodes * frames * 3)
+    ALLOCATE(b->node_centroid, nodes * frames * 9)
+    ALLOCATE(b->shot_power, frames * 3)
     ALLOCATE(b->scale, frames)
     ALLOCATE(b->shooter, frames)
     for (size_t f = 0; f < frames; f++) {
         shooter_frame *sf = &b->shooter[f];
         ALLOCATE(sf->loop_points, (size_t)ps->max_loop_vertices * 3)
+        ALLOCATE(sf->node_center, nodes * 3)
+        ALLOCATE(sf->node_radius, nodes)
+        ALLOCATE(sf->node_area, nodes)
         ALLOCATE(sf->points, (size_t)samples * 3)
         ALLOCATE(sf->normals, (size_t)samples * 3)
         ALLOCATE(sf->targets, (size_t)samples * 3)
@@ -69,32 +77,32 @@ static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patc
 
 #undef ALLOCATE
 
-/* Every patch's unshot radiance is its emission where it is present; the frames' and meshes'
- * areas and average reflectances are summed for the ambient term (§12). */
+/* Every face's unshot radiance is its emission where it is present; the frames' and meshes'
+ * areas and average reflectances are summed for the ambient term (§12), in patch order. */
 static void set_emission(solver *s)
 {
     const topology *t = &s->topology;
     const patch_set *ps = &s->patches;
     solve_state *st = &s->state;
     size_t frames = t->frames;
-    for (uint32_t p = 0; p < ps->count; p++) {
-        const patch_ref *pr = &ps->patches[p];
-        const mesh *m = &t->scene_meshes[pr->mesh];
-        uint32_t seed = t->faces[ps->faces[pr->first_face]].local; /* one material per patch */
+    for (uint32_t q = 0; q < t->face_count; q++) {
+        uint32_t face = ps->faces[q];
+        const face_ref *fr = &t->faces[face];
+        const mesh *m = &t->scene_meshes[fr->mesh];
         for (uint32_t f = 0; f < t->frames; f++) {
-            double *dl = st->unshot + ((size_t)p * frames + f) * 3;
+            double *dl = st->unshot + ((size_t)face * frames + f) * 3;
             const float *emission = mesh_emission(m, f);
-            double area = patch_area(t, ps, p, f);
+            double area = fr->tri_count ? face_area(t, face, f) : 0;
             bool present = mesh_present(m, f) && area > 0;
             for (int c = 0; c < 3; c++)
-                dl[c] = present && emission ? emission[3 * (size_t)seed + c] : 0;
+                dl[c] = present && emission ? emission[3 * (size_t)fr->local + c] : 0;
             if (!present)
                 continue;
-            double *mesh_area = s->components.mesh_area + ((size_t)pr->mesh * frames + f) * 4;
+            double *mesh_area = s->components.mesh_area + ((size_t)fr->mesh * frames + f) * 4;
             st->area_total[f] += area;
             mesh_area[0] += area;
             for (int c = 0; c < 3; c++) {
-                double reflected = area * mesh_reflectance(m, f)[3 * (size_t)seed + c];
+                double reflected = area * mesh_reflectance(m, f)[3 * (size_t)fr->local + c];
                 st->rho_average[3 * f + c] += reflected;
                 mesh_area[1 + c] += reflected;
             }
@@ -113,7 +121,8 @@ bool solve_state_init(solver *s, uint32_t samples, uint32_t seed, bool ambient)
         !allocate_shot_buffers(&s->shot, &s->topology, &s->patches, samples))
         return false;
     s->state.ambient = ambient;
-    samples_build(&s->topology, &s->patches, samples, seed, s->state.patch_samples);
+    if (!samples_build(&s->topology, &s->patches, samples, seed, s->state.patch_samples, s->state.node_samples))
+        return false;
     components_reset(&s->components, s->topology.mesh_count);
     set_emission(s);
     return true;
@@ -123,8 +132,10 @@ void solve_state_free(solver *s)
 {
     solve_state *st = &s->state;
     free(st->patch_samples);
+    free(st->node_samples);
     free(st->gathered);
     free(st->unshot);
+    free(st->patch_power);
     free(st->max_power);
     free(st->residual);
     free(st->initial);
@@ -147,6 +158,9 @@ void solve_state_free(solver *s)
     shot_buffers *b = &s->shot;
     for (uint32_t f = 0; b->shooter && f < s->topology.frames; f++) {
         free(b->shooter[f].loop_points);
+        free(b->shooter[f].node_center);
+        free(b->shooter[f].node_radius);
+        free(b->shooter[f].node_area);
         free(b->shooter[f].points);
         free(b->shooter[f].normals);
         free(b->shooter[f].targets);
@@ -160,6 +174,9 @@ void solve_state_free(solver *s)
     free(b->active_frames);
     free(b->frame_mask);
     free(b->shot_radiance);
+    free(b->node_radiance);
+    free(b->node_centroid);
+    free(b->shot_power);
     free(b->scale);
     memset(b, 0, sizeof *b);
 }

@@ -1,8 +1,8 @@
 /*
- * The transfer of a shot and the residual (docs/ALGORITHM.md §10): receivers gather the shot's
- * radiance times their form factors, patches gain reflected unshot radiance from what their faces
- * took, and each frame's unshot power is summed in fixed chunks, in order, so it does not depend on
- * the thread count (§13).
+ * The transfer of a shot and the residual (docs/ALGORITHM.md §10): receivers gather what the
+ * visibility pass gave them, faces gain reflected unshot radiance from what they took, and each
+ * frame's unshot power is summed in fixed chunks, in order, so it does not depend on the thread
+ * count (§13).
  */
 #include <math.h>
 #include <omp.h>
@@ -10,53 +10,40 @@
 
 #include "solver.h"
 
-static inline double face_energy(const shot_buffers *b, uint32_t face, uint32_t n, uint32_t j)
-{
-    return b->face_energy[(size_t)face * n + (b->face_uniform[face] ? 0 : j)];
-}
-
-/* One patch's share of the shot in every active frame, added to its chunk's partial sums. Returns
- * whether it took anything; *active_max is its largest unshot power over the active frames. */
+/* One patch's faces' share of the shot in every active frame, their powers summed into the
+ * patch's and its chunk's partial sums. Returns whether any face took anything; *active_max is the
+ * patch's largest unshot power over the active frames. */
 static bool transfer_patch(const topology *t, const patch_set *ps, const shot *sh, const shot_buffers *b,
                            solve_state *st, uint32_t patch, double *partial_of_chunk, double *active_max)
 {
     uint32_t n = sh->active_count, frames = t->frames;
     const patch_ref *pr = &ps->patches[patch];
     const mesh *m = &t->scene_meshes[pr->mesh];
-    /* Faces that took the same in every frame are summed once; the others frame by frame. */
-    uint32_t varying[ANIMRAD_MAX_PATCH_FACES];
-    double shared_incoming = 0;
-    uint32_t varying_count = 0;
-    for (uint32_t q = 0; q < pr->face_count; q++) {
-        uint32_t face = ps->faces[pr->first_face + q];
-        if (b->face_uniform[face])
-            shared_incoming += b->face_energy[(size_t)face * n];
-        else
-            varying[varying_count++] = face;
-    }
     bool took = false;
     *active_max = 0;
     for (uint32_t j = 0; j < n; j++) {
         uint32_t frame = sh->active_frames[j];
-        double area = patch_area(t, ps, patch, frame);
-        double *dl = st->unshot + ((size_t)patch * frames + frame) * 3;
-        if (area > 0 && mesh_present(m, frame)) {
-            double incoming = shared_incoming;
-            for (uint32_t q = 0; q < varying_count; q++)
-                incoming += face_energy(b, varying[q], n, j);
-            if (incoming > 0) {
+        bool present = mesh_present(m, frame);
+        const float *rho = patch_reflectance(t, ps, patch, frame);
+        double power = 0, *partial = partial_of_chunk + (size_t)frame * PARTIAL_SUMS;
+        for (uint32_t q = 0; q < pr->face_count; q++) {
+            uint32_t face = ps->faces[pr->first_face + q];
+            double area = t->faces[face].tri_count ? face_area(t, face, frame) : 0;
+            double *dl = st->unshot + ((size_t)face * frames + frame) * 3;
+            const double *energy = b->face_energy + ((size_t)face * n + (b->face_uniform[face] ? 0 : j)) * 3;
+            if (area > 0 && present && (energy[0] != 0 || energy[1] != 0 || energy[2] != 0)) {
                 took = true;
-                const float *rho = patch_reflectance(t, ps, patch, frame);
                 for (int c = 0; c < 3; c++)
-                    dl[c] += rho[c] * b->scale[j] * (incoming / area) * sh->radiance[3 * j + c];
+                    dl[c] += rho[c] * b->scale[j] * (energy[c] / area);
             }
+            double face_power = unshot_power(dl, area);
+            power += face_power;
+            for (int c = 0; c < 3; c++)
+                partial[1 + c] += dl[c] * area;
         }
-        double power = unshot_power(dl, area);
+        st->patch_power[(size_t)patch * frames + frame] = power;
         *active_max = fmax(*active_max, power);
-        double *partial = partial_of_chunk + (size_t)frame * PARTIAL_SUMS;
         partial[0] += power;
-        for (int c = 0; c < 3; c++)
-            partial[1 + c] += dl[c] * area;
     }
     return took;
 }
@@ -95,13 +82,11 @@ void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot
     uint32_t n = sh->active_count, frames = t->frames;
 #pragma omp parallel for schedule(static) num_threads(threads) if (t->receiver_count >= PARALLEL_MINIMUM)
     for (uint32_t r = 0; r < t->receiver_count; r++) {
-        const double *contrib = b->contrib + (size_t)r * n;
+        const double *contrib = b->contrib + (size_t)r * n * 3;
         for (uint32_t j = 0; j < n; j++) {
-            if (!(contrib[j] > 0))
-                continue;
             double *g = st->gathered + ((size_t)r * frames + sh->active_frames[j]) * 3;
             for (int k = 0; k < 3; k++)
-                g[k] += b->scale[j] * contrib[j] * sh->radiance[3 * j + k];
+                g[k] += b->scale[j] * contrib[3 * (size_t)j + k];
         }
     }
     uint32_t chunks = ps->chunk_count;
@@ -122,8 +107,7 @@ void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot
             }
             double largest = 0;
             for (uint32_t f = 0; f < frames; f++)
-                largest = fmax(largest, unshot_power(st->unshot + ((size_t)patch * frames + f) * 3,
-                                                     patch_area(t, ps, patch, f)));
+                largest = fmax(largest, st->patch_power[(size_t)patch * frames + f]);
             st->max_power[patch] = largest;
         }
         st->chunk_took[chunk] = took;
