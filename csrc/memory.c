@@ -129,7 +129,7 @@ static void add_topology(byte_count *c, const animrad_mesh_counts *m, uint64_t f
 static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_t frames, const estimate_options *o)
 {
     uint64_t C = m->corner_count, N = m->face_count;
-    add_bytes(c, N, o->samples, ELEMENT(solve_state, patch_samples));
+    add_bytes(c, N, o->samples, ELEMENT(solve_state, face_samples));
     add_bytes(c, C, frames, 3 * ELEMENT(solve_state, gathered) + ELEMENT(shot_buffers, unoccluded) +
                                 ELEMENT(shot_buffers, contrib));
     add_bytes(c, C, ELEMENT(shot_buffers, receiver_uniform), 1);

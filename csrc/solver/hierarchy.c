@@ -1,15 +1,24 @@
 /*
  * The hierarchical shot (docs/ALGORITHM.md §10a): what a receiver takes from a patch whose faces
- * hold different unshot radiance. A node of the patch's face tree (§4a) far from the receiver
- * (radius < opening * distance) is one source of its area-weighted radiance; a nearer node is
- * opened, down to single faces, whose exact point-to-triangle form factors are used. The patch's
- * exact form factor is kept as the total: the far nodes share what the near faces leave of it in
- * proportion to their point-to-point kernels, which only distribute it. Each node's visibility is
- * the weighted fraction of the shooter samples on its own faces that the receiver sees (its
- * parent's when it has none). Barnes & Hut (1986) for the opening test; Hanrahan, Salzman &
- * Aupperle (1991) for shooting from the level the receiver needs.
+ * hold different unshot radiance.
+ *
+ * Form factors. A node of the patch's face tree (§4a) far from the receiver (radius < opening *
+ * distance, wholly in front of the receiver's tangent plane) is one source of its area-weighted
+ * radiance, its power's offset from its centre corrected to first order (the kernel at the power's
+ * centre); a nearer node is opened, down to single faces, whose exact point-to-triangle form
+ * factors are used. The patch's exact form factor is kept as the total: the far nodes share what
+ * the near faces leave of it in proportion to their point-to-point kernels, which only distribute
+ * it (Barnes & Hut 1986 for the opening test; Hanrahan, Salzman & Aupperle 1991 for shooting from
+ * the level the receiver needs).
+ *
+ * Visibility. Each node of the cut sends `samples` rays, spread over its faces' samples; a node
+ * whose rays disagree in any frame (a shadow's edge crosses it) is replaced by its children with
+ * rays of their own, down to single faces, which then have as many rays as a face shooting alone.
+ * So penumbrae get the rays of single-face shooting, and a receiver that sees the whole patch, or
+ * none of it, pays for one node. The same rays in every frame: no noise between frames.
  */
 #include <math.h>
+#include <string.h>
 
 #include "formfactor.h"
 #include "geometry.h"
@@ -26,12 +35,6 @@ static bool node_far(const shot *sh, const shooter_frame *sf, uint32_t i, const 
     return radius < sh->opening * sqrt(dot3(d, d)) && dot3(n, d) > radius;
 }
 
-bool hierarchy_needed(const patch_set *ps, const shot *sh, const shooter_frame *sf, const double p[3],
-                      const double n[3])
-{
-    return ps->patches[sh->patch].node_count > 1 && !node_far(sh, sf, 0, p, n);
-}
-
 /* A face's exact unoccluded form factor: its triangles' together, in the shooter's geo frame. */
 static double face_factor(const topology *t, uint32_t face, uint32_t geo, const double p[3], const double n[3])
 {
@@ -46,7 +49,7 @@ static double face_factor(const topology *t, uint32_t face, uint32_t geo, const 
     return sum;
 }
 
-/* The point-to-point kernel of a far node: its area as if at its centre. */
+/* The point-to-point kernel of a node: its area as if at its centre. */
 static double node_kernel(const shooter_frame *sf, uint32_t node, const double p[3], const double n[3])
 {
     double d[3];
@@ -58,19 +61,27 @@ static double node_kernel(const shooter_frame *sf, uint32_t node, const double p
     return sf->node_area[node] * cos_r * cos_s / (ANIMRAD_PI * r2 * r2);
 }
 
-uint32_t hierarchy_cut(const topology *t, const patch_set *ps, const shot *sh, const shooter_frame *sf, uint32_t geo,
-                       const double p[3], const double n[3], double factor, thread_state *own)
+/* The nodes the receiver takes the shot from, with their unoccluded form factors summing to factor
+ * (the patch's); returns their count. */
+static uint32_t hierarchy_cut(const topology *t, const patch_set *ps, const shot *sh, const shooter_frame *sf,
+                              uint32_t geo, const double p[3], const double n[3], double factor, thread_state *own)
 {
     const patch_ref *pr = &ps->patches[sh->patch];
     const patch_node *nodes = ps->nodes + pr->first_node;
     uint32_t *cut = own->cut, count = 0, far = 0, stack[64], depth = 0;
     double *value = own->cut_factor, exact = 0, approximate = 0, far_area = 0;
+    if (pr->node_count == 1 || node_far(sh, sf, 0, p, n)) { /* the patch as one source */
+        cut[0] = 0;
+        value[0] = factor;
+        return 1;
+    }
     stack[depth++] = 0;
     while (depth > 0) {
         uint32_t i = stack[--depth];
         if (nodes[i].left == 0) {
             value[count] = face_factor(t, ps->faces[pr->first_face + nodes[i].first], geo, p, n);
             exact += value[count];
+            own->form_factors++;
         } else if (node_far(sh, sf, i, p, n)) {
             value[count] = node_kernel(sf, i, p, n);
             approximate += value[count];
@@ -87,28 +98,71 @@ uint32_t hierarchy_cut(const topology *t, const patch_set *ps, const shot *sh, c
     double rest = fmax(0.0, factor - exact);
     for (uint32_t k = 0; k < count && far > 0; k++) {
         uint32_t i = cut[k];
-        if (nodes[i].left == 0)
-            continue;
-        value[k] = approximate > 0 ? rest * value[k] / approximate : rest * sf->node_area[i] / far_area;
+        if (nodes[i].left != 0)
+            value[k] = approximate > 0 ? rest * value[k] / approximate : rest * sf->node_area[i] / far_area;
     }
     return count;
 }
 
-/* The weighted visible fraction of node i's samples in frame slot f, its nearest ancestor's when
- * its samples weigh nothing. */
-static double node_visibility(const patch_node *nodes, const uint32_t *node_samples, uint32_t i,
-                              const double *weights, const uint8_t *visible, uint32_t frame_count, uint32_t f)
+/* The weights of cut node k's rays (from k * samples on) and their sum. Ray i goes to sample i of
+ * the face holding the i-th of `samples` even steps over the node's faces: spread over the node,
+ * and over the faces' own stratified points (a single face's are exactly its own samples). */
+static void node_rays(const patch_node *nodes, const shooter_frame *sf, uint32_t samples, const double p[3],
+                      const double n[3], uint32_t k, thread_state *own)
 {
-    for (;;) {
-        double seen = 0, total = 0;
-        for (uint32_t k = node_samples[2 * i]; k < node_samples[2 * i + 1]; k++) {
-            total += weights[k];
-            seen += visible[(size_t)k * frame_count + f] ? weights[k] : 0;
-        }
-        if (total > 0 || i == 0)
-            return total > 0 ? seen / total : 0;
-        i = nodes[i].parent;
+    const patch_node *node = &nodes[own->cut[k]];
+    double sample_area = sf->node_area[own->cut[k]] / samples, total = 0;
+    for (uint32_t i = 0; i < samples; i++) {
+        uint32_t face = node->first + (uint32_t)(((uint64_t)2 * i + 1) * node->count / (2 * (uint64_t)samples));
+        uint32_t sample = face * samples + i;
+        size_t ray = (size_t)k * samples + i;
+        own->ray_sample[ray] = sample;
+        own->weights[ray] = ff_disk_sample(p, n, sf->points + 3 * (size_t)sample, sf->normals + 3 * (size_t)sample,
+                                           sample_area);
+        total += own->weights[ray];
     }
+    own->cut_weight[k] = total;
+}
+
+/* Whether cut node k's rays disagree in any of the frame slots. */
+static bool partly_visible(const thread_state *own, uint32_t k, uint32_t frame_count)
+{
+    for (uint32_t f = 0; f < frame_count; f++) {
+        double seen = own->visible[(size_t)k * frame_count + f];
+        if (seen > 0 && seen < own->cut_weight[k])
+            return true;
+    }
+    return false;
+}
+
+/* Replaces cut node k by its children (the right one appended at *count), sharing its form factor
+ * as their exact ones do when both are faces, else as their kernels do. */
+static void split_cut_node(const topology *t, const patch_set *ps, const shot *sh, const shooter_frame *sf,
+                           uint32_t geo, const double p[3], const double n[3], uint32_t k, uint32_t *count,
+                           thread_state *own)
+{
+    const patch_ref *pr = &ps->patches[sh->patch];
+    const patch_node *nodes = ps->nodes + pr->first_node;
+    uint32_t a = nodes[own->cut[k]].left, b = a + 1;
+    double va, vb;
+    if (nodes[a].left == 0 && nodes[b].left == 0) {
+        va = face_factor(t, ps->faces[pr->first_face + nodes[a].first], geo, p, n);
+        vb = face_factor(t, ps->faces[pr->first_face + nodes[b].first], geo, p, n);
+        own->form_factors += 2;
+    } else {
+        va = node_kernel(sf, a, p, n);
+        vb = node_kernel(sf, b, p, n);
+    }
+    if (!(va + vb > 0)) {
+        va = sf->node_area[a];
+        vb = sf->node_area[b];
+    }
+    double factor = own->cut_factor[k];
+    own->cut[k] = a;
+    own->cut_factor[k] = factor * va / (va + vb);
+    own->cut[*count] = b;
+    own->cut_factor[*count] = factor * vb / (va + vb);
+    (*count)++;
 }
 
 /* The far-field kernel cos_r cos_s / r^2 from a receiver at p to a point y of the shooter's plane. */
@@ -120,8 +174,10 @@ static double kernel_at(const shooter_frame *sf, const double y[3], const double
     return cos_r > 0 && cos_s > 0 && r2 > 0 ? cos_r * cos_s / (r2 * r2) : 0;
 }
 
-void hierarchy_dipole(const shot *sh, const shooter_frame *sf, uint32_t i, uint32_t j, const double p[3],
-                      const double n[3], double out[3])
+/* Per channel, how much more a receiver at p takes from node i in active frame j than if its power
+ * sat at the node's centre: the kernel at the power's centre over the kernel at the centre. */
+static void dipole_factor(const shot *sh, const shooter_frame *sf, uint32_t i, uint32_t j, const double p[3],
+                          const double n[3], double out[3])
 {
     const double *centroid = sh->node_centroid + ((size_t)i * sh->active_count + j) * 9;
     double at_center = kernel_at(sf, sf->node_center + 3 * (size_t)i, p, n);
@@ -129,25 +185,40 @@ void hierarchy_dipole(const shot *sh, const shooter_frame *sf, uint32_t i, uint3
         out[c] = at_center > 0 ? kernel_at(sf, centroid + 3 * c, p, n) / at_center : 1;
 }
 
-void hierarchy_deliver(const patch_set *ps, const solve_state *st, const shot *sh, const shooter_frame *sf,
-                       const thread_state *own, const double p[3], const double n[3], uint32_t count,
-                       uint32_t frame_count, uint32_t f, uint32_t j, double out[3])
+void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
+                      const shooter_frame *sf, uint32_t geo, const receiver_rays *rr, thread_state *own, double *out)
 {
-    const patch_ref *pr = &ps->patches[sh->patch];
-    const patch_node *nodes = ps->nodes + pr->first_node;
-    const uint32_t *node_samples = st->node_samples + 2 * (size_t)pr->first_node;
-    out[0] = out[1] = out[2] = 0;
+    const patch_node *nodes = ps->nodes + ps->patches[sh->patch].first_node;
+    uint32_t samples = st->samples, n = rr->frame_count;
+    uint32_t count = hierarchy_cut(t, ps, sh, sf, geo, rr->point, rr->normal, rr->factor, own);
+    for (uint32_t k = 0; k < count; k++)
+        node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
+    trace_rays(t, own, rr, sf->targets, own->ray_sample, 0, count * samples, samples);
+    /* Split where a shadow's edge crosses a node, in cut order: deterministic. */
+    for (uint32_t k = 0; k < count; k++) {
+        while (nodes[own->cut[k]].left != 0 && partly_visible(own, k, n)) {
+            uint32_t right = count;
+            split_cut_node(t, ps, sh, sf, geo, rr->point, rr->normal, k, &count, own);
+            node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
+            node_rays(nodes, sf, samples, rr->point, rr->normal, right, own);
+            trace_rays(t, own, rr, sf->targets, own->ray_sample, k * samples, samples, samples);
+            trace_rays(t, own, rr, sf->targets, own->ray_sample, right * samples, samples, samples);
+        }
+    }
+    memset(out, 0, (size_t)n * 3 * sizeof *out);
     for (uint32_t k = 0; k < count; k++) {
         uint32_t i = own->cut[k];
-        if (!(own->cut_factor[k] > 0))
+        if (!(own->cut_factor[k] > 0 && own->cut_weight[k] > 0))
             continue;
-        double seen = own->cut_factor[k] *
-                      node_visibility(nodes, node_samples, i, own->weights, own->sample_visible, frame_count, f);
-        const double *radiance = sh->node_radiance + ((size_t)i * sh->active_count + j) * 3;
-        double dipole[3] = {1, 1, 1};
-        if (nodes[i].left != 0)
-            hierarchy_dipole(sh, sf, i, j, p, n, dipole);
-        for (int c = 0; c < 3; c++)
-            out[c] += seen * radiance[c] * dipole[c];
+        for (uint32_t f = 0; f < n; f++) {
+            uint32_t j = rr->first + f;
+            double seen = own->cut_factor[k] * (own->visible[(size_t)k * n + f] / own->cut_weight[k]);
+            const double *radiance = sh->node_radiance + ((size_t)i * sh->active_count + j) * 3;
+            double dipole[3] = {1, 1, 1};
+            if (nodes[i].left != 0)
+                dipole_factor(sh, sf, i, j, rr->point, rr->normal, dipole);
+            for (int c = 0; c < 3; c++)
+                out[3 * (size_t)f + c] += seen * radiance[c] * dipole[c];
+        }
     }
 }

@@ -94,18 +94,19 @@ static void shooter_prepare(const topology *t, const patch_set *ps, const solve_
     }
     triangles_normal(m, geo, ps->tris + pr->first_tri, pr->tri_count, sf->plane_normal);
     prepare_nodes(t, ps, pr, geo, sf);
-    for (uint32_t k = 0; k < st->samples; k++) {
-        const sample_ref *sample = &st->patch_samples[(size_t)patch * st->samples + k];
+    size_t first = (size_t)pr->first_face * st->samples, count = (size_t)pr->face_count * st->samples;
+    for (size_t k = 0; k < count; k++) {
+        const sample_ref *sample = &st->face_samples[first + k];
         double v[9];
         triangle_corners_double(m, geo, sample->tri, v);
-        double *point = sf->points + 3 * (size_t)k, *normal = sf->normals + 3 * (size_t)k;
+        double *point = sf->points + 3 * k, *normal = sf->normals + 3 * k;
         triangle_normal(v, normal);
         for (int a = 0; a < 3; a++)
             point[a] = sample->wa * v[a] + sample->wb * v[3 + a] + sample->wc * v[6 + a];
         double offset = visibility_ray_offset(t->vis, point, sf->area), target[3];
         for (int a = 0; a < 3; a++)
             target[a] = point[a] + offset * normal[a];
-        visibility_local_point(t->vis, target, sf->targets + 3 * (size_t)k);
+        visibility_local_point(t->vis, target, sf->targets + 3 * k);
     }
 }
 

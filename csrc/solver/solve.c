@@ -108,16 +108,18 @@ static bool thread_state_init(thread_state *ts, const solver *s)
 {
     bool ok = visibility_query_init(&ts->query, s->topology.frames) == ANIMRAD_OK;
     ts->single_frame = animrad_calloc(ts->query.mask_words, sizeof(uint64_t));
-    ts->visible = animrad_calloc(s->topology.frames, sizeof(double));
-    ts->weights = animrad_calloc(s->state.samples, sizeof(double));
-    ts->targets = animrad_calloc((size_t)s->state.samples * 3, sizeof(float));
+    size_t nodes = 2 * (size_t)(s->patches.max_faces ? s->patches.max_faces : 1);
+    ts->visible = animrad_calloc(nodes * s->topology.frames, sizeof(double));
+    ts->weights = animrad_calloc(nodes * s->state.samples, sizeof(double));
+    ts->ray_sample = animrad_calloc(nodes * s->state.samples, sizeof(uint32_t));
+    ts->targets = animrad_calloc(3, sizeof(float));
     ts->polygon_scratch = animrad_calloc(9 * (size_t)(s->patches.max_loop_size ? s->patches.max_loop_size : 1),
                                          sizeof(double));
-    ts->sample_visible = animrad_calloc((size_t)s->state.samples * s->topology.frames, 1);
-    ts->cut = animrad_calloc(2 * (size_t)s->patches.max_faces, sizeof *ts->cut);
-    ts->cut_factor = animrad_calloc(2 * (size_t)s->patches.max_faces, sizeof *ts->cut_factor);
-    return ok && ts->single_frame && ts->visible && ts->weights && ts->targets && ts->polygon_scratch &&
-           ts->sample_visible && ts->cut && ts->cut_factor;
+    ts->cut = animrad_calloc(nodes, sizeof *ts->cut);
+    ts->cut_factor = animrad_calloc(nodes, sizeof *ts->cut_factor);
+    ts->cut_weight = animrad_calloc(nodes, sizeof *ts->cut_weight);
+    return ok && ts->single_frame && ts->visible && ts->weights && ts->ray_sample && ts->targets &&
+           ts->polygon_scratch && ts->cut && ts->cut_factor && ts->cut_weight;
 }
 
 /* Adds a worker's counters to the statistics and frees its scratch. */
@@ -133,9 +135,10 @@ static void thread_state_finish(thread_state *ts, animrad_stats *stats, animrad_
     free(ts->weights);
     free(ts->targets);
     free(ts->polygon_scratch);
-    free(ts->sample_visible);
+    free(ts->ray_sample);
     free(ts->cut);
     free(ts->cut_factor);
+    free(ts->cut_weight);
 }
 
 /* The solver of the scene with patches for this solve's size and a fresh state. */

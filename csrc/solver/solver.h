@@ -112,14 +112,12 @@ typedef struct patch_set {
 
 typedef struct sample_ref {
     uint32_t tri;      /* mesh-local triangle */
-    uint32_t slot;     /* its face's position in the patch: a patch's samples are sorted by it */
     double wa, wb, wc; /* barycentric weights, fixed for every frame */
 } sample_ref;
 
 typedef struct solve_state {
     uint32_t samples;
-    sample_ref *patch_samples; /* patch count * samples */
-    uint32_t *node_samples;    /* per node of patch_set.nodes: first and end of its samples in its patch's */
+    sample_ref *face_samples;  /* face count * samples, in patch_set.faces order */
     double *gathered;          /* receiver_count * frames * 3 */
     double *unshot;            /* face_count * frames * 3: each face's unshot radiance */
     double *patch_power;       /* patch count * frames: a patch's unshot power, summed over its faces */
@@ -160,9 +158,9 @@ typedef struct shooter_frame {
     double *node_center;  /* patch nodes * 3: area-weighted centre of the node's faces */
     double *node_radius;  /* patch nodes: a sphere around the centre holding the node's faces */
     double *node_area;    /* patch nodes */
-    double *points;  /* samples * 3: sample positions */
-    double *normals; /* samples * 3: their triangle's unit normal */
-    float *targets;  /* samples * 3: ray targets, offset off the shooter */
+    double *points;  /* face_count * samples * 3: the patch's faces' sample positions */
+    double *normals; /* the same: their triangle's unit normal */
+    float *targets;  /* the same: ray targets, offset off the shooter */
     double area;
 } shooter_frame;
 
@@ -179,7 +177,8 @@ typedef struct shot_buffers {
     double *node_centroid;   /* largest patch's nodes * frames * 9: per channel, the centre of its power */
     double *shot_power;      /* frames * 3: sum over the shooter's faces of area * |radiance| */
     double *scale;           /* frames: energy bound per active frame */
-    shooter_frame *shooter;  /* frames */
+    shooter_frame *shooter;  /* shooter_frames */
+    uint32_t shooter_frames; /* frames when any mesh moves, else 1 */
 } shot_buffers;
 
 struct solver {
@@ -208,13 +207,14 @@ typedef struct shot {
 typedef struct thread_state {
     visibility_query query;
     uint64_t *single_frame;  /* mask_words */
-    double *visible;         /* frames */
-    double *weights;         /* samples */
-    float *targets;          /* samples * 3 */
+    double *visible;         /* largest patch's nodes * frames: weight of the rays that got through */
+    double *weights;         /* largest patch's nodes * samples: one receiver's rays */
+    uint32_t *ray_sample;    /* the same: the sample each ray goes to */
+    float *targets;          /* 3: a light's ray target */
     double *polygon_scratch; /* 9 * largest boundary loop */
-    uint8_t *sample_visible; /* samples * frames: each sample's ray got through, per active frame */
     uint32_t *cut;           /* largest patch's nodes: the nodes a receiver takes the shot from */
     double *cut_factor;      /* the same: each one's unoccluded form factor */
+    double *cut_weight;      /* the same: the sum of its rays' weights */
     uint64_t form_factors;
 } thread_state;
 
@@ -305,11 +305,11 @@ bool patch_tree_build(patch_set *ps, const topology *t, patch_ref *p, uint32_t *
  * emission (§5). False when out of memory (what was allocated is freed by solve_state_free). */
 bool solve_state_init(struct solver *s, uint32_t samples, uint32_t seed, bool ambient);
 void solve_state_free(struct solver *s);
+/* The shooter frames a solve prepares: every frame when a mesh moves, else one. */
+uint32_t shooter_frames(const topology *t);
 
-/* The stratified samples of every patch (§6), sorted by face within each patch, and the range of
- * them on each node's faces (node_samples, 2 per node). False when out of memory. */
-bool samples_build(const topology *t, const patch_set *ps, uint32_t samples, uint32_t seed, sample_ref *out,
-                   uint32_t *node_samples);
+/* The stratified samples of every face (§6), in patch_set.faces order. */
+void samples_build(const topology *t, const patch_set *ps, uint32_t samples, uint32_t seed, sample_ref *out);
 
 /* The form factor from a receiver at p (normal n) to a light in a frame, and the ray target (§7). */
 double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double sun_distance,
@@ -323,23 +323,28 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
 void visibility_pass(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh, shot_buffers *b,
                      thread_state *ts, uint32_t threads);
 
-/* The hierarchical shot (hierarchy.c, §10a). Whether a receiver at p (normal n) is near enough to
- * the patch being shot to take it face by face; */
-bool hierarchy_needed(const patch_set *ps, const shot *sh, const shooter_frame *sf, const double p[3],
-                      const double n[3]);
-/* the nodes it takes the shot from (own->cut) with their unoccluded form factors (own->cut_factor),
- * which sum to factor, the patch's; returns their count; */
-uint32_t hierarchy_cut(const topology *t, const patch_set *ps, const shot *sh, const shooter_frame *sf, uint32_t geo,
-                       const double p[3], const double n[3], double factor, thread_state *own);
-/* and the radiance it gathers through them in frame slot f of own->sample_visible (frame_count
- * slots), active frame j. */
-void hierarchy_deliver(const patch_set *ps, const solve_state *st, const shot *sh, const shooter_frame *sf,
-                       const thread_state *own, const double p[3], const double n[3], uint32_t count,
-                       uint32_t frame_count, uint32_t f, uint32_t j, double out[3]);
-/* Per channel, how much more a receiver at p takes from node i in active frame j than if its power
- * sat at the node's centre: the kernel at the power's centre over the kernel at the centre. */
-void hierarchy_dipole(const shot *sh, const shooter_frame *sf, uint32_t i, uint32_t j, const double p[3],
-                      const double n[3], double out[3]);
+/* One receiver's rays in a shot: from origin, in the frames set in `frames` (frame_count slots,
+ * frame_numbers their frames, first the first slot's active frame). */
+typedef struct receiver_rays {
+    const double *point, *normal;
+    double factor; /* its unoccluded form factor to the shooter */
+    float origin[3];
+    const uint64_t *frames;
+    const uint32_t *frame_numbers;
+    uint32_t frame_count, first;
+} receiver_rays;
+
+/* Traces rays first_ray .. first_ray + ray_count of a receiver (ray i to targets[ray_target[i]],
+ * or to targets[i] when ray_target is NULL, weighted by own->weights[i]); sets, for each group g
+ * of group_size rays they cover, own->visible[g * frame_count + slot] to the weight of its rays
+ * that get through in that slot's frame (visibility_pass.c). */
+void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, const float *targets,
+                const uint32_t *ray_target, uint32_t first_ray, uint32_t ray_count, uint32_t group_size);
+/* The radiance a receiver gathers from the patch being shot in each of its frame slots, into out
+ * (frame_count * 3), node by node of the patch where it is near (hierarchy.c, §10a). */
+void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
+                      const shooter_frame *sf, uint32_t geo, const receiver_rays *rr, thread_state *own, double *out);
+
 /* Pass 3: the power each face takes from the shot, per active frame (§9). */
 void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,
                       uint32_t threads);

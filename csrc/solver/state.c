@@ -16,8 +16,7 @@ static bool allocate_state(solve_state *st, const topology *t, const patch_set *
 {
     size_t frames = t->frames, chunks = ps->chunk_count;
     st->samples = samples;
-    ALLOCATE(st->patch_samples, (size_t)ps->count * samples)
-    ALLOCATE(st->node_samples, 2 * (size_t)ps->node_total)
+    ALLOCATE(st->face_samples, (size_t)t->face_count * samples)
     ALLOCATE(st->gathered, (size_t)t->receiver_count * frames * 3)
     ALLOCATE(st->unshot, (size_t)t->face_count * frames * 3)
     ALLOCATE(st->patch_power, (size_t)ps->count * frames)
@@ -46,6 +45,15 @@ static bool allocate_components(components *c, const topology *t)
     return true;
 }
 
+/* A moving shooter is prepared per active frame; a scene of static meshes needs one frame's. */
+uint32_t shooter_frames(const topology *t)
+{
+    for (uint32_t i = 0; i < t->mesh_count; i++)
+        if (!t->scene_meshes[i].info.is_static)
+            return t->frames;
+    return 1;
+}
+
 static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patch_set *ps, uint32_t samples)
 {
     size_t frames = t->frames, nodes = 2 * (size_t)ps->max_faces;
@@ -61,16 +69,18 @@ static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patc
     ALLOCATE(b->node_centroid, nodes * frames * 9)
     ALLOCATE(b->shot_power, frames * 3)
     ALLOCATE(b->scale, frames)
-    ALLOCATE(b->shooter, frames)
-    for (size_t f = 0; f < frames; f++) {
+    b->shooter_frames = shooter_frames(t);
+    ALLOCATE(b->shooter, b->shooter_frames)
+    size_t points = (size_t)ps->max_faces * samples * 3;
+    for (size_t f = 0; f < b->shooter_frames; f++) {
         shooter_frame *sf = &b->shooter[f];
         ALLOCATE(sf->loop_points, (size_t)ps->max_loop_vertices * 3)
         ALLOCATE(sf->node_center, nodes * 3)
         ALLOCATE(sf->node_radius, nodes)
         ALLOCATE(sf->node_area, nodes)
-        ALLOCATE(sf->points, (size_t)samples * 3)
-        ALLOCATE(sf->normals, (size_t)samples * 3)
-        ALLOCATE(sf->targets, (size_t)samples * 3)
+        ALLOCATE(sf->points, points)
+        ALLOCATE(sf->normals, points)
+        ALLOCATE(sf->targets, points)
     }
     return true;
 }
@@ -121,8 +131,7 @@ bool solve_state_init(solver *s, uint32_t samples, uint32_t seed, bool ambient)
         !allocate_shot_buffers(&s->shot, &s->topology, &s->patches, samples))
         return false;
     s->state.ambient = ambient;
-    if (!samples_build(&s->topology, &s->patches, samples, seed, s->state.patch_samples, s->state.node_samples))
-        return false;
+    samples_build(&s->topology, &s->patches, samples, seed, s->state.face_samples);
     components_reset(&s->components, s->topology.mesh_count);
     set_emission(s);
     return true;
@@ -131,8 +140,7 @@ bool solve_state_init(solver *s, uint32_t samples, uint32_t seed, bool ambient)
 void solve_state_free(solver *s)
 {
     solve_state *st = &s->state;
-    free(st->patch_samples);
-    free(st->node_samples);
+    free(st->face_samples);
     free(st->gathered);
     free(st->unshot);
     free(st->patch_power);
@@ -156,7 +164,7 @@ void solve_state_free(solver *s)
     free(c->weight);
     memset(c, 0, sizeof *c);
     shot_buffers *b = &s->shot;
-    for (uint32_t f = 0; b->shooter && f < s->topology.frames; f++) {
+    for (uint32_t f = 0; b->shooter && f < b->shooter_frames; f++) {
         free(b->shooter[f].loop_points);
         free(b->shooter[f].node_center);
         free(b->shooter[f].node_radius);

@@ -1,74 +1,45 @@
 /*
  * Pass 2 of a shot (docs/ALGORITHM.md §8, §10a): the radiance each receiver gathers from the shot,
- * its form factor times the visible fraction of its rays times the shot's radiance. The rays from a
- * receiver to the shooter's samples are weighted by the disk approximation (Wallace, Elmquist &
- * Haines 1989); a static pair is traced once for all frames with a frame mask, any other pair
- * frame by frame. A receiver near a patch takes it face by face (hierarchy.c).
+ * its form factor times the visible fraction of its rays times the shot's radiance, node by node of
+ * the patch where the receiver is near it (hierarchy.c). The rays from a receiver to the shooter's
+ * samples are weighted by the disk approximation (Wallace, Elmquist & Haines 1989); a static pair
+ * is traced once for all frames with a frame mask, any other pair frame by frame.
  */
 #include <omp.h>
 #include <string.h>
 
-#include "formfactor.h"
 #include "solver.h"
 
-/* Traces weighted rays from origin to targets in the given frames; adds each ray's weight to
- * visible[j] for every frame slot j (frame_numbers[j] its frame) in which it gets through, and,
- * when sample_visible is given, records per target k and slot j whether it did. */
-static void trace_weighted(const topology *t, thread_state *own, const float origin[3], const float *targets,
-                           const double *weights, uint32_t count, const uint64_t *frames, uint32_t n,
-                           const uint32_t *frame_numbers, double *visible, uint8_t *sample_visible)
+void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, const float *targets,
+                const uint32_t *ray_target, uint32_t first_ray, uint32_t ray_count, uint32_t group_size)
 {
-    uint32_t words = own->query.mask_words;
+    uint32_t words = own->query.mask_words, n = rr->frame_count, end = first_ray + ray_count;
     float packet[VISIBILITY_PACKET][3];
-    uint32_t packet_target[VISIBILITY_PACKET];
-    double everywhere = 0;
-    for (uint32_t j = 0; j < n; j++)
-        visible[j] = 0;
-    if (sample_visible)
-        memset(sample_visible, 0, (size_t)count * n);
-    uint32_t k = 0;
-    while (k < count) {
+    uint32_t packet_ray[VISIBILITY_PACKET];
+    memset(own->visible + (size_t)(first_ray / group_size) * n, 0,
+           (size_t)((ray_count + group_size - 1) / group_size) * n * sizeof *own->visible);
+    uint32_t k = first_ray;
+    while (k < end) {
         uint32_t in_packet = 0;
-        for (; k < count && in_packet < VISIBILITY_PACKET; k++) {
-            if (!(weights[k] > 0))
+        for (; k < end && in_packet < VISIBILITY_PACKET; k++) {
+            if (!(own->weights[k] > 0))
                 continue;
-            memcpy(packet[in_packet], targets + 3 * (size_t)k, sizeof packet[0]);
-            packet_target[in_packet++] = k;
+            memcpy(packet[in_packet], targets + 3 * (size_t)(ray_target ? ray_target[k] : k), sizeof packet[0]);
+            packet_ray[in_packet++] = k;
         }
         if (in_packet == 0)
             break;
-        visibility_trace(t->vis, &own->query, origin, (const float(*)[3])packet, in_packet, frames);
+        visibility_trace(t->vis, &own->query, rr->origin, (const float(*)[3])packet, in_packet, rr->frames);
         for (uint32_t i = 0; i < in_packet; i++) {
             const uint64_t *mask = own->query.masks + (size_t)i * words;
-            uint32_t target = packet_target[i];
-            if (memcmp(mask, frames, words * sizeof *mask) == 0) {
-                everywhere += weights[target];
-                if (sample_visible)
-                    memset(sample_visible + (size_t)target * n, 1, n);
-                continue;
-            }
+            uint32_t ray = packet_ray[i];
+            double *group = own->visible + (size_t)(ray / group_size) * n;
+            bool everywhere = memcmp(mask, rr->frames, words * sizeof *mask) == 0;
             for (uint32_t j = 0; j < n; j++)
-                if (mask[frame_numbers[j] >> 6] >> (frame_numbers[j] & 63) & 1) {
-                    visible[j] += weights[target];
-                    if (sample_visible)
-                        sample_visible[(size_t)target * n + j] = 1;
-                }
+                if (everywhere || (mask[rr->frame_numbers[j] >> 6] >> (rr->frame_numbers[j] & 63) & 1))
+                    group[j] += own->weights[ray];
         }
     }
-    for (uint32_t j = 0; j < n; j++)
-        visible[j] += everywhere;
-}
-
-/* The visibility weights of one receiver towards a face shooter in one frame; returns their sum. */
-static double sample_weights(uint32_t samples, const shooter_frame *sf, const double p[3], const double n[3],
-                             double *weights)
-{
-    double total = 0, sample_area = sf->area / samples;
-    for (uint32_t k = 0; k < samples; k++) {
-        weights[k] = ff_disk_sample(p, n, sf->points + 3 * (size_t)k, sf->normals + 3 * (size_t)k, sample_area);
-        total += weights[k];
-    }
-    return total;
 }
 
 static void set_single_frame(thread_state *own, uint32_t frame)
@@ -83,59 +54,35 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
 {
     uint32_t n = sh->active_count, frame = sh->active_frames[j];
     size_t slot = receiver_slot(t, r, frame);
-    const double *p = t->receiver_point + 3 * slot, *normal = t->receiver_normal + 3 * slot;
-    double offset = t->receiver_offset[slot], factor = b->unoccluded[(size_t)r * n + j];
-    double start[3] = {p[0] + offset * normal[0], p[1] + offset * normal[1], p[2] + offset * normal[2]};
-    float origin[3];
-    visibility_local_point(t->vis, start, origin);
-    const uint64_t *frames = sh->frames;
-    uint32_t frame_count = n, first = 0;
-    const uint32_t *frame_numbers = sh->active_frames;
+    receiver_rays rr = {.point = t->receiver_point + 3 * slot, .normal = t->receiver_normal + 3 * slot,
+                        .factor = b->unoccluded[(size_t)r * n + j], .frames = sh->frames,
+                        .frame_numbers = sh->active_frames, .frame_count = n, .first = 0};
+    double offset = t->receiver_offset[slot], start[3];
+    for (int a = 0; a < 3; a++)
+        start[a] = rr.point[a] + offset * rr.normal[a];
+    visibility_local_point(t->vis, start, rr.origin);
     if (!once) {
         set_single_frame(own, frame);
-        frames = own->single_frame;
-        frame_count = 1;
-        frame_numbers = &sh->active_frames[j];
-        first = j;
+        rr.frames = own->single_frame;
+        rr.frame_numbers = &sh->active_frames[j];
+        rr.frame_count = 1;
+        rr.first = j;
     }
-    double *contrib = b->contrib + ((size_t)r * n + first) * 3;
-    memset(contrib, 0, (size_t)frame_count * 3 * sizeof *contrib);
-    double total;
-    const float *targets;
-    uint32_t target_count, cut = 0;
-    const shooter_frame *sf = sh->patch != UINT32_MAX ? &b->shooter[sh->shooter_static ? 0 : j] : NULL;
-    if (sf) {
-        total = sample_weights(st->samples, sf, p, normal, own->weights);
-        targets = sf->targets;
-        target_count = st->samples;
-        if (total > 0 && hierarchy_needed(ps, sh, sf, p, normal)) {
-            uint32_t geo = sh->shooter_static ? 0 : frame;
-            cut = hierarchy_cut(t, ps, sh, sf, geo, p, normal, factor, own);
-        }
-    } else {
-        double target[3];
-        light_factor(sh->light, frame, p, normal, t->sun_distance, target);
-        visibility_local_point(t->vis, target, own->targets);
-        own->weights[0] = total = 1;
-        targets = own->targets;
-        target_count = 1;
-    }
-    if (!(total > 0))
+    double *contrib = b->contrib + ((size_t)r * n + rr.first) * 3;
+    if (sh->patch != UINT32_MAX) {
+        const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
+        uint32_t geo = sh->shooter_static || t->meshes[ps->patches[sh->patch].mesh].geo_frames == 1 ? 0 : frame;
+        hierarchy_gather(t, ps, st, sh, sf, geo, &rr, own, contrib);
         return;
-    trace_weighted(t, own, origin, targets, own->weights, target_count, frames, frame_count, frame_numbers,
-                   own->visible, cut ? own->sample_visible : NULL);
-    for (uint32_t i = 0; i < frame_count; i++) {
-        double *out = contrib + 3 * (size_t)i;
-        if (cut) {
-            hierarchy_deliver(ps, st, sh, sf, own, p, normal, cut, frame_count, i, first + i, out);
-            continue;
-        }
-        double seen = factor * (own->visible[i] / total), dipole[3] = {1, 1, 1};
-        if (sf && ps->patches[sh->patch].node_count > 1)
-            hierarchy_dipole(sh, sf, 0, first + i, p, normal, dipole);
-        for (int c = 0; c < 3; c++)
-            out[c] = seen * sh->radiance[3 * (size_t)(first + i) + c] * dipole[c];
     }
+    double target[3];
+    light_factor(sh->light, frame, rr.point, rr.normal, t->sun_distance, target);
+    visibility_local_point(t->vis, target, own->targets);
+    own->weights[0] = 1;
+    trace_rays(t, own, &rr, own->targets, NULL, 0, 1, 1);
+    for (uint32_t i = 0; i < rr.frame_count; i++)
+        for (int c = 0; c < 3; c++)
+            contrib[3 * i + c] = rr.factor * own->visible[i] * sh->radiance[3 * (size_t)(rr.first + i) + c];
 }
 
 void visibility_pass(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh, shot_buffers *b,
