@@ -85,6 +85,7 @@ static estimate_options resolve_options(const animrad_options *options)
 typedef struct scene_totals {
     uint64_t faces, triangles, corners, vertices;
     uint64_t largest_loop_vertices; /* boundary vertices of the largest shooting patch */
+    bool any_dynamic;               /* a mesh moves or appears: shooters are prepared per frame */
 } scene_totals;
 
 /* The scene's own copies of a mesh (csrc/scene.c). */
@@ -119,7 +120,8 @@ static void add_topology(byte_count *c, const animrad_mesh_counts *m, uint64_t f
                              ELEMENT(topology, receiver_offset));
     /* Patches: at most one per face, with their triangles and boundary loops. */
     add_bytes(c, N, ELEMENT(patch_set, patches) + ELEMENT(patch_set, faces) + ELEMENT(patch_set, face_patch) +
-                        ELEMENT(patch_set, area_first) + geo * ELEMENT(patch_set, area), 1);
+                        2 * ELEMENT(patch_set, nodes) + ELEMENT(patch_set, area_first) + geo * ELEMENT(patch_set, area),
+              1);
     add_bytes(c, T, ELEMENT(patch_set, tris) + ELEMENT(patch_set, loop_sizes) + 3 * ELEMENT(patch_set, loop_vertices),
               1);
     add_bytes(c, N / REDUCTION_CHUNK + 1, ELEMENT(patch_set, chunk_first), 1);
@@ -131,9 +133,11 @@ static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_
     uint64_t C = m->corner_count, N = m->face_count;
     add_bytes(c, N, o->samples, ELEMENT(solve_state, face_samples));
     add_bytes(c, C, frames, 3 * ELEMENT(solve_state, gathered) + ELEMENT(shot_buffers, unoccluded) +
-                                ELEMENT(shot_buffers, contrib));
+                                3 * ELEMENT(shot_buffers, contrib));
     add_bytes(c, C, ELEMENT(shot_buffers, receiver_uniform), 1);
-    add_bytes(c, N, frames, 3 * ELEMENT(solve_state, unshot) + ELEMENT(shot_buffers, face_energy));
+    /* Patch powers are counted as if every face were a patch: an upper bound. */
+    add_bytes(c, N, frames, 3 * ELEMENT(solve_state, unshot) + 3 * ELEMENT(shot_buffers, face_energy) +
+                                ELEMENT(solve_state, patch_power));
     add_bytes(c, N, ELEMENT(solve_state, max_power) + ELEMENT(shot_buffers, face_uniform), 1);
     add_bytes(c, N / REDUCTION_CHUNK + 1, frames, PARTIAL_SUMS * ELEMENT(solve_state, partial));
     add_bytes(c, N / REDUCTION_CHUNK + 1, ELEMENT(solve_state, chunk_took), 1);
@@ -170,6 +174,7 @@ static void add_mesh_bytes(byte_count *c, scene_totals *totals, const animrad_me
     uint64_t loop_vertices = 3 * (patch_triangles < T ? patch_triangles : T);
     if (loop_vertices > totals->largest_loop_vertices)
         totals->largest_loop_vertices = loop_vertices;
+    totals->any_dynamic = totals->any_dynamic || m->positions_per_frame || m->has_presence;
 }
 
 /* The bytes shared by all meshes: build scratch, per-frame state, per-thread state. */
@@ -187,15 +192,28 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
                              3 * ELEMENT(solve_state, unshot_sum) + ELEMENT(solve_state, area_total) +
                              3 * ELEMENT(solve_state, rho_average) + ELEMENT(solve_state, relative) +
                              ELEMENT(shot_buffers, active_frames) + ELEMENT(shot_buffers, frame_mask) +
-                             3 * ELEMENT(shot_buffers, shot_radiance) + ELEMENT(shot_buffers, scale) +
+                             3 * ELEMENT(shot_buffers, shot_radiance) + 3 * ELEMENT(shot_buffers, shot_power) +
                              ELEMENT(shot_buffers, shooter), 1);
-    add_bytes(c, frames, totals->largest_loop_vertices, 3 * ELEMENT(shooter_frame, loop_points));
-    add_bytes(c, frames, o->samples, 3 * ELEMENT(shooter_frame, points) + 3 * ELEMENT(shooter_frame, normals) +
-                                         3 * ELEMENT(shooter_frame, targets));
-    /* Per thread: visibilities, frame masks of a packet and of one frame, and polygon scratch. */
-    add_bytes(c, o->threads, frames, ELEMENT(thread_state, visible) + (VISIBILITY_PACKET + 1) * sizeof(uint64_t));
+    /* The shooting patch's tree nodes (2 per face) per frame: radiance and power centres. */
+    uint64_t nodes = 2 * (o->patch_faces < totals->faces ? o->patch_faces : totals->faces);
+    add_bytes(c, frames, nodes, 3 * ELEMENT(shot_buffers, node_radiance) + 9 * ELEMENT(shot_buffers, node_centroid));
+    /* The shooter's geometry: per frame when a mesh moves, else once. */
+    uint64_t shooter_frames = totals->any_dynamic ? frames : 1;
+    add_bytes(c, shooter_frames, totals->largest_loop_vertices, 3 * ELEMENT(shooter_frame, loop_points));
+    add_bytes(c, shooter_frames, nodes, 3 * ELEMENT(shooter_frame, node_center) +
+                                            ELEMENT(shooter_frame, node_radius) + ELEMENT(shooter_frame, node_area));
+    add_bytes(c, shooter_frames, mul_checked(c, o->patch_faces, o->samples),
+              3 * ELEMENT(shooter_frame, points) + 3 * ELEMENT(shooter_frame, normals) +
+                  3 * ELEMENT(shooter_frame, targets));
+    /* Per thread: the rays of one receiver's cut and what got through per frame, frame masks of a
+     * packet and of one frame, and polygon scratch. */
+    add_bytes(c, o->threads, mul_checked(c, nodes, frames), ELEMENT(thread_state, visible));
+    add_bytes(c, o->threads, frames, (VISIBILITY_PACKET + 1) * sizeof(uint64_t));
     add_bytes(c, o->threads, totals->largest_loop_vertices, 9 * ELEMENT(thread_state, polygon_scratch));
-    add_bytes(c, o->threads, o->samples, ELEMENT(thread_state, weights) + 3 * ELEMENT(thread_state, targets));
+    add_bytes(c, o->threads, mul_checked(c, nodes, o->samples),
+              ELEMENT(thread_state, weights) + ELEMENT(thread_state, ray_sample));
+    add_bytes(c, o->threads, nodes, ELEMENT(thread_state, cut) + ELEMENT(thread_state, cut_factor) +
+                                        ELEMENT(thread_state, cut_weight));
     add_bytes(c, lights, frames, 48); /* the scene's copies of per-frame light values: 4 vectors of 3 floats */
     add_bytes(c, SOLVE_FIXED_BYTES, 1, 1);
     add_bytes(c, o->threads, SOLVE_BYTES_PER_THREAD, 1);
@@ -217,7 +235,7 @@ animrad_result animrad_estimate_memory(uint32_t frame_count, const animrad_mesh_
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     estimate_options o = resolve_options(options);
     byte_count c = {0, false};
-    scene_totals totals = {0, 0, 0, 0, 0};
+    scene_totals totals = {0, 0, 0, 0, 0, false};
     for (uint32_t i = 0; i < mesh_count; i++)
         add_mesh_bytes(&c, &totals, &meshes[i], frame_count, &o);
     add_shared_bytes(&c, &totals, frame_count, light_count, &o);
@@ -255,7 +273,7 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
     estimate_options o = resolve_options(options);
     byte_count c = {0, false};
-    scene_totals totals = {0, 0, 0, 0, 0};
+    scene_totals totals = {0, 0, 0, 0, 0, false};
     if (largest_mesh) {
         *largest_mesh = 0;
         *largest_bytes = 0;

@@ -62,9 +62,11 @@ extern "C" {
 /* Largest number of worker threads accepted in animrad_options. */
 #define ANIMRAD_MAX_THREADS 1024u
 
-/* Largest options.patch_faces accepted, and the default (each face its own patch). */
+/* Largest options.patch_faces accepted, and the default: up to 64 coplanar faces shoot together,
+ * each with its own radiance (docs/ALGORITHM.md §10a), so the shots are fewer and the answer is
+ * still each face's. */
 #define ANIMRAD_MAX_PATCH_FACES 256u
-#define ANIMRAD_DEFAULT_PATCH_FACES 1u
+#define ANIMRAD_DEFAULT_PATCH_FACES 64u
 
 /* Largest options.samples accepted, and the default. */
 #define ANIMRAD_MAX_SAMPLES 1024u
@@ -75,14 +77,6 @@ extern "C" {
 
 /* Largest frame count a scene accepts. */
 #define ANIMRAD_MAX_FRAMES 100000u
-
-/* Largest options.samples accepted. */
-#define ANIMRAD_MAX_SAMPLES 1024u
-
-/* What zero values of options.samples, options.tolerance and options.patch_faces stand for. */
-#define ANIMRAD_DEFAULT_SAMPLES 16u
-#define ANIMRAD_DEFAULT_TOLERANCE 1e-3
-#define ANIMRAD_DEFAULT_PATCH_FACES 1u
 
 typedef enum animrad_result {
     ANIMRAD_OK = 0,
@@ -318,11 +312,12 @@ typedef struct animrad_options {
                                    results do not depend on it */
     uint32_t seed;              /* rotates the stratified sample pattern [0] */
     uint32_t patch_faces;       /* most faces in one shooting patch, 1..ANIMRAD_MAX_PATCH_FACES:
-                                   coplanar adjacent faces of one mesh and material shoot together
-                                   as one polygon (exact form factor of its outline). Far fewer
-                                   shots on finely subdivided scenes, at an accuracy cost near large
-                                   patches (their unshot light is spread evenly)
-                                   [0 = ANIMRAD_DEFAULT_PATCH_FACES: each face] */
+                                   coplanar adjacent faces of one mesh and material shoot together,
+                                   each face its own unshot radiance; a receiver near the patch
+                                   takes it face by face, a far one as one source (exact form
+                                   factor of its outline). Far fewer shots on finely subdivided
+                                   scenes; 1 is single-face shooting
+                                   [0 = ANIMRAD_DEFAULT_PATCH_FACES] */
     uint8_t ambient;            /* add the ambient term (Cohen et al. 1988) to results [off] */
     animrad_progress_fn progress; /* [none] */
     void *progress_user_data;

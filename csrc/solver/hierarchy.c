@@ -24,6 +24,9 @@
 #include "geometry.h"
 #include "solver.h"
 
+/* The fewest rays a node of a receiver's cut sends (or all of `samples` if fewer). */
+#define MIN_NODE_RAYS 4u
+
 /* Whether node i is one source for a receiver at p with normal n: small against its distance and
  * wholly in front of the receiver's tangent plane (a node the plane cuts is seen only in part,
  * and its part's radiance is not the node's). */
@@ -104,24 +107,40 @@ static uint32_t hierarchy_cut(const topology *t, const patch_set *ps, const shot
     return count;
 }
 
-/* The weights of cut node k's rays (from k * samples on) and their sum. Ray i goes to sample i of
- * the face holding the i-th of `samples` even steps over the node's faces: spread over the node,
- * and over the faces' own stratified points (a single face's are exactly its own samples). */
+/* The weights of cut node k's `rays` rays (slots k * samples .. + samples; unused slots weigh 0)
+ * and their sum. Ray i goes to stratum s = the i-th of `rays` even steps over `samples`: sample s
+ * of the face holding the s-th of `samples` even steps over the node's faces. So the rays spread
+ * over the node and over the faces' own stratified points (a single face with all its rays
+ * takes exactly its own samples). */
 static void node_rays(const patch_node *nodes, const shooter_frame *sf, uint32_t samples, const double p[3],
-                      const double n[3], uint32_t k, thread_state *own)
+                      const double n[3], uint32_t k, uint32_t rays, thread_state *own)
 {
     const patch_node *node = &nodes[own->cut[k]];
-    double sample_area = sf->node_area[own->cut[k]] / samples, total = 0;
+    double sample_area = sf->node_area[own->cut[k]] / rays, total = 0;
     for (uint32_t i = 0; i < samples; i++) {
-        uint32_t face = node->first + (uint32_t)(((uint64_t)2 * i + 1) * node->count / (2 * (uint64_t)samples));
-        uint32_t sample = face * samples + i;
         size_t ray = (size_t)k * samples + i;
+        own->weights[ray] = 0;
+        if (i >= rays)
+            continue;
+        uint32_t stratum = (uint32_t)(((uint64_t)2 * i + 1) * samples / (2 * (uint64_t)rays));
+        uint32_t face = node->first + (uint32_t)(((uint64_t)2 * stratum + 1) * node->count / (2 * (uint64_t)samples));
+        uint32_t sample = face * samples + stratum;
         own->ray_sample[ray] = sample;
         own->weights[ray] = ff_disk_sample(p, n, sf->points + 3 * (size_t)sample, sf->normals + 3 * (size_t)sample,
                                            sample_area);
         total += own->weights[ray];
     }
     own->cut_weight[k] = total;
+}
+
+/* How many of its rays a cut node sends: in proportion to what it can deliver (twice its share of
+ * the receiver's `samples`), at least MIN_NODE_RAYS so a shadow's edge across it shows, at most
+ * `samples`. */
+static uint32_t node_ray_count(double node_reach, double reach, uint32_t samples)
+{
+    double share = reach > 0 ? 2.0 * samples * node_reach / reach : samples;
+    uint32_t least = samples < MIN_NODE_RAYS ? samples : MIN_NODE_RAYS;
+    return share >= samples ? samples : share <= least ? least : (uint32_t)ceil(share);
 }
 
 /* Whether cut node k's rays disagree in any of the frame slots. */
@@ -133,6 +152,18 @@ static bool partly_visible(const thread_state *own, uint32_t k, uint32_t frame_c
             return true;
     }
     return false;
+}
+
+/* What cut node k can deliver at most over the receiver's frame slots: its form factor times its
+ * largest radiance (summed over channels). */
+static double node_reach(const shot *sh, const thread_state *own, const receiver_rays *rr, uint32_t k)
+{
+    double largest = 0;
+    for (uint32_t f = 0; f < rr->frame_count; f++) {
+        const double *radiance = sh->node_radiance + ((size_t)own->cut[k] * sh->active_count + rr->first + f) * 3;
+        largest = fmax(largest, fabs(radiance[0]) + fabs(radiance[1]) + fabs(radiance[2]));
+    }
+    return own->cut_factor[k] * largest;
 }
 
 /* Replaces cut node k by its children (the right one appended at *count), sharing its form factor
@@ -191,16 +222,24 @@ void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state 
     const patch_node *nodes = ps->nodes + ps->patches[sh->patch].first_node;
     uint32_t samples = st->samples, n = rr->frame_count;
     uint32_t count = hierarchy_cut(t, ps, sh, sf, geo, rr->point, rr->normal, rr->factor, own);
+    double reach = 0;
     for (uint32_t k = 0; k < count; k++)
-        node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
+        reach += node_reach(sh, own, rr, k);
+    for (uint32_t k = 0; k < count; k++)
+        node_rays(nodes, sf, samples, rr->point, rr->normal, k,
+                  node_ray_count(node_reach(sh, own, rr, k), reach, samples), own);
     trace_rays(t, own, rr, sf->targets, own->ray_sample, 0, count * samples, samples);
-    /* Split where a shadow's edge crosses a node, in cut order: deterministic. */
+    /* Split where a shadow's edge crosses a node that can deliver more than one ray's share of the
+     * patch (less is below what the patch's own rays resolve), in cut order: deterministic. */
     for (uint32_t k = 0; k < count; k++) {
-        while (nodes[own->cut[k]].left != 0 && partly_visible(own, k, n)) {
+        while (nodes[own->cut[k]].left != 0 && partly_visible(own, k, n) &&
+               node_reach(sh, own, rr, k) * samples > reach) {
             uint32_t right = count;
             split_cut_node(t, ps, sh, sf, geo, rr->point, rr->normal, k, &count, own);
-            node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
-            node_rays(nodes, sf, samples, rr->point, rr->normal, right, own);
+            node_rays(nodes, sf, samples, rr->point, rr->normal, k,
+                      node_ray_count(node_reach(sh, own, rr, k), reach, samples), own);
+            node_rays(nodes, sf, samples, rr->point, rr->normal, right,
+                      node_ray_count(node_reach(sh, own, rr, right), reach, samples), own);
             trace_rays(t, own, rr, sf->targets, own->ray_sample, k * samples, samples, samples);
             trace_rays(t, own, rr, sf->targets, own->ray_sample, right * samples, samples, samples);
         }

@@ -50,8 +50,8 @@ static difference frame_difference(animrad_scene *a, uint32_t frame_a, animrad_s
 static void replay(animrad_scene *animation)
 {
     uint32_t frame_count = animrad_scene_frame_count(animation);
-    animrad_options options;
-    animrad_options_init(&options);
+    animrad_options options = test_replay_options();
+    options.threads = 0;
     options.max_shots = REPLAY_SHOTS;
     test_solve(animation, &options);
     size_t length = 0;

@@ -30,6 +30,9 @@ static animrad_options solve_options(int ambient)
     animrad_options_init(&options);
     options.threads = 1;
     options.ambient = ambient != 0;
+    /* Single faces: the bright and dim rooms' faces have other sample patterns than the reference
+     * room's, and a patch's fewer rays per face would put that noise into the comparison. */
+    options.patch_faces = 1;
     return options; /* the default tolerance, 1e-3: the rule under test */
 }
 

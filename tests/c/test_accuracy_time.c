@@ -30,9 +30,7 @@ enum { FRAMES = 6, SWITCH_FRAME = 3, ROOM_FACES = 3 };
 
 static animrad_options converge_options(void)
 {
-    animrad_options options;
-    animrad_options_init(&options);
-    options.threads = 1;
+    animrad_options options = test_replay_options();
     options.tolerance = 1e-4;
     return options;
 }

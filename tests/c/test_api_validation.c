@@ -598,7 +598,7 @@ static void check_api_info(void)
     CHECK(limits.max_patch_faces == ANIMRAD_MAX_PATCH_FACES && limits.max_samples == ANIMRAD_MAX_SAMPLES);
     CHECK(limits.max_samples == 1024 && limits.max_patch_faces == 256 && limits.max_threads == 1024);
     CHECK(limits.default_samples == ANIMRAD_DEFAULT_SAMPLES && limits.default_samples == 16);
-    CHECK(limits.default_patch_faces == ANIMRAD_DEFAULT_PATCH_FACES && limits.default_patch_faces == 1);
+    CHECK(limits.default_patch_faces == ANIMRAD_DEFAULT_PATCH_FACES && limits.default_patch_faces == 64);
     CHECK(limits.default_tolerance == ANIMRAD_DEFAULT_TOLERANCE && limits.default_tolerance == 1e-3);
     CHECK(limits.max_reflectance == ANIMRAD_MAX_REFLECTANCE && limits.max_coordinate == ANIMRAD_MAX_COORDINATE &&
           limits.max_radiance == ANIMRAD_MAX_RADIANCE);

@@ -404,8 +404,10 @@ static void test_estimate_limits(void)
     free(huge);
 }
 
-/* The estimate grows with the frames: for a static mesh of quads, 32 bytes per corner and frame
- * (gathered radiance, contributions) and 24 per face (unshot radiance), plus per-frame scratch. */
+/* The estimate grows with the frames: for a static mesh of quads, 56 bytes per corner and frame
+ * (gathered radiance, form factor, gathered contribution) and 56 per face (unshot radiance, energy
+ * taken, patch power), 70 a corner, plus per-frame scratch (the shooting patch's nodes: 12 KiB
+ * here, 30 a corner). */
 static void test_estimate_grows_with_frames(void)
 {
     test_mesh grid = {0};
@@ -421,7 +423,7 @@ static void test_estimate_grows_with_frames(void)
         animrad_scene_destroy(scene);
     }
     uint64_t per_frame = (bytes[1] - bytes[0]) / 1000;
-    CHECK(per_frame >= 38u * grid.corner_count && per_frame <= 64u * grid.corner_count);
+    CHECK(per_frame >= 70u * grid.corner_count && per_frame <= 120u * grid.corner_count);
     test_mesh_free(&grid);
 }
 

@@ -29,7 +29,8 @@ static size_t read_history(animrad_scene *scene, uint64_t *shooters, uint32_t *f
 static void check_replay(animrad_scene *animation, uint32_t frame, const uint64_t *sequence, size_t length)
 {
     animrad_scene *single = test_room_scene(WALL_FACES, 1, TEST_OBJECT_STATIC, frame);
-    test_solve_sequence(single, NULL, sequence, length);
+    animrad_options options = test_replay_options();
+    test_solve_sequence(single, &options, sequence, length);
 
     animrad_stats stats = {.struct_size = sizeof stats};
     CHECK_OK(animrad_get_stats(single, &stats));
@@ -45,8 +46,8 @@ static void check_replay(animrad_scene *animation, uint32_t frame, const uint64_
 static void simultaneous(void)
 {
     animrad_scene *animation = test_room_scene(WALL_FACES, FRAMES, TEST_OBJECT_MOVING, 0);
-    animrad_options options;
-    animrad_options_init(&options);
+    animrad_options options = test_replay_options();
+    options.threads = 0;
     options.max_shots = SHOTS;
     test_solve(animation, &options);
 
@@ -70,8 +71,8 @@ static void simultaneous(void)
 static void per_frame(void)
 {
     animrad_scene *animation = test_room_scene(WALL_FACES, FRAMES, TEST_OBJECT_MOVING, 0);
-    animrad_options options;
-    animrad_options_init(&options);
+    animrad_options options = test_replay_options();
+    options.threads = 0;
     options.mode = ANIMRAD_MODE_PER_FRAME;
     options.max_shots = SHOTS;
     test_solve(animation, &options);

@@ -484,11 +484,18 @@ uint64_t *test_shooter_sequence(animrad_scene *scene, uint32_t skip_mesh, size_t
     return sequence;
 }
 
-void test_solve_replay(animrad_scene *scene, const uint64_t *sequence, size_t length)
+animrad_options test_replay_options(void)
 {
     animrad_options options;
     animrad_options_init(&options);
     options.threads = 1;
+    options.patch_faces = 1;
+    return options;
+}
+
+void test_solve_replay(animrad_scene *scene, const uint64_t *sequence, size_t length)
+{
+    animrad_options options = test_replay_options();
     test_solve_sequence(scene, &options, sequence, length);
     animrad_stats stats = {.struct_size = sizeof stats};
     CHECK_OK(animrad_get_stats(scene, &stats));

@@ -137,6 +137,12 @@ size_t test_residual_increases(animrad_scene *scene, double relative_slack, cons
  * mesh skip_mesh (UINT32_MAX keeps all): a replay sequence for a scene without that mesh. */
 uint64_t *test_shooter_sequence(animrad_scene *scene, uint32_t skip_mesh, size_t *out_length);
 
+/* A frame of a simultaneous solve equals the one-frame scene of that frame replaying its shots
+ * bitwise only where every face shoots alone: a patch's receivers refine it where a shadow's edge
+ * crosses it in any frame, so with patches the frames share their refinement (docs/ALGORITHM.md
+ * §10a). The solves of the replay tests use these options: single faces, one thread. */
+animrad_options test_replay_options(void);
+
 /* Solves replaying exactly these shooters (one thread), checking that every one was shot. */
 void test_solve_replay(animrad_scene *scene, const uint64_t *sequence, size_t length);
 
