@@ -30,7 +30,9 @@ def parse_arguments(argv):
                         help="most coplanar faces shot together as one patch (1: each face alone)")
     parser.add_argument("--mode", choices=("simultaneous", "per-frame"), help="solver mode")
     parser.add_argument("--threads", type=int, metavar="N", help="worker threads (0: all cores)")
-    parser.add_argument("--ambient", action="store_true", default=None, help="add the ambient term")
+    parser.add_argument("--ambient", action=argparse.BooleanOptionalAction, default=None,
+                        help="add the ambient term, an estimate of the light not yet shot (default: the scene's "
+                             "setting, on unless changed)")
     parser.add_argument("--stats", metavar="FILE.json", help="write timings, shot counts and the history")
     parser.add_argument("--export-scene", metavar="FILE", help="also write the scene file for the animrad CLI")
     parser.add_argument("--export-only", action="store_true", help="with --export-scene: do not bake or save")

@@ -5,11 +5,13 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 from . import native
 from .display_names import LAST_FRAME
 
-# preset -> (tolerance, samples per shooter)
+# preset -> (tolerance, samples per shooter). The tolerance is the light left unshot (the library's
+# residual), so each preset names its error target; the samples stay the library's default, as
+# their noise does not shrink with the tolerance.
 QUALITY_PRESETS = {
-    'DRAFT': (1e-2, 8),
-    'MEDIUM': (3e-3, 16),
-    'FINAL': (1e-3, 32),
+    'DRAFT': (0.05, 16),
+    'MEDIUM': (0.02, 16),
+    'FINAL': (0.005, 16),
 }
 
 
@@ -26,10 +28,11 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
                            description="Last frame to bake")
     quality: EnumProperty(
         name="Quality", default='MEDIUM', update=_apply_quality,
-        description="Sets the tolerance and the samples per shooter",
-        items=[('DRAFT', "Draft", "Tolerance 1%, 8 samples"),
-               ('MEDIUM', "Medium", "Tolerance 0.3%, 16 samples"),
-               ('FINAL', "Final", "Tolerance 0.1%, 32 samples")])
+        description="How much of the light may be left unshot when the bake stops "
+                    "(sets the tolerance and the samples per shooter)",
+        items=[('DRAFT', "Draft (5 %)", "Stop with 5 % of the light left unshot, for previews"),
+               ('MEDIUM', "Medium (2 %)", "Stop with 2 % of the light left unshot"),
+               ('FINAL', "Final (0.5 %)", "Stop with 0.5 % of the light left unshot, for the final render")])
     tolerance: FloatProperty(
         name="Tolerance", default=QUALITY_PRESETS['MEDIUM'][0], min=0.0, max=1.0, precision=4, step=0.01,
         description="Stop when, in every frame, the unshot power is at most this fraction of the initial power "
@@ -50,8 +53,9 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
                ('PER_FRAME', "Per Frame", "Each frame solved on its own (comparison baseline)")])
     threads: IntProperty(name="Threads", default=0, min=0, description="Worker threads; 0 uses all cores")
     ambient: BoolProperty(
-        name="Ambient Term", default=False,
-        description="Add an estimate of the light not yet shot to the results")
+        name="Ambient Term", default=True,
+        description="Add an even estimate of the light not yet shot to the results, so a bake stopped "
+                    "early is not too dark")
     setup_viewing: BoolProperty(
         name="Set Up Viewing", default=True,
         description="After baking, show the bake in Solid viewports and render it as emission "
