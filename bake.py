@@ -26,8 +26,6 @@ def parse_arguments(argv):
     parser.add_argument("--tolerance", type=float, metavar="T", help="stop when unshot power <= T of the initial")
     parser.add_argument("--max-shots", type=int, metavar="N", help="stop after N shots")
     parser.add_argument("--samples", type=int, metavar="K", help="visibility rays per receiver and shooter")
-    parser.add_argument("--patch-faces", type=int, metavar="N",
-                        help="most coplanar faces shot together as one patch (1: each face alone)")
     parser.add_argument("--mode", choices=("simultaneous", "per-frame"), help="solver mode")
     parser.add_argument("--threads", type=int, metavar="N", help="worker threads (0: all cores)")
     parser.add_argument("--ambient", action=argparse.BooleanOptionalAction, default=None,
@@ -118,7 +116,6 @@ def main(argv):
     addon = load_addon()
     overrides = {
         "tolerance": arguments.tolerance, "max_shots": arguments.max_shots, "samples": arguments.samples,
-        "patch_faces": arguments.patch_faces,
         "mode": arguments.mode.upper().replace("-", "_") if arguments.mode else None,
         "threads": arguments.threads, "ambient": arguments.ambient,
         "export_scene_path": os.path.abspath(arguments.export_scene) if arguments.export_scene else None,

@@ -27,7 +27,6 @@ class BakeSettings:
     tolerance: float
     max_shots: int
     samples: int
-    patch_faces: int
     mode: str
     threads: int
     ambient: bool
@@ -41,7 +40,7 @@ def settings_from_scene(scene, **overrides) -> BakeSettings:
     props = scene.animrad
     start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
     settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
-                            samples=props.samples, patch_faces=props.patch_faces, mode=props.mode, threads=props.threads, ambient=props.ambient,
+                            samples=props.samples, mode=props.mode, threads=props.threads, ambient=props.ambient,
                             setup_viewing=props.setup_viewing)
     for key, value in overrides.items():
         if value is not None:
@@ -112,7 +111,7 @@ class BakeJob:
         s = self.settings
         frames = len(self.frames)
         solve, within_limits = native.estimate_memory(frames, counts, light_count, samples=s.samples,
-                                                      patch_faces=s.patch_faces, threads=s.threads)
+                                                      threads=s.threads)
         return solve + sum(export.held_bytes(c, frames) for c in counts), within_limits
 
     def _check_memory(self, objects: dict, light_count: int) -> None:
@@ -154,7 +153,7 @@ class BakeJob:
         started = time.perf_counter()
         try:
             self._native.solve(mode=s.mode, tolerance=s.tolerance, max_shots=s.max_shots, samples=s.samples,
-                               patch_faces=s.patch_faces, threads=s.threads, ambient=s.ambient, progress=self._on_progress)
+                               threads=s.threads, ambient=s.ambient, progress=self._on_progress)
         finally:
             self.report.solve_seconds = time.perf_counter() - started
         stats = self._native.stats()

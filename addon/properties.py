@@ -43,10 +43,6 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
     samples: IntProperty(
         name="Samples", default=QUALITY_PRESETS['MEDIUM'][1], min=1,
         description="Visibility rays per receiver and shooter")
-    patch_faces: IntProperty(
-        name="Patch Faces", default=1, min=1,
-        description="Most coplanar adjacent faces of one material shot together as one patch: far fewer "
-                    "shots on finely subdivided meshes, but less accurate (a patch shoots its faces' average light)")
     mode: EnumProperty(
         name="Mode", default='SIMULTANEOUS',
         items=[('SIMULTANEOUS', "Simultaneous", "One shooter order for all frames: no flicker"),
@@ -63,7 +59,7 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
 
 
 # Settings whose maximum is the library's (native.limits() key).
-_LIBRARY_MAXIMA = {"samples": "max_samples", "patch_faces": "max_patch_faces", "threads": "max_threads"}
+_LIBRARY_MAXIMA = {"samples": "max_samples", "threads": "max_threads"}
 
 
 def _apply_library_maxima():

@@ -43,7 +43,6 @@ class RADIOSITY_PT_bake_advanced(RadiosityButtonsPanel, bpy.types.Panel):
         layout.prop(settings, "tolerance")
         layout.prop(settings, "max_shots")
         layout.prop(settings, "samples")
-        layout.prop(settings, "patch_faces")
         layout.prop(settings, "mode")
         layout.prop(settings, "threads")
         layout.prop(settings, "ambient")

@@ -1,5 +1,6 @@
 """Where the time of a bake goes (measure 6): one headless bake of a .blend by bake.py and one solve of
-its exported scene file by the animrad CLI with the same options.
+its exported scene file by the animrad CLI with the same options (--patch-faces is the CLI's alone:
+the bake leaves the shooting patches to the library, whose default is 1).
 
 /usr/bin/python3 bench/where_time.py --build B --out OUT --blend door.blend --scene door.animrad \
     --shots 200 [--patch-faces 1] [--repeats 3]
@@ -21,7 +22,7 @@ def bake(args, folder):
     stats_path = os.path.join(folder, "bake_stats.json")
     command = ["blender", "-b", args.blend, "--python-exit-code", "1", "-P",
                os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--output", os.path.join(folder, "baked.blend"),
-               "--max-shots", str(args.shots), "--samples", "16", "--patch-faces", str(args.patch_faces),
+               "--max-shots", str(args.shots), "--samples", "16", "--no-ambient",
                "--threads", str(benchlib.THREADS), "--tolerance", "0", "--stats", stats_path]
     started = time.perf_counter()
     subprocess.run(command, check=True, capture_output=True,
