@@ -1,7 +1,8 @@
 """Headless bake: blender -b scene.blend -P bake.py -- [options]   (--help lists them)
 
 Registers the add-on straight from this repository (addon/ as package animated_radiosity), bakes
-the open file and saves it: in place (Blender keeps its .blend1 backup) or to --output.
+the open file and saves it: in place (Blender keeps its .blend1 backup) or to --output. While it
+solves it prints "bake: 63 % (1,350 shots, residual 3.1e-02), about 40 s left" every few seconds.
 Exit status 0 on success, 1 with a one-line "error: ..." on failure.
 """
 import argparse
@@ -15,6 +16,7 @@ import bpy
 
 REPOSITORY = os.path.dirname(os.path.abspath(__file__))
 PACKAGE = "animated_radiosity"
+PROGRESS_INTERVAL_SECONDS = 5.0
 
 
 def parse_arguments(argv):
@@ -65,6 +67,27 @@ def load_addon(before_register=None):
         before_register(module)
     module.register()
     return module
+
+
+class ProgressPrinter:
+    """Prints the solve's progress: at the first shot (the export is over), then at most every
+    PROGRESS_INTERVAL_SECONDS, and once more by finish(). The library calls it on the thread that
+    runs the solve, here the main one, so it may print."""
+
+    def __init__(self):
+        self._progress = None
+        self._printed_at = None
+
+    def __call__(self, progress):
+        self._progress = progress
+        now = time.monotonic()
+        if self._printed_at is None or now - self._printed_at >= PROGRESS_INTERVAL_SECONDS:
+            self._printed_at = now
+            print("bake: " + progress.log_line(), flush=True)
+
+    def finish(self):
+        if self._progress is not None:
+            print("bake: " + self._progress.log_line(final=True), flush=True)
 
 
 def _blender_message(error):
@@ -123,8 +146,10 @@ def main(argv):
     }
     if arguments.frames:
         overrides["frame_start"], overrides["frame_end"] = frame_range(arguments.frames)
+    printer = ProgressPrinter()
     try:
-        report = addon.bake_job.run_bake(bpy.context, **overrides)
+        report = addon.bake_job.run_bake(bpy.context, printer, **overrides)
+        printer.finish()
         for message in report.warnings:
             print("warning: %s" % message, file=sys.stderr)
         if not arguments.export_only:

@@ -6,12 +6,12 @@ write_back() must run on Blender's main thread, solve() touches only the native 
 import threading
 import time
 from dataclasses import asdict, dataclass, field
-from typing import List, Optional
+from typing import Callable, List, Optional
 
 import bpy
 import numpy as np
 
-from . import export, native, writeback
+from . import export, native, progress, writeback
 from .scene_data import BakeError, SceneData
 
 # What solve() raises when cancel() stopped it, named here so callers need not import the binding.
@@ -72,11 +72,14 @@ class BakeReport:
 
 
 class BakeJob:
-    def __init__(self, context, settings: BakeSettings):
+    def __init__(self, context, settings: BakeSettings,
+                 on_progress: Optional[Callable[[progress.Progress], None]] = None):
+        """on_progress(self.progress), when given, runs after every shot on the thread that runs solve()."""
         self.context = context
         self.settings = settings
         self.report = BakeReport()
-        self.progress = (0.0, 0, 1.0)  # fraction, shots, residual: written by the solve thread
+        self.progress = progress.Progress(settings.tolerance)  # updated by the solve thread
+        self._progress_listener = on_progress
         self._cancel = threading.Event()
         self._native: Optional[native.Scene] = None
         self._scene_data: Optional[SceneData] = None
@@ -144,7 +147,9 @@ class BakeJob:
         self._cancel.set()
 
     def _on_progress(self, fraction: float, shots: int, residual: float) -> bool:
-        self.progress = (fraction, shots, residual)
+        self.progress.update(fraction, shots, residual)
+        if self._progress_listener is not None:
+            self._progress_listener(self.progress)
         return self._cancel.is_set()
 
     def solve(self) -> None:
@@ -180,10 +185,11 @@ class BakeJob:
             self._native = None
 
 
-def run_bake(context=None, **overrides) -> BakeReport:
-    """Bakes synchronously with the scene's settings and overrides (see BakeSettings)."""
+def run_bake(context=None, on_progress=None, **overrides) -> BakeReport:
+    """Bakes synchronously with the scene's settings and overrides (see BakeSettings); on_progress
+    as for BakeJob, here on the calling thread."""
     context = context or bpy.context
-    job = BakeJob(context, settings_from_scene(context.scene, **overrides))
+    job = BakeJob(context, settings_from_scene(context.scene, **overrides), on_progress)
     try:
         job.export()
         if not job.settings.export_only:

@@ -73,10 +73,9 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
             self._job.cancel()
         if event.type != 'TIMER':
             return {'RUNNING_MODAL'}  # the scene must not change under the bake
-        fraction, shots, residual = self._job.progress
-        context.window_manager.progress_update(int(1000 * fraction))
-        context.workspace.status_text_set("Animated Radiosity: %d shots, residual %.2e (Esc to cancel)"
-                                          % (shots, residual))
+        progress = self._job.progress
+        context.window_manager.progress_update(int(1000 * progress.snapshot.fraction))
+        context.workspace.status_text_set("Animated Radiosity: %s (Esc to cancel)" % progress.status_text())
         if self._thread.is_alive():
             return {'RUNNING_MODAL'}
         return self._finish(context)

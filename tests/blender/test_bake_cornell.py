@@ -1,6 +1,7 @@
-"""bake.py on the static Cornell room: attributes, emitter values, stats file, input untouched."""
+"""bake.py on the static Cornell room: attributes, emitter values, stats file, progress lines, input untouched."""
 
 import math
+import re
 
 import pytest
 
@@ -8,6 +9,9 @@ import blender_run
 
 MESHES = ("Room", "ShortBox", "TallBox", "Light")
 LIGHT_RADIANCE = [12.0 * c for c in (1.0, 0.85, 0.65)]  # make_cornell.py: Emission shader, no reflection
+RUNNING_LINE = re.compile(r"bake: \d+ % \([\d,]+ shots?, residual \d\.\de[+-]\d\d\), "
+                          r"(about \d+ (s|min) left|about \d+ h \d+ min left|time left \u2014)")
+FINAL_LINE = re.compile(r"bake: 100 % \(([\d,]+) shots?, residual \d\.\de[+-]\d\d\)")
 STATS_KEYS = ("solve_seconds", "export_seconds", "write_seconds", "shots", "rays", "frames", "history")
 
 
@@ -63,6 +67,19 @@ def test_stats_file_has_the_documented_keys(cornell):
     residuals = [entry[2] for entry in history]
     assert all(math.isfinite(r) for r in residuals)
     assert residuals[-1] < residuals[0]
+
+
+def test_progress_is_printed_from_the_first_shot_to_the_end(cornell):
+    """bake.py prints "bake: ..." at the first shot, then every few seconds, and a last line with the
+    final shot count before the summary."""
+    lines = cornell.process.stdout.splitlines()
+    progress = [i for i, line in enumerate(lines) if line.startswith("bake: ")]
+    assert len(progress) >= 2, cornell.process.stdout
+    for i in progress[:-1]:
+        assert RUNNING_LINE.fullmatch(lines[i]), lines[i]
+    final = FINAL_LINE.fullmatch(lines[progress[-1]])
+    assert final and int(final.group(1).replace(",", "")) == cornell.stats["shots"], lines[progress[-1]]
+    assert [line for line in lines[progress[-1] + 1:] if line.startswith("baked ")], cornell.process.stdout
 
 
 def test_with_output_the_input_file_is_not_written(cornell):

@@ -23,4 +23,4 @@ except addon.bake_job.BakeCancelled:
     cancelled = True
 finally:
     job.close()
-util.emit({"cancelled": cancelled, "shots": job.progress[1], "before": before, "after": util.snapshot()})
+util.emit({"cancelled": cancelled, "shots": job.progress.snapshot.shots, "before": before, "after": util.snapshot()})

@@ -36,11 +36,11 @@ def observe_modal(operator_class, observed):
         if event.type == 'TIMER':
             observed["timer_events"] += 1
         elif event.type == 'ESC':
-            observed["esc"] = {"shots": self._job.progress[1], "solve_running": self._thread.is_alive()}
+            observed["esc"] = {"shots": self._job.progress.snapshot.shots, "solve_running": self._thread.is_alive()}
         result = modal(self, context, event)
         if 'RUNNING_MODAL' not in result:
             observed["outcome"] = sorted(result)
-            observed["shots"] = self._job.progress[1]
+            observed["shots"] = self._job.progress.snapshot.shots
         return result
 
     operator_class.modal = recording_modal
