@@ -7,7 +7,9 @@ import pytest
 import blender_run
 
 FRAMES = range(1, 7)
-OPTIONS = ("--frames", "1:6", "--max-shots", "400", "--samples", "8")
+# Without the ambient term: after 400 shots much of the office's light is unshot, and the ambient
+# term spreads it evenly over both rooms (one part, joined by the door's gap), hiding the TV's color.
+OPTIONS = ("--frames", "1:6", "--max-shots", "400", "--samples", "8", "--no-ambient")
 STATIC = ("Office", "LivingRoom", "OfficeLight1", "OfficeLight2", "OfficeLight3", "Desk", "Cabinet",
           "Sofa", "CoffeeTable", "TV_Body", "TV_Screen")
 
