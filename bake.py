@@ -25,7 +25,9 @@ def parse_arguments(argv):
         description="Bake animated radiosity into per-frame color attributes (radiosity_NNNN).")
     parser.add_argument("--output", metavar="OUT.blend", help="save here; the input file is never written")
     parser.add_argument("--frames", metavar="A:B", help="frame range, inclusive (default: the scene's)")
-    parser.add_argument("--tolerance", type=float, metavar="T", help="stop when unshot power <= T of the initial")
+    parser.add_argument("--tolerance", type=float, metavar="T",
+                        help="stop when at most T of the light is left unshot (default: the scene's; "
+                             "the Draft, Medium and Final presets are 0.05, 0.02, 0.005)")
     parser.add_argument("--max-shots", type=int, metavar="N", help="stop after N shots")
     parser.add_argument("--samples", type=int, metavar="K", help="visibility rays per receiver and shooter")
     parser.add_argument("--mode", choices=("simultaneous", "per-frame"), help="solver mode")
