@@ -1,7 +1,8 @@
 """Headless bake: blender -b scene.blend -P bake.py -- [options]   (--help lists them)
 
 Registers the add-on straight from this repository (addon/ as package animated_radiosity), bakes
-the open file and saves it: in place (Blender keeps its .blend1 backup) or to --output.
+the open file and saves it: in place (Blender keeps its .blend1 backup) or to --output. While it
+solves it prints "bake: 63 % (1,350 shots, residual 3.1e-02), about 40 s left" every few seconds.
 Exit status 0 on success, 1 with a one-line "error: ..." on failure.
 """
 import argparse
@@ -15,6 +16,7 @@ import bpy
 
 REPOSITORY = os.path.dirname(os.path.abspath(__file__))
 PACKAGE = "animated_radiosity"
+PROGRESS_INTERVAL_SECONDS = 5.0
 
 
 def parse_arguments(argv):
@@ -23,14 +25,16 @@ def parse_arguments(argv):
         description="Bake animated radiosity into per-frame color attributes (radiosity_NNNN).")
     parser.add_argument("--output", metavar="OUT.blend", help="save here; the input file is never written")
     parser.add_argument("--frames", metavar="A:B", help="frame range, inclusive (default: the scene's)")
-    parser.add_argument("--tolerance", type=float, metavar="T", help="stop when unshot power <= T of the initial")
+    parser.add_argument("--tolerance", type=float, metavar="T",
+                        help="stop when at most T of the light is left unshot (default: the scene's; "
+                             "the Draft, Medium and Final presets are 0.05, 0.02, 0.005)")
     parser.add_argument("--max-shots", type=int, metavar="N", help="stop after N shots")
     parser.add_argument("--samples", type=int, metavar="K", help="visibility rays per receiver and shooter")
-    parser.add_argument("--patch-faces", type=int, metavar="N",
-                        help="most coplanar faces shot together as one patch (1: each face alone)")
     parser.add_argument("--mode", choices=("simultaneous", "per-frame"), help="solver mode")
     parser.add_argument("--threads", type=int, metavar="N", help="worker threads (0: all cores)")
-    parser.add_argument("--ambient", action="store_true", default=None, help="add the ambient term")
+    parser.add_argument("--ambient", action=argparse.BooleanOptionalAction, default=None,
+                        help="add the ambient term, an estimate of the light not yet shot (default: the scene's "
+                             "setting, on unless changed)")
     parser.add_argument("--stats", metavar="FILE.json", help="write timings, shot counts and the history")
     parser.add_argument("--export-scene", metavar="FILE", help="also write the scene file for the animrad CLI")
     parser.add_argument("--export-only", action="store_true", help="with --export-scene: do not bake or save")
@@ -65,6 +69,27 @@ def load_addon(before_register=None):
         before_register(module)
     module.register()
     return module
+
+
+class ProgressPrinter:
+    """Prints the solve's progress: at the first shot (the export is over), then at most every
+    PROGRESS_INTERVAL_SECONDS, and once more by finish(). The library calls it on the thread that
+    runs the solve, here the main one, so it may print."""
+
+    def __init__(self):
+        self._progress = None
+        self._printed_at = None
+
+    def __call__(self, progress):
+        self._progress = progress
+        now = time.monotonic()
+        if self._printed_at is None or now - self._printed_at >= PROGRESS_INTERVAL_SECONDS:
+            self._printed_at = now
+            print("bake: " + progress.log_line(), flush=True)
+
+    def finish(self):
+        if self._progress is not None:
+            print("bake: " + self._progress.log_line(final=True), flush=True)
 
 
 def _blender_message(error):
@@ -116,7 +141,6 @@ def main(argv):
     addon = load_addon()
     overrides = {
         "tolerance": arguments.tolerance, "max_shots": arguments.max_shots, "samples": arguments.samples,
-        "patch_faces": arguments.patch_faces,
         "mode": arguments.mode.upper().replace("-", "_") if arguments.mode else None,
         "threads": arguments.threads, "ambient": arguments.ambient,
         "export_scene_path": os.path.abspath(arguments.export_scene) if arguments.export_scene else None,
@@ -124,8 +148,10 @@ def main(argv):
     }
     if arguments.frames:
         overrides["frame_start"], overrides["frame_end"] = frame_range(arguments.frames)
+    printer = ProgressPrinter()
     try:
-        report = addon.bake_job.run_bake(bpy.context, **overrides)
+        report = addon.bake_job.run_bake(bpy.context, printer, **overrides)
+        printer.finish()
         for message in report.warnings:
             print("warning: %s" % message, file=sys.stderr)
         if not arguments.export_only:

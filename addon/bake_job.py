@@ -6,12 +6,12 @@ write_back() must run on Blender's main thread, solve() touches only the native 
 import threading
 import time
 from dataclasses import asdict, dataclass, field
-from typing import List, Optional
+from typing import Callable, List, Optional
 
 import bpy
 import numpy as np
 
-from . import export, native, writeback
+from . import export, native, progress, writeback
 from .scene_data import BakeError, SceneData
 
 # What solve() raises when cancel() stopped it, named here so callers need not import the binding.
@@ -27,7 +27,6 @@ class BakeSettings:
     tolerance: float
     max_shots: int
     samples: int
-    patch_faces: int
     mode: str
     threads: int
     ambient: bool
@@ -41,7 +40,7 @@ def settings_from_scene(scene, **overrides) -> BakeSettings:
     props = scene.animrad
     start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
     settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
-                            samples=props.samples, patch_faces=props.patch_faces, mode=props.mode, threads=props.threads, ambient=props.ambient,
+                            samples=props.samples, mode=props.mode, threads=props.threads, ambient=props.ambient,
                             setup_viewing=props.setup_viewing)
     for key, value in overrides.items():
         if value is not None:
@@ -73,11 +72,14 @@ class BakeReport:
 
 
 class BakeJob:
-    def __init__(self, context, settings: BakeSettings):
+    def __init__(self, context, settings: BakeSettings,
+                 on_progress: Optional[Callable[[progress.Progress], None]] = None):
+        """on_progress(self.progress), when given, runs after every shot on the thread that runs solve()."""
         self.context = context
         self.settings = settings
         self.report = BakeReport()
-        self.progress = (0.0, 0, 1.0)  # fraction, shots, residual: written by the solve thread
+        self.progress = progress.Progress(settings.tolerance)  # updated by the solve thread
+        self._progress_listener = on_progress
         self._cancel = threading.Event()
         self._native: Optional[native.Scene] = None
         self._scene_data: Optional[SceneData] = None
@@ -112,7 +114,7 @@ class BakeJob:
         s = self.settings
         frames = len(self.frames)
         solve, within_limits = native.estimate_memory(frames, counts, light_count, samples=s.samples,
-                                                      patch_faces=s.patch_faces, threads=s.threads)
+                                                      threads=s.threads)
         return solve + sum(export.held_bytes(c, frames) for c in counts), within_limits
 
     def _check_memory(self, objects: dict, light_count: int) -> None:
@@ -145,7 +147,9 @@ class BakeJob:
         self._cancel.set()
 
     def _on_progress(self, fraction: float, shots: int, residual: float) -> bool:
-        self.progress = (fraction, shots, residual)
+        self.progress.update(fraction, shots, residual)
+        if self._progress_listener is not None:
+            self._progress_listener(self.progress)
         return self._cancel.is_set()
 
     def solve(self) -> None:
@@ -154,7 +158,7 @@ class BakeJob:
         started = time.perf_counter()
         try:
             self._native.solve(mode=s.mode, tolerance=s.tolerance, max_shots=s.max_shots, samples=s.samples,
-                               patch_faces=s.patch_faces, threads=s.threads, ambient=s.ambient, progress=self._on_progress)
+                               threads=s.threads, ambient=s.ambient, progress=self._on_progress)
         finally:
             self.report.solve_seconds = time.perf_counter() - started
         stats = self._native.stats()
@@ -181,10 +185,11 @@ class BakeJob:
             self._native = None
 
 
-def run_bake(context=None, **overrides) -> BakeReport:
-    """Bakes synchronously with the scene's settings and overrides (see BakeSettings)."""
+def run_bake(context=None, on_progress=None, **overrides) -> BakeReport:
+    """Bakes synchronously with the scene's settings and overrides (see BakeSettings); on_progress
+    as for BakeJob, here on the calling thread."""
     context = context or bpy.context
-    job = BakeJob(context, settings_from_scene(context.scene, **overrides))
+    job = BakeJob(context, settings_from_scene(context.scene, **overrides), on_progress)
     try:
         job.export()
         if not job.settings.export_only:
