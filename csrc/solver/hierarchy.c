@@ -133,11 +133,13 @@ static void node_rays(const patch_node *nodes, const shooter_frame *sf, uint32_t
     own->cut_weight[k] = total;
 }
 
-/* How many of its rays a cut node sends: in proportion to what it can deliver (twice its share of
- * the receiver's `samples`), at least MIN_NODE_RAYS so a shadow's edge across it shows, at most
- * `samples`. */
-static uint32_t node_ray_count(double node_reach, double reach, uint32_t samples)
+/* How many of its rays a cut node sends: a face all of its own (as when it shoots alone); a group
+ * of faces in proportion to what it can deliver (twice its share of the receiver's `samples`), at
+ * least MIN_NODE_RAYS so a shadow's edge across it shows, at most `samples`. */
+static uint32_t node_ray_count(bool leaf, double node_reach, double reach, uint32_t samples)
 {
+    if (leaf)
+        return samples;
     double share = reach > 0 ? 2.0 * samples * node_reach / reach : samples;
     uint32_t least = samples < MIN_NODE_RAYS ? samples : MIN_NODE_RAYS;
     return share >= samples ? samples : share <= least ? least : (uint32_t)ceil(share);
@@ -227,7 +229,7 @@ void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state 
         reach += node_reach(sh, own, rr, k);
     for (uint32_t k = 0; k < count; k++)
         node_rays(nodes, sf, samples, rr->point, rr->normal, k,
-                  node_ray_count(node_reach(sh, own, rr, k), reach, samples), own);
+                  node_ray_count(nodes[own->cut[k]].left == 0, node_reach(sh, own, rr, k), reach, samples), own);
     trace_rays(t, own, rr, sf->targets, own->ray_sample, 0, count * samples, samples);
     /* Split where a shadow's edge crosses a node that can deliver more than one ray's share of the
      * patch (less is below what the patch's own rays resolve), in cut order: deterministic. */
@@ -237,9 +239,9 @@ void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state 
             uint32_t right = count;
             split_cut_node(t, ps, sh, sf, geo, rr->point, rr->normal, k, &count, own);
             node_rays(nodes, sf, samples, rr->point, rr->normal, k,
-                      node_ray_count(node_reach(sh, own, rr, k), reach, samples), own);
+                      node_ray_count(nodes[own->cut[k]].left == 0, node_reach(sh, own, rr, k), reach, samples), own);
             node_rays(nodes, sf, samples, rr->point, rr->normal, right,
-                      node_ray_count(node_reach(sh, own, rr, right), reach, samples), own);
+                      node_ray_count(nodes[own->cut[right]].left == 0, node_reach(sh, own, rr, right), reach, samples), own);
             trace_rays(t, own, rr, sf->targets, own->ray_sample, k * samples, samples, samples);
             trace_rays(t, own, rr, sf->targets, own->ray_sample, right * samples, samples, samples);
         }
