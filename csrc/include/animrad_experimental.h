@@ -27,7 +27,7 @@ typedef struct animrad_experimental_options {
     uint64_t shooter_sequence_length;
 } animrad_experimental_options;
 
-#define ANIMRAD_DEFAULT_OPENING 0.5
+#define ANIMRAD_DEFAULT_OPENING 0.15
 
 /* Zeroes *experimental (all off) and sets its struct_size. */
 ANIMRAD_API void animrad_experimental_options_init(animrad_experimental_options *experimental);
