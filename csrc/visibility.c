@@ -2,14 +2,14 @@
  * Visibility masks of simultaneous progressive refinement (Müller, Stamminger & Purgathofer's
  * figure 4; docs/ALGORITHM.md §8): a ray between two static points is traced once for all frames with
  * one bit per frame. A hit on static geometry clears every bit, a hit on a dynamic object only the
- * bits of the frames it is in, and tracing stops when no bit is left.
+ * bits of the frames it is in.
  *
- * Two Embree scenes do this. The static scene holds every static mesh once; a packet of occlusion
- * queries against it removes the rays blocked in every frame. Only the survivors go to the dynamic
- * scene, which holds each frame's copy of each dynamic mesh as its own geometry. Its occlusion
- * filter clears the hit frame's bit and rejects the hit until the ray's last frame is gone, so one
- * traversal finds every frame's blocker. Embree's 32-bit ray masks (frame mod 32) let traversal
- * skip most copies of frames the ray no longer needs.
+ * The static scene holds every static mesh once; a packet of occlusion queries against it removes
+ * the rays blocked in every frame. Each frame that has dynamic geometry has its own small scene of
+ * that frame's copies of the dynamic meshes, so a survivor is an ordinary occlusion query (first
+ * hit ends it) in each of its frames' scenes: no ray meets another frame's copy, and no filter
+ * runs. Boxes around each frame's geometry, and around all of them, keep rays that pass far from
+ * the moving objects out of Embree altogether.
  */
 #include "visibility.h"
 
@@ -23,20 +23,29 @@
 #include "embree_compat.h"
 #include "util.h"
 
+/* A box around geometry, padded (BOX_PADDING) so that a segment the slab test finds outside it
+ * cannot hit any of its triangles, whatever the rounding in either test. */
+typedef struct box {
+    float lo[3], hi[3];
+} box;
+
+/* A frame's dynamic geometry: its own scene and box (scene NULL: nothing dynamic in the frame). */
+typedef struct frame_scene {
+    RTCScene scene;
+    box bounds;
+} frame_scene;
+
 struct visibility {
     RTCDevice device;
-    RTCScene static_scene, dynamic_scene;
-    bool has_static, has_dynamic;
+    RTCScene static_scene;
+    bool has_static;
+    uint32_t frame_count;
+    frame_scene *frames; /* frame_count, NULL without dynamic meshes */
+    box dynamic_bounds;  /* around every frame's box */
     double lo[3], hi[3]; /* the scene's bounding box over every frame (zero when it has no vertex) */
     double origin[3];    /* its centre: Embree's coordinates start there */
     char error[512]; /* written by the device's error callback */
 };
-
-/* The query context handed to the filter: Embree passes it through untouched. */
-typedef struct mask_context {
-    embree_query embree; /* first, so the filter can cast back */
-    visibility_query *query;
-} mask_context;
 
 static void on_embree_error(void *user, enum RTCError code, const char *message)
 {
@@ -45,42 +54,32 @@ static void on_embree_error(void *user, enum RTCError code, const char *message)
         snprintf(v->error, sizeof v->error, "Embree error %d: %s", (int)code, message ? message : "");
 }
 
-/* The id of ray i of an N-wide ray packet. Embree's RTCRayN accessors are C++ only; the SOA
- * layout of rtcore_ray.h puts id after org, tnear, dir, time, tfar and mask (ten N-wide fields). */
-static inline unsigned ray_packet_id(const struct RTCRayN *ray, unsigned n, unsigned i)
+static uint32_t valid_triangle_count(const mesh *m)
 {
-    return ((const unsigned *)ray)[10 * n + i];
+    uint32_t count = 0;
+    for (uint32_t t = 0; t < m->desc.triangle_count; t++)
+        count += m->triangle_valid[t];
+    return count;
 }
 
-static void frame_mask_filter(const struct RTCFilterFunctionNArguments *args)
+static void box_add(box *b, const float p[3])
 {
-    const mask_context *context = (const mask_context *)args->context;
-    visibility_query *q = context->query;
-    uint32_t frame = (uint32_t)(uintptr_t)args->geometryUserPtr;
-    uint64_t bit = (uint64_t)1 << (frame & 63);
-    for (unsigned i = 0; i < args->N; i++) {
-        if (args->valid[i] != -1)
-            continue;
-        q->filter_calls++;
-        unsigned id = ray_packet_id(args->ray, args->N, i);
-        uint64_t *word = q->masks + (size_t)id * q->mask_words + (frame >> 6);
-        if ((*word & bit) && --q->remaining[id] == 0) {
-            *word &= ~bit;
-            continue; /* the ray's last frame is blocked: accept the hit and stop */
-        }
-        *word &= ~bit;
-        args->valid[i] = 0; /* other frames still need this ray: keep traversing */
+    for (int a = 0; a < 3; a++) {
+        b->lo[a] = fminf(b->lo[a], p[a]);
+        b->hi[a] = fmaxf(b->hi[a], p[a]);
     }
 }
 
-/* Adds one triangle geometry of mesh m with frame `frame`'s positions to scene. */
-static bool attach_mesh(visibility *v, RTCScene scene, const mesh *m, uint32_t frame, bool dynamic)
+/* Frame boxes grow by this fraction of the scene's largest extent (see box). */
+#define BOX_PADDING 1e-3
+
+static const box empty_box = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+
+/* Adds one triangle geometry of mesh m (with valid triangles) with frame `frame`'s positions to
+ * scene, and its vertices to bounds unless NULL. */
+static bool attach_mesh(visibility *v, RTCScene scene, const mesh *m, uint32_t frame, box *bounds)
 {
-    uint32_t valid_triangles = 0;
-    for (uint32_t t = 0; t < m->desc.triangle_count; t++)
-        valid_triangles += m->triangle_valid[t];
-    if (valid_triangles == 0)
-        return true;
+    uint32_t valid_triangles = valid_triangle_count(m);
     RTCGeometry geometry = rtcNewGeometry(v->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     if (!geometry)
         return false;
@@ -95,6 +94,8 @@ static bool attach_mesh(visibility *v, RTCScene scene, const mesh *m, uint32_t f
     const float *positions = mesh_positions(m, frame);
     for (size_t k = 0; k < (size_t)m->desc.vertex_count * 3; k++)
         vertices[k] = (float)(positions[k] - v->origin[k % 3]);
+    for (size_t k = 0; bounds && k < m->desc.vertex_count; k++)
+        box_add(bounds, vertices + 3 * k);
     size_t next = 0;
     for (uint32_t t = 0; t < m->desc.triangle_count; t++) {
         if (m->triangle_valid[t]) {
@@ -102,13 +103,7 @@ static bool attach_mesh(visibility *v, RTCScene scene, const mesh *m, uint32_t f
             next++;
         }
     }
-    if (dynamic) {
-        rtcSetGeometryUserData(geometry, (void *)(uintptr_t)frame);
-        rtcSetGeometryMask(geometry, 1u << (frame & 31));
-        rtcSetGeometryOccludedFilterFunction(geometry, frame_mask_filter);
-    } else {
-        rtcSetGeometryMask(geometry, ~0u); /* every ray: Embree 4's default mask is 1, not all bits */
-    }
+    rtcSetGeometryMask(geometry, ~0u); /* every ray: Embree 4's default mask is 1, not all bits */
     rtcCommitGeometry(geometry);
     rtcAttachGeometry(scene, geometry);
     rtcReleaseGeometry(geometry); /* the scene holds the reference now */
@@ -165,25 +160,47 @@ animrad_result visibility_build(const mesh *meshes, uint32_t mesh_count, uint32_
         v->origin[a] = 0.5 * (v->lo[a] + v->hi[a]);
     }
     v->static_scene = new_scene(v->device);
-    v->dynamic_scene = new_scene(v->device);
-    bool ok = v->static_scene && v->dynamic_scene;
+    bool ok = v->static_scene != NULL;
     for (uint32_t i = 0; ok && i < mesh_count; i++) {
         const mesh *m = &meshes[i];
         if (m->info.is_static) {
-            ok = attach_mesh(v, v->static_scene, m, 0, false);
+            if (valid_triangle_count(m) > 0)
+                ok = attach_mesh(v, v->static_scene, m, 0, NULL);
             v->has_static = true;
+        } else if (!v->frames) {
+            v->frame_count = frame_count;
+            v->frames = calloc(frame_count, sizeof *v->frames);
+            ok = v->frames != NULL;
+        }
+    }
+    /* The padding is a fraction of the scene's size: far more than float rounding of any ray or
+     * vertex in it, far less than the space between most rays and a moving object. */
+    double extent = fmax(v->hi[0] - v->lo[0], fmax(v->hi[1] - v->lo[1], v->hi[2] - v->lo[2]));
+    float padding = (float)(BOX_PADDING * extent) + FLT_MIN;
+    v->dynamic_bounds = empty_box;
+    for (uint32_t f = 0; ok && v->frames && f < frame_count; f++) {
+        frame_scene *fs = &v->frames[f];
+        fs->bounds = empty_box;
+        for (uint32_t i = 0; ok && i < mesh_count; i++) {
+            const mesh *m = &meshes[i];
+            if (m->info.is_static || !mesh_present(m, f) || valid_triangle_count(m) == 0)
+                continue;
+            if (!fs->scene)
+                fs->scene = new_scene(v->device);
+            ok = fs->scene && attach_mesh(v, fs->scene, m, f, &fs->bounds);
+        }
+        if (!ok || !fs->scene)
             continue;
+        for (int a = 0; a < 3; a++) {
+            fs->bounds.lo[a] -= padding;
+            fs->bounds.hi[a] += padding;
         }
-        for (uint32_t f = 0; ok && f < frame_count; f++) {
-            if (mesh_present(m, f))
-                ok = attach_mesh(v, v->dynamic_scene, m, f, true);
-        }
-        v->has_dynamic = true;
+        box_add(&v->dynamic_bounds, fs->bounds.lo);
+        box_add(&v->dynamic_bounds, fs->bounds.hi);
+        rtcCommitScene(fs->scene);
     }
-    if (ok) {
+    if (ok)
         rtcCommitScene(v->static_scene);
-        rtcCommitScene(v->dynamic_scene);
-    }
     if (!ok || v->error[0] != '\0') {
         animrad_format(error, error_size, "building the ray tracing scenes failed: %s",
                           v->error[0] ? v->error : "out of memory");
@@ -222,8 +239,11 @@ void visibility_destroy(visibility *v)
         return;
     if (v->static_scene)
         rtcReleaseScene(v->static_scene);
-    if (v->dynamic_scene)
-        rtcReleaseScene(v->dynamic_scene);
+    for (uint32_t f = 0; v->frames && f < v->frame_count; f++) {
+        if (v->frames[f].scene)
+            rtcReleaseScene(v->frames[f].scene);
+    }
+    free(v->frames);
     if (v->device)
         rtcReleaseDevice(v->device);
     free(v);
@@ -234,37 +254,37 @@ animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count)
     memset(q, 0, sizeof *q);
     q->mask_words = (frame_count + 63) / 64;
     q->masks = calloc((size_t)VISIBILITY_PACKET * q->mask_words, sizeof *q->masks);
-    q->remaining = calloc(VISIBILITY_PACKET, sizeof *q->remaining);
-    if (!q->masks || !q->remaining) {
-        visibility_query_free(q);
-        return ANIMRAD_ERROR_OUT_OF_MEMORY;
-    }
-    return ANIMRAD_OK;
+    return q->masks ? ANIMRAD_OK : ANIMRAD_ERROR_OUT_OF_MEMORY;
 }
 
 void visibility_query_free(visibility_query *q)
 {
     free(q->masks);
-    free(q->remaining);
     q->masks = NULL;
-    q->remaining = NULL;
 }
 
-static uint32_t popcount_mask(const uint64_t *mask, uint32_t words)
+/* Sets out[i] (-1 or 0, Embree's valid flags) to whether lane i of lanes has a segment
+ * origin + t dir, t in [0, 1], that meets b (slab test with the directions' reciprocals). */
+static bool segments_meet_box(const box *b, const float origin[3], const float (*inverse)[VISIBILITY_PACKET],
+                              const int *lanes, int *out)
 {
-    uint32_t count = 0;
-    for (uint32_t w = 0; w < words; w++)
-        count += (uint32_t)__builtin_popcountll(mask[w]);
-    return count;
-}
-
-/* Embree's 32-bit ray mask covering the frames of a frame mask (frame mod 32). */
-static unsigned embree_ray_mask(const uint64_t *mask, uint32_t words)
-{
-    uint64_t folded = 0;
-    for (uint32_t w = 0; w < words; w++)
-        folded |= mask[w];
-    return (unsigned)(folded | (folded >> 32));
+    float lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        lo[a] = b->lo[a] - origin[a];
+        hi[a] = b->hi[a] - origin[a];
+    }
+    int any = 0;
+    for (int i = 0; i < VISIBILITY_PACKET; i++) {
+        float t0 = 0.0f, t1 = 1.0f;
+        for (int a = 0; a < 3; a++) {
+            float near = lo[a] * inverse[a][i], far = hi[a] * inverse[a][i];
+            t0 = fmaxf(t0, fminf(near, far));
+            t1 = fminf(t1, fmaxf(near, far));
+        }
+        out[i] = t0 <= t1 ? lanes[i] : 0;
+        any |= out[i];
+    }
+    return any != 0;
 }
 
 void visibility_trace(const visibility *v, visibility_query *q, const float origin[3], const float (*targets)[3],
@@ -273,8 +293,6 @@ void visibility_trace(const visibility *v, visibility_query *q, const float orig
     struct RTCRay16 rays __attribute__((aligned(64)));
     int valid[VISIBILITY_PACKET] __attribute__((aligned(64)));
     uint32_t words = q->mask_words;
-    uint32_t frame_count = popcount_mask(frames, words);
-    unsigned ray_mask = embree_ray_mask(frames, words);
     for (uint32_t i = 0; i < VISIBILITY_PACKET; i++) {
         valid[i] = i < count ? -1 : 0;
         uint32_t k = i < count ? i : 0;
@@ -287,17 +305,16 @@ void visibility_trace(const visibility *v, visibility_query *q, const float orig
         rays.tnear[i] = 0.0f;
         rays.tfar[i] = 1.0f;
         rays.time[i] = 0.0f;
-        rays.mask[i] = ray_mask;
+        rays.mask[i] = ~0u;
         rays.id[i] = i;
         rays.flags[i] = 0;
     }
     q->rays += count;
 
-    mask_context context;
-    embree_query_init_coherent(&context.embree); /* one origin, one target patch */
-    context.query = q;
+    embree_query query;
+    embree_query_init_coherent(&query); /* one origin, one target patch */
     if (v->has_static)
-        embree_occluded16(valid, v->static_scene, &context.embree, &rays);
+        embree_occluded16(valid, v->static_scene, &query, &rays);
 
     uint32_t unblocked = 0;
     for (uint32_t i = 0; i < count; i++) {
@@ -308,11 +325,41 @@ void visibility_trace(const visibility *v, visibility_query *q, const float orig
             continue;
         }
         memcpy(mask, frames, words * sizeof *mask);
-        q->remaining[i] = frame_count;
         unblocked++;
     }
-    if (v->has_dynamic && unblocked > 0) {
-        q->dynamic_rays += unblocked;
-        embree_occluded16(valid, v->dynamic_scene, &context.embree, &rays);
+    if (!v->frames || unblocked == 0)
+        return;
+    q->dynamic_rays += unblocked;
+
+    /* A zero direction component gets a huge finite reciprocal: no 0 * inf in the slab test. */
+    float inverse[3][VISIBILITY_PACKET];
+    for (int i = 0; i < VISIBILITY_PACKET; i++) {
+        const float d[3] = {rays.dir_x[i], rays.dir_y[i], rays.dir_z[i]};
+        for (int a = 0; a < 3; a++)
+            inverse[a][i] = 1.0f / (fabsf(d[a]) > FLT_MIN ? d[a] : copysignf(FLT_MIN, d[a]));
+    }
+    int near_dynamic[VISIBILITY_PACKET];
+    if (!segments_meet_box(&v->dynamic_bounds, origin, (const float(*)[VISIBILITY_PACKET])inverse, valid,
+                           near_dynamic))
+        return;
+    for (uint32_t w = 0; w < words; w++) {
+        for (uint64_t bits = frames[w]; bits; bits &= bits - 1) {
+            uint32_t frame = 64 * w + (uint32_t)__builtin_ctzll(bits);
+            const frame_scene *fs = &v->frames[frame];
+            int lanes[VISIBILITY_PACKET] __attribute__((aligned(64)));
+            if (!fs->scene || !segments_meet_box(&fs->bounds, origin, (const float(*)[VISIBILITY_PACKET])inverse,
+                                                 near_dynamic, lanes))
+                continue;
+            embree_occluded16(lanes, fs->scene, &query, &rays);
+            uint64_t bit = (uint64_t)1 << (frame & 63);
+            for (uint32_t i = 0; i < count; i++) {
+                q->frame_queries += lanes[i] != 0;
+                if (lanes[i] && rays.tfar[i] < 0) {
+                    q->masks[(size_t)i * words + w] &= ~bit;
+                    q->filter_calls++;
+                    rays.tfar[i] = 1.0f; /* open again for the ray's next frame */
+                }
+            }
+        }
     }
 }

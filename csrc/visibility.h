@@ -13,16 +13,17 @@ typedef struct visibility visibility;
 
 /* Per-thread state of visibility queries: frame masks of the rays in flight and counters. */
 typedef struct visibility_query {
-    uint32_t mask_words;   /* 64-bit words per frame mask */
-    uint64_t *masks;       /* VISIBILITY_PACKET masks */
-    uint32_t *remaining;   /* frames still unblocked, per ray (the filter stops at 0) */
-    uint64_t rays, dynamic_rays, filter_calls;
+    uint32_t mask_words; /* 64-bit words per frame mask */
+    uint64_t *masks;     /* VISIBILITY_PACKET masks */
+    uint64_t rays;
+    uint64_t dynamic_rays;  /* rays that got past the static scene into a scene with dynamic geometry */
+    uint64_t frame_queries; /* rays times frames queried in a frame's dynamic scene */
+    uint64_t filter_calls;  /* of those, the hits: one per ray and frame that dynamic geometry blocks */
 } visibility_query;
 
-/* Builds the Embree device, the static scene (every static mesh, traced with plain occlusion
- * queries) and the dynamic scene (every frame's copy of every other mesh, one geometry per mesh
- * and frame with the frame in its user data and an occlusion filter that clears that frame's bit
- * of the ray's mask), from mesh_count meshes over frame_count frames. threads limits Embree's build
+/* Builds the Embree device, the static scene (every static mesh) and one scene per frame with that
+ * frame's copy of every other mesh present in it, all traced with plain occlusion queries, from
+ * mesh_count meshes over frame_count frames. threads limits Embree's build
  * threads (0: all). On failure writes a message to error (error_size bytes) and returns a code;
  * *out is then NULL. */
 animrad_result visibility_build(const mesh *meshes, uint32_t mesh_count, uint32_t frame_count, uint32_t threads,
