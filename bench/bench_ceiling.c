@@ -219,11 +219,18 @@ static double replay_plain(RTCScene plain, const replay_set *set, uint32_t threa
     return omp_get_wtime() - start;
 }
 
+/* The replay's counters: rays past the static scene, and the rays times frames queried in the
+ * frames' dynamic scenes (visibility_query). */
+typedef struct replay_counts {
+    uint64_t dynamic_rays, frame_queries;
+} replay_counts;
+
 static double replay_library(const visibility *v, const replay_set *set, uint32_t frames, uint32_t threads,
-                             int *ok)
+                             int *ok, replay_counts *counts)
 {
     double seconds = 0;
     *ok = 1;
+    *counts = (replay_counts){0};
 #pragma omp parallel num_threads(threads)
     {
         visibility_query q;
@@ -244,6 +251,10 @@ static double replay_library(const visibility *v, const replay_set *set, uint32_
         }
 #pragma omp single
         seconds = omp_get_wtime() - seconds;
+#pragma omp atomic
+        counts->dynamic_rays += q.dynamic_rays;
+#pragma omp atomic
+        counts->frame_queries += q.frame_queries;
         visibility_query_free(&q);
     }
     return seconds;
@@ -385,8 +396,9 @@ int main(int argc, char **argv)
     }
     uint64_t blocked = 0;
     int ok = 1;
+    replay_counts counts;
     for (uint32_t r = 0; ok && r < repeats; r++) {
-        library_seconds[r] = replay_library(v, &set, stats.frames, options.threads, &ok);
+        library_seconds[r] = replay_library(v, &set, stats.frames, options.threads, &ok, &counts);
         plain_seconds[r] = replay_plain(plain, &set, options.threads, &blocked);
     }
     if (!ok) {
@@ -405,12 +417,14 @@ int main(int argc, char **argv)
     printf("{\"scene\": \"%s\", \"triangles\": %u, \"frames\": %u, \"faces\": %u, \"receivers\": %u, "
            "\"threads\": %u, \"shots\": %llu, \"repeats\": %u, \"solver_rays\": %llu, \"solver_seconds_shots\": %.6f, "
            "\"solver_seconds_queries\": %.6f, \"solver_rate_shots\": %.0f, \"solver_rate_queries\": %.0f, "
-           "\"replay_rays\": %llu, \"replay_packets\": %zu, \"replay_blocked\": %llu, \"library_seconds\": %.6f, "
+           "\"replay_rays\": %llu, \"replay_packets\": %zu, \"replay_blocked\": %llu, \"replay_dynamic_rays\": %llu, "
+           "\"replay_frame_queries\": %llu, \"library_seconds\": %.6f, "
            "\"library_rate\": %.0f, \"ceiling_seconds\": %.6f, \"ceiling_rate\": %.0f}\n",
            path, triangles, stats.frames, stats.faces, stats.receivers, stats.threads,
            (unsigned long long)stats.shots, repeats, (unsigned long long)stats.rays, shots_s, queries_s,
            solver_rays / shots_s, solver_rays / queries_s, (unsigned long long)set.rays, set.count,
-           (unsigned long long)blocked, library_s, replay_rays / library_s, plain_s, replay_rays / plain_s);
+           (unsigned long long)blocked, (unsigned long long)counts.dynamic_rays,
+           (unsigned long long)counts.frame_queries, library_s, replay_rays / library_s, plain_s, replay_rays / plain_s);
     free(set.packets);
     free(set.masks);
     rtcReleaseScene(plain);

@@ -264,24 +264,28 @@ void visibility_query_free(visibility_query *q)
 }
 
 /* Sets out[i] (-1 or 0, Embree's valid flags) to whether lane i of lanes has a segment
- * origin + t dir, t in [0, 1], that meets b (slab test with the directions' reciprocals). */
+ * origin + t dir, t in [0, 1], that meets b (slab test with the directions' reciprocals). Written
+ * lane-wise with comparisons rather than fminf, so that it compiles to SIMD minimum and maximum. */
 static bool segments_meet_box(const box *b, const float origin[3], const float (*inverse)[VISIBILITY_PACKET],
                               const int *lanes, int *out)
 {
-    float lo[3], hi[3];
+    float t0[VISIBILITY_PACKET], t1[VISIBILITY_PACKET];
+    for (int i = 0; i < VISIBILITY_PACKET; i++) {
+        t0[i] = 0.0f;
+        t1[i] = 1.0f;
+    }
     for (int a = 0; a < 3; a++) {
-        lo[a] = b->lo[a] - origin[a];
-        hi[a] = b->hi[a] - origin[a];
+        float lo = b->lo[a] - origin[a], hi = b->hi[a] - origin[a];
+        for (int i = 0; i < VISIBILITY_PACKET; i++) {
+            float near = lo * inverse[a][i], far = hi * inverse[a][i];
+            float enter = near < far ? near : far, leave = near < far ? far : near;
+            t0[i] = t0[i] > enter ? t0[i] : enter;
+            t1[i] = t1[i] < leave ? t1[i] : leave;
+        }
     }
     int any = 0;
     for (int i = 0; i < VISIBILITY_PACKET; i++) {
-        float t0 = 0.0f, t1 = 1.0f;
-        for (int a = 0; a < 3; a++) {
-            float near = lo[a] * inverse[a][i], far = hi[a] * inverse[a][i];
-            t0 = fmaxf(t0, fminf(near, far));
-            t1 = fminf(t1, fmaxf(near, far));
-        }
-        out[i] = t0 <= t1 ? lanes[i] : 0;
+        out[i] = t0[i] <= t1[i] ? lanes[i] : 0;
         any |= out[i];
     }
     return any != 0;
