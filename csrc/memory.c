@@ -24,6 +24,10 @@
 /* Embree's triangle primitives, BVH nodes and build scratch per triangle, with robust, high-quality
  * builds (measured order of magnitude; its vertex and index buffers are counted separately). */
 #define EMBREE_BYTES_PER_TRIANGLE 128u
+/* Each frame with dynamic geometry has its own Embree scene (csrc/visibility.c), at a cost of its
+ * own whatever its size (measured with Embree 3: 9 KB a frame for a 48-triangle box moving over
+ * 2000 frames; doubled for other Embree builds). */
+#define EMBREE_BYTES_PER_FRAME_SCENE (18u << 10)
 /* Embree's device and task scheduler and the pages of the worker threads' stacks that any solve
  * touches, whatever its size (measured with Embree 3: 2.6 MB above the process for a 258-receiver
  * room on 2 threads; doubled for other Embree builds), and their share per thread. */
@@ -85,6 +89,7 @@ static estimate_options resolve_options(const animrad_options *options)
 typedef struct scene_totals {
     uint64_t faces, triangles, corners, vertices;
     uint64_t largest_loop_vertices; /* boundary vertices of the largest shooting patch */
+    bool dynamic;                   /* some mesh moves or comes and goes: one Embree scene a frame */
 } scene_totals;
 
 /* The scene's own copies of a mesh (csrc/scene.c). */
@@ -144,10 +149,12 @@ static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_
 }
 
 /* Ray tracing: vertices, indices and the BVH, once for a static mesh, once per frame for any other
- * (csrc/visibility.c). */
-static void add_ray_tracing(byte_count *c, const animrad_mesh_counts *m, uint64_t frames)
+ * (csrc/visibility.c; the frames' own scenes are in add_shared_bytes). */
+static void add_ray_tracing(byte_count *c, scene_totals *totals, const animrad_mesh_counts *m, uint64_t frames)
 {
-    uint64_t copies = m->positions_per_frame || m->has_presence ? frames : 1;
+    bool dynamic = m->positions_per_frame || m->has_presence;
+    totals->dynamic = totals->dynamic || dynamic;
+    uint64_t copies = dynamic ? frames : 1;
     add_bytes(c, copies, m->vertex_count, 3 * sizeof(float));
     add_bytes(c, copies, m->triangle_count, 3 * sizeof(unsigned) + EMBREE_BYTES_PER_TRIANGLE);
 }
@@ -159,7 +166,7 @@ static void add_mesh_bytes(byte_count *c, scene_totals *totals, const animrad_me
     add_scene_copies(c, m, frames);
     add_topology(c, m, frames);
     add_solve_state(c, m, frames, o);
-    add_ray_tracing(c, m, frames);
+    add_ray_tracing(c, totals, m, frames);
     uint64_t T = m->triangle_count;
     totals->faces += m->face_count;
     totals->triangles += T;
@@ -197,6 +204,7 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
     add_bytes(c, o->threads, totals->largest_loop_vertices, 9 * ELEMENT(thread_state, polygon_scratch));
     add_bytes(c, o->threads, o->samples, ELEMENT(thread_state, weights) + 3 * ELEMENT(thread_state, targets));
     add_bytes(c, lights, frames, 48); /* the scene's copies of per-frame light values: 4 vectors of 3 floats */
+    add_bytes(c, totals->dynamic ? frames : 0, EMBREE_BYTES_PER_FRAME_SCENE, 1);
     add_bytes(c, SOLVE_FIXED_BYTES, 1, 1);
     add_bytes(c, o->threads, SOLVE_BYTES_PER_THREAD, 1);
 }
@@ -217,7 +225,7 @@ animrad_result animrad_estimate_memory(uint32_t frame_count, const animrad_mesh_
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     estimate_options o = resolve_options(options);
     byte_count c = {0, false};
-    scene_totals totals = {0, 0, 0, 0, 0};
+    scene_totals totals = {0, 0, 0, 0, 0, false};
     for (uint32_t i = 0; i < mesh_count; i++)
         add_mesh_bytes(&c, &totals, &meshes[i], frame_count, &o);
     add_shared_bytes(&c, &totals, frame_count, light_count, &o);
@@ -255,7 +263,7 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
     estimate_options o = resolve_options(options);
     byte_count c = {0, false};
-    scene_totals totals = {0, 0, 0, 0, 0};
+    scene_totals totals = {0, 0, 0, 0, 0, false};
     if (largest_mesh) {
         *largest_mesh = 0;
         *largest_bytes = 0;
