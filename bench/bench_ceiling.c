@@ -9,9 +9,10 @@
  * 2. Solves R more times without recording: the solver's own ray rate (rays over the shot loop,
  *    and rays over the time spent in ray queries).
  * 3. Replays the recorded packets R times through the library's visibility_trace (static scene,
- *    then dynamic scene with frame-mask filter) and through plain rtcOccluded16 on one Embree scene
- *    holding every mesh as in frame 0 (no filter, no masks): the ceiling, what a packet query of
- *    the same rays costs when there is only one frame.
+ *    then the frame scenes of the rays' frames; with the rays past the static scene and their
+ *    frame-scene queries) and through plain rtcOccluded16 on one Embree scene holding every mesh as
+ *    in frame 0 (no masks): the ceiling, what a packet query of the same rays costs when there is
+ *    only one frame.
  * Everything runs in one process with T threads and prints one JSON line (medians of R).
  * --memory-only: builds the library's Embree scenes and prints how much resident memory they took,
  * and animrad_scene_estimate_memory's estimate for a solve with the given options.
@@ -220,7 +221,7 @@ static double replay_plain(RTCScene plain, const replay_set *set, uint32_t threa
 }
 
 /* The replay's counters: rays past the static scene, and the rays times frames queried in the
- * frames' dynamic scenes (visibility_query). */
+ * frames' scenes (visibility_query). */
 typedef struct replay_counts {
     uint64_t dynamic_rays, frame_queries;
 } replay_counts;

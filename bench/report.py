@@ -226,7 +226,7 @@ def extra_frames_section(r, name):
         row["ray_share"] = (row["rays"] - base["rays"]) / (extra * base["rays"]) if extra else None
         table.append([row["frames"], "%.2f" % row["seconds_shots"], "%.2f" % row["seconds_build"], row["rays"],
                       row["dynamic_rays"], row["filter_calls"], pct(row["time_share"]), pct(row["ray_share"], 2)])
-    r.table(["frames", "shot loop s", "setup s", "rays", "dynamic rays", "filter calls", "extra frame, time",
+    r.table(["frames", "shot loop s", "setup s", "rays", "dynamic rays", "frame hits", "extra frame, time",
              "extra frame, rays"], table)
     fig, axis = plt.subplots(figsize=(6, 3.6))
     frames = [row["frames"] for row in rows]
@@ -256,9 +256,9 @@ def ceiling_section(r):
     r.add("### Ray throughput against the Embree packet ceiling", "",
           "bench_ceiling: one solve records every packet the solver traces (a receiver and up to 16 samples of "
           "one shooter), then in the same process: the solver's own rate (median of %d solves), the recorded "
-          "rays replayed through the library's visibility_trace (static scene, then the dynamic scene with the "
-          "frame-mask filter), and through plain rtcOccluded16 on one Embree scene of every mesh as in frame 0, "
-          "no filter (the ceiling). %d threads." % (data[0]["repeats"], data[0]["threads"]), "")
+          "rays replayed through the library's visibility_trace (static scene, then the frame scenes of the "
+          "rays' frames), and through plain rtcOccluded16 on one Embree scene of every mesh as in frame 0, "
+          "no frame masks (the ceiling). %d threads." % (data[0]["repeats"], data[0]["threads"]), "")
     rows = []
     for d in data:
         rows.append([d["label"], d["faces"], d["frames"], d["shots"], d["replay_rays"],

@@ -2,12 +2,10 @@
  * The few Embree calls visibility.c makes, for Embree 3 (Debian 12) and Embree 4 (Debian 13) alike.
  * CMake (cmake/animrad_embree.cmake) defines ANIMRAD_EMBREE_MAJOR for the Embree it links, so the
  * header always matches the library. What differs between the two APIs here:
- * - Embree 3 hands an RTCIntersectContext to the query and to the filter; Embree 4 takes the query
- *   options in RTCOccludedArguments and hands the filter its RTCRayQueryContext. Either context can
- *   be extended with user data by embedding it first, which is what embree_query allows.
+ * - Embree 3 hands an RTCIntersectContext to the query; Embree 4 takes the query options in
+ *   RTCOccludedArguments, which point to its RTCRayQueryContext.
  * - The coherent-rays hint moved from the context flags to the arguments' flags.
- * Geometry filters set with rtcSetGeometryOccludedFilterFunction run in both on the CPU, and
- * filter functions and ray packets are in the default feature mask of Embree 4's arguments.
+ * Ray packets are in the default feature mask of Embree 4's arguments.
  */
 #ifndef ANIMRAD_EMBREE_COMPAT_H
 #define ANIMRAD_EMBREE_COMPAT_H
@@ -20,8 +18,7 @@
 #error "ANIMRAD_EMBREE_MAJOR must be 3 or 4 (set by cmake/animrad_embree.cmake)"
 #endif
 
-/* What an occlusion query passes through Embree to the filter; `context` is what the filter's
- * args->context points to, so a struct embedding embree_query first can be cast back from it. */
+/* What an occlusion query passes to Embree. */
 typedef struct embree_query {
 #if ANIMRAD_EMBREE_MAJOR == 4
     struct RTCRayQueryContext context;

@@ -140,11 +140,6 @@ animrad_result visibility_build(const mesh *meshes, uint32_t mesh_count, uint32_
         return ANIMRAD_ERROR_EMBREE;
     }
     rtcSetDeviceErrorFunction(v->device, on_embree_error, v);
-    if (!rtcGetDeviceProperty(v->device, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED)) {
-        animrad_format(error, error_size, "this Embree build has no filter functions, which visibility masks need");
-        visibility_destroy(v);
-        return ANIMRAD_ERROR_EMBREE;
-    }
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (uint32_t i = 0; i < mesh_count; i++) {
         const mesh *m = &meshes[i];

@@ -17,8 +17,10 @@ typedef struct visibility_query {
     uint64_t *masks;     /* VISIBILITY_PACKET masks */
     uint64_t rays;
     uint64_t dynamic_rays;  /* rays that got past the static scene into a scene with dynamic geometry */
-    uint64_t frame_queries; /* rays times frames queried in a frame's dynamic scene */
-    uint64_t filter_calls;  /* of those, the hits: one per ray and frame that dynamic geometry blocks */
+    uint64_t frame_queries; /* rays times frames queried in a frame's scene */
+    /* Of those, the hits: one per ray and frame that dynamic geometry blocks (the experimental
+     * stats' filter_calls, named after the mask filter that frame scenes replaced). */
+    uint64_t filter_calls;
 } visibility_query;
 
 /* Builds the Embree device, the static scene (every static mesh) and one scene per frame with that
