@@ -24,6 +24,10 @@
 /* Embree's triangle primitives, BVH nodes and build scratch per triangle, with robust, high-quality
  * builds (measured order of magnitude; its vertex and index buffers are counted separately). */
 #define EMBREE_BYTES_PER_TRIANGLE 128u
+/* Each frame with dynamic geometry has its own Embree scene (csrc/visibility.c), at a cost of its
+ * own whatever its size (measured with Embree 3: 9 KB a frame for a 48-triangle box moving over
+ * 2000 frames; doubled for other Embree builds). */
+#define EMBREE_BYTES_PER_FRAME_SCENE (18u << 10)
 /* Embree's device and task scheduler and the pages of the worker threads' stacks that any solve
  * touches, whatever its size (measured with Embree 3: 2.6 MB above the process for a 258-receiver
  * room on 2 threads; doubled for other Embree builds), and their share per thread. */
@@ -85,7 +89,7 @@ static estimate_options resolve_options(const animrad_options *options)
 typedef struct scene_totals {
     uint64_t faces, triangles, corners, vertices;
     uint64_t largest_loop_vertices; /* boundary vertices of the largest shooting patch */
-    bool any_dynamic;               /* a mesh moves or appears: shooters are prepared per frame */
+    bool dynamic; /* some mesh moves or comes and goes: an Embree scene and a shooter geometry a frame */
 } scene_totals;
 
 /* The scene's own copies of a mesh (csrc/scene.c). */
@@ -148,10 +152,12 @@ static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_
 }
 
 /* Ray tracing: vertices, indices and the BVH, once for a static mesh, once per frame for any other
- * (csrc/visibility.c). */
-static void add_ray_tracing(byte_count *c, const animrad_mesh_counts *m, uint64_t frames)
+ * (csrc/visibility.c; the frames' own scenes are in add_shared_bytes). */
+static void add_ray_tracing(byte_count *c, scene_totals *totals, const animrad_mesh_counts *m, uint64_t frames)
 {
-    uint64_t copies = m->positions_per_frame || m->has_presence ? frames : 1;
+    bool dynamic = m->positions_per_frame || m->has_presence;
+    totals->dynamic = totals->dynamic || dynamic;
+    uint64_t copies = dynamic ? frames : 1;
     add_bytes(c, copies, m->vertex_count, 3 * sizeof(float));
     add_bytes(c, copies, m->triangle_count, 3 * sizeof(unsigned) + EMBREE_BYTES_PER_TRIANGLE);
 }
@@ -163,7 +169,7 @@ static void add_mesh_bytes(byte_count *c, scene_totals *totals, const animrad_me
     add_scene_copies(c, m, frames);
     add_topology(c, m, frames);
     add_solve_state(c, m, frames, o);
-    add_ray_tracing(c, m, frames);
+    add_ray_tracing(c, totals, m, frames);
     uint64_t T = m->triangle_count;
     totals->faces += m->face_count;
     totals->triangles += T;
@@ -174,7 +180,6 @@ static void add_mesh_bytes(byte_count *c, scene_totals *totals, const animrad_me
     uint64_t loop_vertices = 3 * (patch_triangles < T ? patch_triangles : T);
     if (loop_vertices > totals->largest_loop_vertices)
         totals->largest_loop_vertices = loop_vertices;
-    totals->any_dynamic = totals->any_dynamic || m->positions_per_frame || m->has_presence;
 }
 
 /* The bytes shared by all meshes: build scratch, per-frame state, per-thread state. */
@@ -198,7 +203,7 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
     uint64_t nodes = 2 * (o->patch_faces < totals->faces ? o->patch_faces : totals->faces);
     add_bytes(c, frames, nodes, 3 * ELEMENT(shot_buffers, node_radiance) + 9 * ELEMENT(shot_buffers, node_centroid));
     /* The shooter's geometry: per frame when a mesh moves, else once. */
-    uint64_t shooter_frames = totals->any_dynamic ? frames : 1;
+    uint64_t shooter_frames = totals->dynamic ? frames : 1;
     add_bytes(c, shooter_frames, totals->largest_loop_vertices, 3 * ELEMENT(shooter_frame, loop_points));
     add_bytes(c, shooter_frames, nodes, 3 * ELEMENT(shooter_frame, node_center) +
                                             ELEMENT(shooter_frame, node_radius) + ELEMENT(shooter_frame, node_area));
@@ -215,6 +220,7 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
     add_bytes(c, o->threads, nodes, ELEMENT(thread_state, cut) + ELEMENT(thread_state, cut_factor) +
                                         ELEMENT(thread_state, cut_weight));
     add_bytes(c, lights, frames, 48); /* the scene's copies of per-frame light values: 4 vectors of 3 floats */
+    add_bytes(c, totals->dynamic ? frames : 0, EMBREE_BYTES_PER_FRAME_SCENE, 1);
     add_bytes(c, SOLVE_FIXED_BYTES, 1, 1);
     add_bytes(c, o->threads, SOLVE_BYTES_PER_THREAD, 1);
 }
