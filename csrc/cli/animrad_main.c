@@ -489,7 +489,7 @@ static void print_summary(const cli_arguments *args, const animrad_scene *scene,
     printf("solve      %s, %llu shots + %llu light shots, residual %.4g\n",
            args->options.mode == ANIMRAD_MODE_PER_FRAME ? "per-frame" : "simultaneous",
            (unsigned long long)stats->shots, (unsigned long long)stats->light_shots, stats->residual);
-    printf("rays       %llu (%llu reached dynamic geometry, %llu filter calls), %llu form factors\n",
+    printf("rays       %llu (%llu reached dynamic geometry, %llu dynamic hits), %llu form factors\n",
            (unsigned long long)stats->rays, (unsigned long long)stats->dynamic_rays,
            (unsigned long long)experimental_stats->filter_calls, (unsigned long long)stats->form_factors);
     printf("seconds    read %.3f, build %.3f (BVHs %.3f), visibility %.3f, form factors %.3f, bookkeeping %.3f, "

@@ -41,7 +41,8 @@ ANIMRAD_API animrad_result animrad_solve_experimental(animrad_scene *scene, cons
 
 typedef struct animrad_experimental_stats {
     uint32_t struct_size;  /* sizeof(animrad_experimental_stats): set by the caller */
-    uint64_t filter_calls; /* dynamic-geometry hits seen by the mask filter */
+    uint64_t filter_calls; /* dynamic-geometry hits: a ray blocked in a frame by that frame's moving geometry
+                            * (the name is from the mask filter the per-frame scenes replaced) */
 } animrad_experimental_stats;
 
 /* Copies the last solve's experimental counters; as animrad_get_stats (struct_size checked, after a
