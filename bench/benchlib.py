@@ -155,6 +155,16 @@ def scene_series_arguments(description, named=False):
     return args, scenes
 
 
+def scene_run_parser(description):
+    """The command line every one-scene step starts with: --build, --out, --name, --scene."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--build", required=True)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--name", required=True)
+    parser.add_argument("--scene", required=True)
+    return parser
+
+
 def file_digest(path, *extra):
     digest = hashlib.sha256()
     with open(path, "rb") as file:

@@ -15,7 +15,6 @@
    comparison with Cycles (cycles_compare.py).
 Writes OUT/error_time_NAME.json.
 """
-import argparse
 import os
 import time
 
@@ -65,11 +64,7 @@ def reference(args):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build", required=True)
-    parser.add_argument("--out", required=True)
-    parser.add_argument("--name", required=True)
-    parser.add_argument("--scene", required=True)
+    parser = benchlib.scene_run_parser(__doc__.splitlines()[0])
     parser.add_argument("--reference", default="tolerance=1e-6", help="options of the converged solve")
     parser.add_argument("--patch-faces", type=int, default=64)
     parser.add_argument("--budgets", required=True, help="shots of the simultaneous methods")

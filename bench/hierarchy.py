@@ -13,7 +13,6 @@ bakes in seconds). Equal tolerance and equal time, on one exported scene:
    answer. Runs alternate between the methods, so both see the same machine load.
 Writes OUT/hierarchy_NAME.json and OUT/hierarchy_NAME.png (error against time).
 """
-import argparse
 import os
 import time
 
@@ -43,11 +42,7 @@ def error_of(scene, masks, reference, results_path):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build", required=True)
-    parser.add_argument("--out", required=True)
-    parser.add_argument("--name", required=True)
-    parser.add_argument("--scene", required=True)
+    parser = benchlib.scene_run_parser(__doc__.splitlines()[0])
     parser.add_argument("--tolerances", default="0.1,0.03,0.01,0.003,0.001,0.0001")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--reference")
