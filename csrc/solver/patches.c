@@ -201,20 +201,6 @@ static bool vertex_faces(const topology *t, uint32_t i, csr *out)
     return true;
 }
 
-/* Grows the first-frame box lo .. hi by face's corners. */
-static void grow_box(const topology *t, uint32_t face, double lo[3], double hi[3])
-{
-    const face_ref *fr = &t->faces[face];
-    for (uint32_t a = 0; a < fr->tri_count; a++) {
-        double vtx[9];
-        triangle_corners_double(&t->scene_meshes[fr->mesh], 0, t->face_tris[fr->first_tri + a], vtx);
-        for (int c = 0; c < 9; c++) {
-            lo[c % 3] = fmin(lo[c % 3], vtx[c]);
-            hi[c % 3] = fmax(hi[c % 3], vtx[c]);
-        }
-    }
-}
-
 /* Grows patch `index` from its seed breadth first over faces sharing a vertex (the patch's face
  * list is the queue), each joining when it fits (fits_patch) and the patch has room. */
 static void grow_patch(patch_set *ps, const topology *t, const csr *around, uint32_t index, uint32_t limit,
@@ -225,9 +211,8 @@ static void grow_patch(patch_set *ps, const topology *t, const csr *around, uint
     uint32_t seed = ps->faces[p->first_face];
     if (t->faces[seed].tri_count == 0)
         return;
-    /* The box holds the patch's faces (fits_patch adds the candidate's own corners). */
+    /* The box holds the faces added to the seed (fits_patch adds the candidate's own corners). */
     double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
-    grow_box(t, seed, lo, hi);
     for (uint32_t q = p->first_face; q < *next_face; q++) {
         const face_ref *fr = &t->faces[ps->faces[q]];
         for (uint32_t j = 0; j < fr->tri_count; j++) {
@@ -238,7 +223,16 @@ static void grow_patch(patch_set *ps, const topology *t, const csr *around, uint
                     if (ps->face_patch[other] != UINT32_MAX || *next_face - p->first_face >= limit ||
                         !fits_patch(t, seed, other, max_extent, lo, hi))
                         continue;
-                    grow_box(t, other, lo, hi); /* fits_patch checked the box with it */
+                    /* Grow the box by the new face (fits_patch checked it with the face). */
+                    const face_ref *added = &t->faces[other];
+                    for (uint32_t a = 0; a < added->tri_count; a++) {
+                        double vtx[9];
+                        triangle_corners_double(m, 0, t->face_tris[added->first_tri + a], vtx);
+                        for (int c = 0; c < 9; c++) {
+                            lo[c % 3] = fmin(lo[c % 3], vtx[c]);
+                            hi[c % 3] = fmax(hi[c % 3], vtx[c]);
+                        }
+                    }
                     ps->face_patch[other] = index;
                     ps->faces[(*next_face)++] = other;
                 }
