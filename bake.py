@@ -11,6 +11,7 @@ import json
 import os
 import sys
 import time
+import traceback
 
 import bpy
 
@@ -59,6 +60,10 @@ def load_addon(before_register=None):
     import addon_utils
     if PACKAGE in bpy.context.preferences.addons:  # an installed copy would clash with this one
         addon_utils.disable(PACKAGE)
+    # Its submodules stay in sys.modules after disabling, and `from . import x` in this copy would
+    # take them without binding them to this package.
+    for name in [name for name in sys.modules if name == PACKAGE or name.startswith(PACKAGE + ".")]:
+        del sys.modules[name]
     addon_dir = os.path.join(REPOSITORY, "addon")
     spec = importlib.util.spec_from_file_location(PACKAGE, os.path.join(addon_dir, "__init__.py"),
                                                   submodule_search_locations=[addon_dir])
@@ -172,6 +177,11 @@ def main(argv):
 
 
 # Blender passes the arguments after "--" through untouched; SystemExit ends Blender with its status
-# (a message string: printed to stderr, status 1). Imported (by the tests) it only defines.
+# (a message string: printed to stderr, status 1), while any other exception would end it with 0,
+# so a render farm would count a failed bake as done. Imported (by the tests) it only defines.
 if __name__ == "__main__":
-    main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
+    try:
+        main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
+    except Exception:
+        traceback.print_exc()
+        raise SystemExit("error: the bake failed unexpectedly (traceback above)") from None

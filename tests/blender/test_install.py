@@ -56,3 +56,20 @@ def test_installed_package_enables_and_bakes(kind, has_extensions, tmp_path):
         assert max(values["max"]) > 0.0, f"{name} receives no light"
     light = result["objects"]["Light"]["radiosity"]["radiosity_0001"]
     assert light["max"] == pytest.approx(LIGHT_RADIANCE, rel=1e-4)
+
+
+def test_headless_bake_beside_the_installed_zip(tmp_path):
+    """README's headless command where the user has installed and enabled the zip: bake.py swaps the
+    installed copy for the repository's. The installed copy's submodules used to stay in sys.modules,
+    so the swap failed with an AttributeError, wrote nothing, and Blender still exited 0."""
+    package = build_package("legacy")
+    source = blender_run.copy_fixture("cornell", tmp_path)
+    output = tmp_path / "baked.blend"
+    enable_installed = ("import addon_utils, bpy; bpy.ops.preferences.addon_install(filepath=%r); "
+                        "addon_utils.enable('animated_radiosity', default_set=True)" % str(package))
+    process = blender_run.blender("--python-expr", enable_installed, "-P", blender_run.BAKE_SCRIPT, "--",
+                                  "--output", output, *blender_run.DRAFT, blend=source,
+                                  env=blender_run.isolated_user_folders(tmp_path / "user"))
+    assert process.returncode == 0, blender_run.describe(process)
+    assert output.exists(), blender_run.describe(process)
+    assert "baked 1 frames" in process.stdout, blender_run.describe(process)
