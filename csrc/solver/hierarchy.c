@@ -52,16 +52,19 @@ static double face_factor(const topology *t, uint32_t face, uint32_t geo, const 
     return sum;
 }
 
+/* The far-field kernel cos_r cos_s / r^2 from a receiver at p to a point y of the shooter's plane. */
+static double kernel_at(const shooter_frame *sf, const double y[3], const double p[3], const double n[3])
+{
+    double d[3];
+    sub3(y, p, d);
+    double r2 = dot3(d, d), cos_r = dot3(n, d), cos_s = -dot3(sf->plane_normal, d);
+    return cos_r > 0 && cos_s > 0 && r2 > 0 ? cos_r * cos_s / (r2 * r2) : 0;
+}
+
 /* The point-to-point kernel of a node: its area as if at its centre. */
 static double node_kernel(const shooter_frame *sf, uint32_t node, const double p[3], const double n[3])
 {
-    double d[3];
-    sub3(sf->node_center + 3 * (size_t)node, p, d);
-    double r2 = dot3(d, d);
-    double cos_r = dot3(n, d), cos_s = -dot3(sf->plane_normal, d);
-    if (!(cos_r > 0 && cos_s > 0 && r2 > 0))
-        return 0;
-    return sf->node_area[node] * cos_r * cos_s / (ANIMRAD_PI * r2 * r2);
+    return sf->node_area[node] * kernel_at(sf, sf->node_center + 3 * (size_t)node, p, n) / ANIMRAD_PI;
 }
 
 /* The nodes the receiver takes the shot from, with their unoccluded form factors summing to factor
@@ -196,15 +199,6 @@ static void split_cut_node(const topology *t, const patch_set *ps, const shot *s
     own->cut[*count] = b;
     own->cut_factor[*count] = factor * vb / (va + vb);
     (*count)++;
-}
-
-/* The far-field kernel cos_r cos_s / r^2 from a receiver at p to a point y of the shooter's plane. */
-static double kernel_at(const shooter_frame *sf, const double y[3], const double p[3], const double n[3])
-{
-    double d[3];
-    sub3(y, p, d);
-    double r2 = dot3(d, d), cos_r = dot3(n, d), cos_s = -dot3(sf->plane_normal, d);
-    return cos_r > 0 && cos_s > 0 && r2 > 0 ? cos_r * cos_s / (r2 * r2) : 0;
 }
 
 /* Per channel, how much more a receiver at p takes from node i in active frame j than if its power

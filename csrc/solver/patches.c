@@ -326,7 +326,6 @@ bool patches_build(patch_set *ps, const topology *t, uint32_t limit)
     for (uint32_t i = 0; ok && i < t->mesh_count; i++)
         ok = build_mesh_patches(ps, t, i, limit, edges, &next_face, &next_tri, &next_node, &loops, &loop_vertices);
     free(edges);
-    ps->node_total = next_node;
     ok = ok && build_patch_areas(ps, t) && build_chunks(ps);
     if (!ok) {
         patches_free(ps);

@@ -200,7 +200,6 @@ static void take_patch_unshot(solve_run *run, uint32_t patch, uint32_t j, uint32
                 centroid[3 * c + k] = wa + wb > 0 ? (wa * ca[3 * c + k] + wb * cb[3 * c + k]) / (wa + wb) : center[k];
         }
     }
-    memcpy(b->shot_radiance + 3 * (size_t)j, b->node_radiance + 3 * (size_t)j, 3 * sizeof(double));
 }
 
 void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_t frame_count)
@@ -215,7 +214,7 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
             b->active_frames[n++] = frames[i];
     if (n == 0)
         return;
-    shot sh = {.patch = patch, .shooter_static = m->info.is_static, .active_count = n, .radiance = b->shot_radiance,
+    shot sh = {.patch = patch, .shooter_static = m->info.is_static, .active_count = n,
                .node_radiance = b->node_radiance, .node_centroid = b->node_centroid, .opening = run->settings.opening};
     for (uint32_t j = 0; j < n; j++) {
         shooter_frame *sf = &b->shooter[sh.shooter_static ? 0 : j];
@@ -256,10 +255,8 @@ void refresh_residuals(solve_run *run)
     memset(b->contrib, 0, (size_t)t->receiver_count * t->frames * 3 * sizeof *b->contrib);
     memset(b->face_energy, 0, (size_t)t->face_count * t->frames * 3 * sizeof *b->face_energy);
     memset(b->face_uniform, 0, t->face_count * sizeof *b->face_uniform);
-    memset(b->shot_radiance, 0, (size_t)t->frames * 3 * sizeof *b->shot_radiance);
     for (uint32_t f = 0; f < t->frames; f++)
         b->scale[f] = 1;
-    shot sh = {.patch = UINT32_MAX, .active_count = t->frames, .active_frames = b->active_frames,
-               .radiance = b->shot_radiance};
+    shot sh = {.patch = UINT32_MAX, .active_count = t->frames, .active_frames = b->active_frames};
     transfer(t, &s->patches, &sh, b, &s->state, &s->components, run->thread_count, true, false);
 }

@@ -95,7 +95,6 @@ typedef struct patch_set {
     patch_ref *patches;
     uint32_t *faces, *tris, *face_patch;
     patch_node *nodes;
-    uint32_t node_total; /* nodes of all patches */
     uint32_t max_faces;  /* the most faces in one patch (its tree has 2 * max_faces - 1 nodes) */
     uint32_t *loop_sizes, *loop_vertices;
     uint32_t max_loop_vertices, max_loop_size;
@@ -172,7 +171,7 @@ typedef struct shot_buffers {
     bool *face_uniform;      /* face_count: the same energy in every active frame (stored once) */
     uint32_t *active_frames; /* frames shot in this step */
     uint64_t *frame_mask;    /* the same as a mask */
-    double *shot_radiance;   /* frames * 3: the shooter's area-weighted unshot radiance */
+    double *shot_radiance;   /* frames * 3: a light's intensity per active frame */
     double *node_radiance;   /* largest patch's nodes * frames * 3: each node's, per active frame */
     double *node_centroid;   /* largest patch's nodes * frames * 9: per channel, the centre of its power */
     double *shot_power;      /* frames * 3: sum over the shooter's faces of area * |radiance| */
@@ -197,7 +196,7 @@ typedef struct shot {
     uint32_t active_count;
     const uint32_t *active_frames;
     const uint64_t *frames; /* the active frames as a mask */
-    const double *radiance; /* active_count * 3: unshot radiance (or light intensity) shot per frame */
+    const double *radiance; /* a light's: active_count * 3, its intensity per active frame */
     const double *node_radiance; /* a patch's: node_count * active_count * 3, the nodes' radiance */
     const double *node_centroid; /* node_count * active_count * 9: per channel, their power's centre */
     double opening;         /* a node is one source where its radius < opening * distance (§10a) */
