@@ -5,25 +5,27 @@ bl_info = {
     "author": "Animated Radiosity developers",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "Properties > Render > Animated Radiosity",
+    "location": "3D Viewport > Sidebar > Radiosity; Render > Bake Animated Radiosity",
     "description": "Bakes diffuse radiosity for every frame of an animation into color attributes",
     "category": "Render",
 }
 
 import bpy
 
-from . import operators, properties, ui
-
-_classes = operators.classes + ui.classes
+from . import operators, preferences, properties, ui
 
 
 def register():
-    properties.register()  # first: it registers the settings the other classes use
-    for cls in _classes:
+    preferences.register()  # first: the library it names is the one the settings' limits come from
+    properties.register()
+    for cls in operators.classes:
         bpy.utils.register_class(cls)
+    ui.register()
 
 
 def unregister():
-    for cls in reversed(_classes):
+    ui.unregister()
+    for cls in reversed(operators.classes):
         bpy.utils.unregister_class(cls)
     properties.unregister()
+    preferences.unregister()

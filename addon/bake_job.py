@@ -6,12 +6,12 @@ write_back() must run on Blender's main thread, solve() touches only the native 
 import threading
 import time
 from dataclasses import asdict, dataclass, field
-from typing import Callable, List, Optional
+from typing import Callable, Generator, List, Optional
 
 import bpy
 import numpy as np
 
-from . import export, native, progress, writeback
+from . import export, native, preferences, progress, writeback
 from .scene_data import BakeError, SceneData
 
 # What solve() raises when cancel() stopped it, named here so callers need not import the binding.
@@ -35,12 +35,18 @@ class BakeSettings:
     export_only: bool = False                # stop after writing it
 
 
+def _machine_threads() -> int:
+    """The add-on preferences' threads (0: all cores); a thread count belongs to the machine, not the file."""
+    machine = preferences.current()
+    return machine.threads if machine is not None else 0
+
+
 def settings_from_scene(scene, **overrides) -> BakeSettings:
     """The scene's add-on settings (scene.animrad), with keyword overrides (None values ignored)."""
     props = scene.animrad
     start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
     settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
-                            samples=props.samples, mode=props.mode, threads=props.threads, ambient=props.ambient,
+                            samples=props.samples, mode=props.mode, threads=_machine_threads(), ambient=props.ambient,
                             setup_viewing=props.setup_viewing)
     for key, value in overrides.items():
         if value is not None:
@@ -57,6 +63,7 @@ class BakeReport:
     light_shots: int = 0
     rays: int = 0
     residual: float = 0.0
+    stopped: bool = False  # stop() ended the solve before its tolerance or shot limit
     receivers: int = 0
     faces: int = 0
     threads: int = 0
@@ -81,6 +88,7 @@ class BakeJob:
         self.progress = progress.Progress(settings.tolerance)  # updated by the solve thread
         self._progress_listener = on_progress
         self._cancel = threading.Event()
+        self._stop = threading.Event()
         self._native: Optional[native.Scene] = None
         self._scene_data: Optional[SceneData] = None
         self._mesh_indices: List[int] = []
@@ -90,10 +98,31 @@ class BakeJob:
         return list(range(self.settings.frame_start, self.settings.frame_end + 1))
 
     def export(self) -> None:
+        for _fraction in self.export_steps():
+            pass
+
+    def export_steps(self) -> Generator[float, None, None]:
+        """export() a frame at a time, for the modal bake: yields the fraction of frames read. Closing
+        it early restores the current frame and leaves no native scene."""
         if self.settings.frame_end < self.settings.frame_start:
             raise BakeError("the frame range %d..%d is empty" % (self.settings.frame_start, self.settings.frame_end))
+        frames = self.frames
+        steps = export.gather_steps(self.context, frames, check_memory=self._check_memory)
+        busy = 0.0  # the time spent reading, not the time the modal bake waits between steps
+        try:
+            while True:
+                started = time.perf_counter()
+                try:
+                    read = next(steps)
+                except StopIteration as finished:
+                    data = finished.value
+                    break
+                finally:
+                    busy += time.perf_counter() - started
+                yield read / len(frames)
+        finally:
+            steps.close()  # restores the current frame when the caller stops early
         started = time.perf_counter()
-        data = export.gather(self.context, self.frames, check_memory=self._check_memory)
         scene = native.Scene(len(data.frames))
         self._native = scene
         self._mesh_indices = [scene.add_mesh(m.name, m.triangle_vertices, m.triangle_corners, m.triangle_faces,
@@ -108,7 +137,7 @@ class BakeJob:
         self.report.warnings = list(data.warnings) + scene.warnings()
         self.report.frames = len(data.frames)
         self._describe_meshes()
-        self.report.export_seconds = time.perf_counter() - started
+        self.report.export_seconds = busy + time.perf_counter() - started
 
     def _memory_needed(self, counts: List[dict], light_count: int):
         s = self.settings
@@ -144,21 +173,35 @@ class BakeJob:
                 "has_presence": mesh.presence is not None, "attributes": mesh.write_back}
 
     def cancel(self) -> None:
+        """Ends the solve at its next shot; solve() raises BakeCancelled and nothing is written."""
         self._cancel.set()
+
+    @property
+    def cancelled(self) -> bool:
+        return self._cancel.is_set()
+
+    def stop(self) -> None:
+        """Ends the solve at its next shot and keeps what it has: every shot leaves a usable answer
+        (the ambient term stands in for the light not yet shot), so write_back() may follow."""
+        self._stop.set()
 
     def _on_progress(self, fraction: float, shots: int, residual: float) -> bool:
         self.progress.update(fraction, shots, residual)
         if self._progress_listener is not None:
             self._progress_listener(self.progress)
-        return self._cancel.is_set()
+        return self._cancel.is_set() or self._stop.is_set()
 
     def solve(self) -> None:
-        """Raises BakeCancelled when cancelled."""
+        """Raises BakeCancelled when cancelled; after stop() it returns with report.stopped set."""
         s = self.settings
         started = time.perf_counter()
         try:
             self._native.solve(mode=s.mode, tolerance=s.tolerance, max_shots=s.max_shots, samples=s.samples,
                                threads=s.threads, ambient=s.ambient, progress=self._on_progress)
+        except BakeCancelled:
+            if self._cancel.is_set() or not self._stop.is_set():
+                raise
+            self.report.stopped = True
         finally:
             self.report.solve_seconds = time.perf_counter() - started
         stats = self._native.stats()
@@ -167,16 +210,18 @@ class BakeJob:
         self.report.history = self._native.history().tolist()
         self._describe_meshes()  # receivers are known once the solve has built them
 
-    def write_back(self) -> None:
+    def write_back(self, context=None) -> None:
+        """context: the caller's current one (default: the one the job started with)."""
+        context = context or self.context
         started = time.perf_counter()
         frames = self._scene_data.frames
         results = {}
         for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
             if mesh.write_back:
                 results[mesh.name] = np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
-        writeback.write_results(self.context.scene, frames, results)
+        writeback.write_results(context.scene, frames, results)
         if self.settings.setup_viewing:
-            writeback.setup_viewing(self.context.scene, self.context.view_layer)
+            writeback.setup_viewing(context.scene, context.view_layer)
         self.report.write_seconds = time.perf_counter() - started
 
     def close(self) -> None:

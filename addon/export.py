@@ -5,7 +5,7 @@ parenting). Topology is read once per object; per frame only world-space coordin
 normals, visibility and animated material values. An object is static when cheap checks show
 nothing can move it, or when its coordinates are identical in every frame it renders in.
 """
-from typing import Dict, List, Optional
+from typing import Dict, Generator, List, Optional
 
 import numpy as np
 
@@ -262,6 +262,18 @@ def gather(context, frames: List[int], check_memory=None) -> SceneData:
 
     check_memory({object name: counts}, light count), when given, runs before any frame is read and
     raises BakeError when the bake would not fit in memory."""
+    steps = gather_steps(context, frames, check_memory)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as finished:
+            return finished.value
+
+
+def gather_steps(context, frames: List[int], check_memory=None) -> Generator[int, None, SceneData]:
+    """gather() one frame at a time, for a caller that keeps Blender responsive in between (the modal
+    bake): yields the number of frames read after each one and returns the scene data. Closing the
+    generator early restores the current frame."""
     scene, view_layer = context.scene, context.view_layer
     if not frames or frames[0] < 0 or frames[-1] > LAST_FRAME:
         raise BakeError("the frame range must lie within 0..%d (attribute names have four digits)" % LAST_FRAME)
@@ -295,6 +307,7 @@ def gather(context, frames: List[int], check_memory=None) -> SceneData:
                 track.sample(evaluated, frame_index, frame, surfaces)
             for track in light_tracks:
                 track.sample(track.obj.evaluated_get(depsgraph), renders(track.obj))
+            yield frame_index + 1
     finally:
         scene.frame_set(saved_frame, subframe=saved_subframe)
     for track in tracks:

@@ -208,13 +208,21 @@ _SIGNATURES = {
 }
 
 _library = None
+_chosen_path: Optional[str] = None  # the add-on preferences' library, if any
+
+
+def set_library_path(path: Optional[str]) -> None:
+    """The library to load instead of the add-on's own (the add-on preferences); once a library is
+    loaded it stays for the session."""
+    global _chosen_path
+    _chosen_path = path or None
 
 
 def library_candidates() -> List[str]:
     """Where the library is looked for, in order."""
-    from_environment = os.environ.get("ANIMRAD_LIBRARY")
-    if from_environment:
-        return [from_environment]  # an explicit choice: do not fall back silently
+    chosen = os.environ.get("ANIMRAD_LIBRARY") or _chosen_path
+    if chosen:
+        return [chosen]  # an explicit choice: do not fall back silently
     return [os.path.join(_ADDON_DIR, "lib", _LIBRARY_NAME),
             os.path.join(os.path.dirname(_ADDON_DIR), "build", _LIBRARY_NAME)]
 

@@ -1,11 +1,28 @@
-"""The bake operator. In the UI the solve runs on a worker thread while a modal timer shows
-progress; Esc cancels and leaves the scene untouched (results are written only after success)."""
+"""The bake operators.
+
+In a window the bake is modal, like Blender's own render jobs: the export reads one frame per timer
+step (Esc cancels), then the solve runs on a worker thread while every event passes through, so the
+user can orbit, scrub and work on. Stop ends the solve and keeps the result so far (every shot leaves
+a usable answer); Esc or Cancel throws it away and leaves the scene untouched. Results are written
+only at the end, in one undo step. Headless (`blender -b`) the operator runs execute(), synchronously.
+"""
 import threading
+import time
 
 import bpy
 
 from . import bake_job
 from .scene_data import BakeError
+
+TIMER_SECONDS = 0.1
+EXPORT_STEP_SECONDS = 0.05  # read frames for about this long per timer step: Esc and redraws stay prompt
+
+_running = None  # the modal bake in progress (one at a time), for the panel and the Stop/Cancel buttons
+
+
+def running_bake():
+    """The modal bake in progress, or None."""
+    return _running
 
 
 def _report_warnings(operator, report) -> None:
@@ -14,24 +31,39 @@ def _report_warnings(operator, report) -> None:
 
 
 def _summary(report) -> str:
-    return ("Baked %d frames: %d shots, residual %.2e (export %.1f s, solve %.1f s, write %.1f s)"
-            % (report.frames, report.shots, report.residual, report.export_seconds, report.solve_seconds,
+    ending = "Stopped early, kept the result so far" if report.stopped else "Baked"
+    return ("%s: %d frames, %d shots, residual %.2e (export %.1f s, solve %.1f s, write %.1f s)"
+            % (ending, report.frames, report.shots, report.residual, report.export_seconds, report.solve_seconds,
                report.write_seconds))
 
 
+def _message(error: Exception) -> str:
+    """A bake error's own message; anything else is a defect, reported with its type."""
+    if isinstance(error, BakeError):
+        return str(error)
+    return "the bake failed unexpectedly: %s: %s (please report this)" % (type(error).__name__, error)
+
+
+def _redraw_panels(context) -> None:
+    """The panels show the progress: properties editors and 3D viewport sidebars."""
+    for window in context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type in {'PROPERTIES', 'VIEW_3D'}:
+                area.tag_redraw()
+
+
 class RADIOSITY_OT_bake(bpy.types.Operator):
-    """Bake diffuse radiosity for every frame of the range into color attributes"""
+    """Bake diffuse radiosity for every frame of the range into color attributes. Esc cancels; Stop keeps
+    the result so far"""
     bl_idname = "radiosity.bake"
     bl_label = "Bake Animated Radiosity"
     bl_options = {'REGISTER', 'UNDO'}
 
-    _job = None
-    _thread = None
-    _timer = None
-    _error = None
-
     @classmethod
     def poll(cls, context):
+        if _running is not None:
+            cls.poll_message_set("A bake is running")
+            return False
         return context.scene is not None and context.mode == 'OBJECT'
 
     def execute(self, context):
@@ -45,21 +77,72 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
         return {'FINISHED'}
 
     def invoke(self, context, _event):
+        global _running
         if bpy.app.background:
             return self.execute(context)
         self._job = bake_job.BakeJob(context, bake_job.settings_from_scene(context.scene))
-        try:
-            self._job.export()
-        except BakeError as error:
-            self._job.close()
-            self.report({'ERROR'}, str(error))
-            return {'CANCELLED'}
-        self._thread = threading.Thread(target=self._solve, name="animrad solve", daemon=True)
-        self._thread.start()
+        self._export = self._job.export_steps()
+        self._export_fraction = 0.0
+        self._thread = None
+        self._error = None
         window_manager = context.window_manager
         window_manager.progress_begin(0, 1000)
-        self._timer = window_manager.event_timer_add(0.2, window=context.window)
+        self._timer = window_manager.event_timer_add(TIMER_SECONDS, window=context.window)
         window_manager.modal_handler_add(self)
+        _running = self
+        self._show_progress(context)
+        return {'RUNNING_MODAL'}
+
+    # --- for the panel -------------------------------------------------------------------------
+
+    @property
+    def solving(self) -> bool:
+        return self._thread is not None
+
+    def status_text(self) -> str:
+        if not self.solving:
+            return "Reading frames: %d %%" % int(100 * self._export_fraction)
+        return self._job.progress.status_text()
+
+    def stop(self) -> None:
+        """Ends the solve at its next shot and writes what it has."""
+        if self.solving:
+            self._job.stop()
+
+    def cancel_bake(self) -> None:
+        """Ends the bake at the next timer step (or shot) and writes nothing."""
+        self._job.cancel()
+
+    # --- modal -----------------------------------------------------------------------------------
+
+    def modal(self, context, event):
+        if event.type == 'ESC':
+            if event.value == 'PRESS':
+                self._job.cancel()
+            return {'RUNNING_MODAL'}
+        if event.type != 'TIMER':
+            # While frames are read the scene must hold still; the solve has its own copy of it.
+            return {'PASS_THROUGH'} if self.solving else {'RUNNING_MODAL'}
+        if not self.solving:
+            return self._step_export(context)
+        self._show_progress(context)
+        if self._thread.is_alive():
+            return {'PASS_THROUGH'}  # other timers' events are theirs too
+        return self._finish(context)
+
+    def _step_export(self, context):
+        if self._job.cancelled:
+            return self._end(context, {'WARNING'}, "Bake cancelled; nothing was changed")
+        started = time.perf_counter()
+        try:
+            while time.perf_counter() - started < EXPORT_STEP_SECONDS:
+                self._export_fraction = next(self._export)
+        except StopIteration:
+            self._thread = threading.Thread(target=self._solve, name="animrad solve", daemon=True)
+            self._thread.start()
+        except Exception as error:  # noqa: BLE001 - the bake ends with a message, never stays half-running
+            return self._end(context, {'ERROR'}, _message(error))
+        self._show_progress(context)
         return {'RUNNING_MODAL'}
 
     def _solve(self):
@@ -68,38 +151,76 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
         except Exception as error:  # handed to the main thread, which reports it
             self._error = error
 
-    def modal(self, context, event):
-        if event.type == 'ESC':
-            self._job.cancel()
-        if event.type != 'TIMER':
-            return {'RUNNING_MODAL'}  # the scene must not change under the bake
-        progress = self._job.progress
-        context.window_manager.progress_update(int(1000 * progress.snapshot.fraction))
-        context.workspace.status_text_set("Animated Radiosity: %s (Esc to cancel)" % progress.status_text())
-        if self._thread.is_alive():
-            return {'RUNNING_MODAL'}
-        return self._finish(context)
+    def _show_progress(self, context) -> None:
+        fraction = self._job.progress.snapshot.fraction if self.solving else 0.0
+        context.window_manager.progress_update(int(1000 * fraction))
+        context.workspace.status_text_set("Animated Radiosity: %s (Esc to cancel)" % self.status_text())
+        _redraw_panels(context)
 
     def _finish(self, context):
+        if isinstance(self._error, bake_job.BakeCancelled):
+            return self._end(context, {'WARNING'}, "Bake cancelled; nothing was changed")
+        try:
+            if self._error is not None:
+                raise self._error
+            self._job.write_back(context)  # this context: an undo during the solve replaces the scene's data
+        except Exception as error:  # noqa: BLE001
+            return self._end(context, {'ERROR'}, _message(error))
+        _report_warnings(self, self._job.report)
+        return self._end(context, {'INFO'}, _summary(self._job.report), {'FINISHED'})
+
+    def _end(self, context, level, message, outcome=frozenset({'CANCELLED'})):
+        self._release(context)
+        self.report(level, message)
+        return set(outcome)
+
+    def cancel(self, context):
+        """Blender ends the operator (a file is loaded, the window closes): stop the solve and free all."""
+        self._job.cancel()
+        if self._thread is not None:
+            self._thread.join()  # the solve ends at its next shot
+        self._release(context)
+
+    def _release(self, context) -> None:
+        global _running
+        self._export.close()
+        self._job.close()
         window_manager = context.window_manager
         window_manager.event_timer_remove(self._timer)
         window_manager.progress_end()
         context.workspace.status_text_set(None)
-        try:
-            if isinstance(self._error, bake_job.BakeCancelled):
-                self.report({'WARNING'}, "Bake cancelled; nothing was changed")
-                return {'CANCELLED'}
-            if self._error is not None:
-                raise self._error
-            self._job.write_back()
-        except BakeError as error:
-            self.report({'ERROR'}, str(error))
-            return {'CANCELLED'}
-        finally:
-            self._job.close()
-        _report_warnings(self, self._job.report)
-        self.report({'INFO'}, _summary(self._job.report))
+        _running = None
+        _redraw_panels(context)
+
+
+class RADIOSITY_OT_bake_stop(bpy.types.Operator):
+    """Stop the running bake and keep its result so far"""
+    bl_idname = "radiosity.bake_stop"
+    bl_label = "Stop"
+    bl_options = {'INTERNAL'}
+
+    @classmethod
+    def poll(cls, _context):
+        return _running is not None and _running.solving
+
+    def execute(self, _context):
+        _running.stop()
         return {'FINISHED'}
 
 
-classes = (RADIOSITY_OT_bake,)
+class RADIOSITY_OT_bake_cancel(bpy.types.Operator):
+    """Cancel the running bake: nothing is changed"""
+    bl_idname = "radiosity.bake_cancel"
+    bl_label = "Cancel"
+    bl_options = {'INTERNAL'}
+
+    @classmethod
+    def poll(cls, _context):
+        return _running is not None
+
+    def execute(self, _context):
+        _running.cancel_bake()
+        return {'FINISHED'}
+
+
+classes = (RADIOSITY_OT_bake, RADIOSITY_OT_bake_stop, RADIOSITY_OT_bake_cancel)

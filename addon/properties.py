@@ -5,53 +5,54 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 from . import native
 from .display_names import LAST_FRAME
 
-# preset -> (tolerance, samples per shooter). The tolerance is the light left unshot (the library's
-# residual), so each preset names its error target; the samples stay the library's default, as
-# their noise does not shrink with the tolerance.
-QUALITY_PRESETS = {
-    'DRAFT': (0.05, 16),
-    'MEDIUM': (0.02, 16),
-    'FINAL': (0.005, 16),
-}
+def _follow_scene_range(settings, context):
+    """Unticking "Use Scene Range" starts the custom range at the scene's, not at an arbitrary one."""
+    if not settings.use_scene_range:
+        settings.frame_start, settings.frame_end = context.scene.frame_start, context.scene.frame_end
 
 
-def _apply_quality(settings, _context):
-    settings.tolerance, settings.samples = QUALITY_PRESETS[settings.quality]
+def _get_error_target(settings):
+    return 100.0 * settings.tolerance
+
+
+def _set_error_target(settings, percent):
+    settings.tolerance = percent / 100.0
 
 
 class RadiositySceneSettings(bpy.types.PropertyGroup):
     use_scene_range: BoolProperty(
-        name="Scene Frame Range", default=True,
-        description="Bake the scene's frame range instead of the range below")
-    frame_start: IntProperty(name="Start", default=1, min=0, max=LAST_FRAME, description="First frame to bake")
-    frame_end: IntProperty(name="End", default=250, min=0, max=LAST_FRAME,
-                           description="Last frame to bake")
-    quality: EnumProperty(
-        name="Quality", default='MEDIUM', update=_apply_quality,
-        description="How much of the light may be left unshot when the bake stops "
-                    "(sets the tolerance and the samples per shooter)",
-        items=[('DRAFT', "Draft (5 %)", "Stop with 5 % of the light left unshot, for previews"),
-               ('MEDIUM', "Medium (2 %)", "Stop with 2 % of the light left unshot"),
-               ('FINAL', "Final (0.5 %)", "Stop with 0.5 % of the light left unshot, for the final render")])
+        name="Use Scene Range", default=True, update=_follow_scene_range,
+        description="Bake the scene's frame range; untick to bake a part of it (frames outside it keep "
+                    "showing the nearest baked frame)")
+    frame_start: IntProperty(name="Frame Start", default=1, min=0, max=LAST_FRAME, description="First frame to bake")
+    frame_end: IntProperty(name="End", default=250, min=0, max=LAST_FRAME, description="Last frame to bake")
     tolerance: FloatProperty(
-        name="Tolerance", default=QUALITY_PRESETS['MEDIUM'][0], min=0.0, max=1.0, precision=4, step=0.01,
-        description="Stop when, in every frame, the unshot power is at most this fraction of the initial power "
-                    "(for each part of the scene that is lit on its own, of that part's power)")
+        name="Tolerance", default=0.02, min=0.0, max=1.0, precision=4,
+        description="The error target as a fraction (0.02 is 2 %)")
+    error_target: FloatProperty(
+        name="Error Target", subtype='PERCENTAGE', min=0.0, max=100.0, soft_min=0.1, soft_max=10.0,
+        precision=2, step=10, get=_get_error_target, set=_set_error_target,
+        description="Stop when at most this share of the light is left unshot in every frame; with the "
+                    "ambient term on, about the error left in the result. Lower is more accurate and takes "
+                    "longer (presets: Draft 5 %, Medium 2 %, Final 0.5 %)")
     max_shots: IntProperty(
         name="Max Shots", default=0, min=0,
-        description="Stop after this many shots (per frame in per-frame mode); 0 means no limit")
+        description="Stop after this many shots even when the error target is not reached (per frame in "
+                    "Per Frame mode), to bound the time a bake takes; 0 means no limit")
     samples: IntProperty(
-        name="Samples", default=QUALITY_PRESETS['MEDIUM'][1], min=1,
-        description="Visibility rays per receiver and shooter")
+        name="Visibility Rays", default=16, min=1,
+        description="Rays from each receiver towards each surface or light that shoots light at it: more "
+                    "give smoother shadow edges, and the bake's time grows with them")
     mode: EnumProperty(
         name="Mode", default='SIMULTANEOUS',
-        items=[('SIMULTANEOUS', "Simultaneous", "One shooter order for all frames: no flicker"),
-               ('PER_FRAME', "Per Frame", "Each frame solved on its own (comparison baseline)")])
-    threads: IntProperty(name="Threads", default=0, min=0, description="Worker threads; 0 uses all cores")
+        items=[('SIMULTANEOUS', "All Frames at Once",
+                "One shooter order for all frames: no flicker, and static light paths are traced once"),
+               ('PER_FRAME', "Frame by Frame",
+                "Each frame solved on its own: flickers when stopped early; for comparisons")])
     ambient: BoolProperty(
         name="Ambient Term", default=True,
-        description="Add an even estimate of the light not yet shot to the results, so a bake stopped "
-                    "early is not too dark")
+        description="Add an even estimate of the light not yet shot, so a bake stopped at its error target "
+                    "is not too dark; costs nothing")
     setup_viewing: BoolProperty(
         name="Set Up Viewing", default=True,
         description="After baking, show the bake in Solid viewports and render it as emission "
@@ -59,7 +60,7 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
 
 
 # Settings whose maximum is the library's (native.limits() key).
-_LIBRARY_MAXIMA = {"samples": "max_samples", "threads": "max_threads"}
+_LIBRARY_MAXIMA = {"samples": "max_samples"}
 
 
 def _apply_library_maxima():

@@ -1,36 +1,90 @@
-"""Panels in Properties > Render."""
+"""The add-on's place in Blender's interface: a "Radiosity" tab in the 3D viewport's sidebar (N), where
+the bake is watched (progress, Stop and Cancel beside the view being orbited), and an entry in the
+Render menu, which F3 search lists. Render Properties cannot hold it above the engines' own panels:
+add-on panels come after every built-in one there."""
+import os
+
 import bpy
+from bl_operators.presets import AddPresetBase
+from bl_ui.utils import PresetPanel
+
+from . import operators
+
+PRESET_SUBDIR = "animated_radiosity/bake"
+_SHIPPED_PRESETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "presets")
 
 
-class RadiosityButtonsPanel:
-    bl_space_type = 'PROPERTIES'
-    bl_region_type = 'WINDOW'
-    bl_context = 'render'
+class RADIOSITY_PT_presets(PresetPanel, bpy.types.Panel):
+    bl_label = "Bake Presets"
+    preset_subdir = PRESET_SUBDIR
+    preset_operator = "script.execute_preset"
+    preset_add_operator = "radiosity.preset_add"
+
+    def draw(self, _context):
+        """Blender's preset list, with the presets shipped in the add-on first (Draft, Medium, Final)."""
+        layout = self.layout
+        layout.emboss = 'PULLDOWN_MENU'
+        layout.operator_context = 'EXEC_DEFAULT'
+        self.path_menu([_SHIPPED_PRESETS] + bpy.utils.preset_paths(PRESET_SUBDIR), self.preset_operator,
+                       filter_ext=lambda extension: extension.lower() == ".py",
+                       add_operator=self.preset_add_operator,
+                       display_name=lambda name: bpy.path.display_name(name, title_case=False))
+
+
+class RADIOSITY_OT_preset_add(AddPresetBase, bpy.types.Operator):
+    """Save the bake settings as a preset, or remove one you saved"""
+    bl_idname = "radiosity.preset_add"
+    bl_label = "Add Bake Preset"
+    preset_menu = "RADIOSITY_PT_presets"
+    preset_defines = ["settings = bpy.context.scene.animrad"]
+    preset_values = ["settings.tolerance", "settings.max_shots", "settings.samples", "settings.mode",
+                     "settings.ambient"]
+    preset_subdir = PRESET_SUBDIR
+
+
+class RadiositySidebarPanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Radiosity"
 
     @classmethod
     def poll(cls, context):
         return context.scene is not None
 
 
-class RADIOSITY_PT_bake(RadiosityButtonsPanel, bpy.types.Panel):
+def _draw_running(layout, bake) -> None:
+    layout.label(text=bake.status_text(), icon='RENDER_ANIMATION')
+    row = layout.row(align=True)
+    row.operator("radiosity.bake_stop", text="Stop and Keep", icon='PAUSE')
+    row.operator("radiosity.bake_cancel", text="Cancel", icon='CANCEL')
+
+
+class RADIOSITY_PT_bake(RadiositySidebarPanel, bpy.types.Panel):
     bl_label = "Animated Radiosity"
+
+    def draw_header_preset(self, _context):
+        RADIOSITY_PT_presets.draw_panel_header(self.layout)
 
     def draw(self, context):
         layout = self.layout
         layout.use_property_split = True
         layout.use_property_decorate = False
         settings = context.scene.animrad
-        layout.operator("radiosity.bake", icon='RENDER_ANIMATION')
-        layout.prop(settings, "quality")
+        bake = operators.running_bake()
+        if bake is not None:
+            _draw_running(layout, bake)
+        else:
+            layout.operator("radiosity.bake", text="Bake", icon='RENDER_ANIMATION')
+        layout.prop(settings, "error_target")
         layout.prop(settings, "use_scene_range")
         column = layout.column(align=True)
         column.active = not settings.use_scene_range
-        column.prop(settings, "frame_start", text="Frame Start")
-        column.prop(settings, "frame_end", text="End")
+        column.prop(settings, "frame_start")
+        column.prop(settings, "frame_end")
         layout.prop(settings, "setup_viewing")
 
 
-class RADIOSITY_PT_bake_advanced(RadiosityButtonsPanel, bpy.types.Panel):
+class RADIOSITY_PT_bake_advanced(RadiositySidebarPanel, bpy.types.Panel):
     bl_label = "Advanced"
     bl_parent_id = "RADIOSITY_PT_bake"
     bl_options = {'DEFAULT_CLOSED'}
@@ -40,12 +94,27 @@ class RADIOSITY_PT_bake_advanced(RadiosityButtonsPanel, bpy.types.Panel):
         layout.use_property_split = True
         layout.use_property_decorate = False
         settings = context.scene.animrad
-        layout.prop(settings, "tolerance")
         layout.prop(settings, "max_shots")
         layout.prop(settings, "samples")
         layout.prop(settings, "mode")
-        layout.prop(settings, "threads")
         layout.prop(settings, "ambient")
 
 
-classes = (RADIOSITY_PT_bake, RADIOSITY_PT_bake_advanced)
+def draw_render_menu(menu, _context) -> None:
+    menu.layout.separator()
+    menu.layout.operator("radiosity.bake", icon='RENDER_ANIMATION')
+
+
+classes = (RADIOSITY_PT_presets, RADIOSITY_OT_preset_add, RADIOSITY_PT_bake, RADIOSITY_PT_bake_advanced)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.TOPBAR_MT_render.append(draw_render_menu)
+
+
+def unregister():
+    bpy.types.TOPBAR_MT_render.remove(draw_render_menu)
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

@@ -1,8 +1,11 @@
-"""The operator's interactive path (invoke -> solve on a worker thread -> modal timer; Esc cancels) in
-a Blender with a real window under Xvfb: `blender -b` runs execute() only and fires no timers.
+"""The operator's interactive path (invoke -> frames read from a modal timer -> solve on a worker
+thread while events pass through; Stop keeps, Esc cancels; undo) in a Blender with a real window
+under Xvfb: `blender -b` runs execute() only and fires no timers.
 
-Each run has a hard timeout and is killed with its Xvfb (one process group) when it expires; the
-driving script (scripts/interactive_bake.py) also gives up on its own before that.
+The driving script (scripts/interactive_bake.py) waits on what the bake reports, never on fixed
+delays, so a busy machine makes a run slower, not wrong. Each run still has a hard timeout, far
+beyond any of these bakes, and is killed with its Xvfb (one process group) when it expires; the
+script gives up on its own before that.
 """
 
 import json
@@ -17,7 +20,7 @@ import blender_run
 
 XVFB_RUN = shutil.which("xvfb-run")
 SCRIPT = blender_run.SCRIPTS / "interactive_bake.py"
-TIMEOUT_SECONDS = 120
+TIMEOUT_SECONDS = 600
 KILL_GRACE_SECONDS = 10
 BAKED_MESHES = ("Room", "ShortBox", "TallBox", "Light")
 
@@ -62,19 +65,40 @@ def run_interactive(mode, folder):
     return result
 
 
-def test_interactive_bake_writes_the_results(tmp_path):
-    result = run_interactive("finish", tmp_path)
-    assert result["observed"]["outcome"] == ["FINISHED"]
-    assert result["observed"]["timer_events"] >= 1, "the modal timer never fired"
-    assert "RADIOSITY_OT_bake" in result["registered_operators"]
+def assert_baked(values, frames):
     for name in BAKED_MESHES:
-        values = result["values"][name]
-        assert values["radiosity_attributes"] == ["radiosity_0001"], name
-        assert values["display_modifier"], name
-        summary = values["radiosity_0001"]
+        entry = values[name]
+        assert entry["radiosity_attributes"] == ["radiosity_%04d" % f for f in frames], name
+        assert entry["display_modifier"], name
+        summary = entry["radiosity_0001"]
         assert summary["count"] > 0 and summary["finite"], (name, summary)
         assert min(summary["min"]) >= 0.0 and max(summary["max"]) > 0.0, (name, summary)
+
+
+def test_interactive_bake_writes_the_results_and_undo_removes_them(tmp_path):
+    result = run_interactive("finish", tmp_path)
+    assert result["observed"]["outcome"] == ["FINISHED"]
+    assert result["observed"]["stopped"] is False
+    assert result["observed"]["timer_events"] >= 1, "the modal timer never fired"
+    assert "RADIOSITY_OT_bake" in result["registered_operators"]
+    assert_baked(result["values"], [1])
     assert result["after"]["frame"] == result["before"]["frame"]
+    before, undone = result["before"], result["after_undo"]
+    assert undone["objects"] == before["objects"], "undo must remove the attributes and modifiers the bake added"
+    assert undone["node_groups"] == before["node_groups"] and undone["materials"] == before["materials"]
+
+
+def test_stop_keeps_the_result_while_the_user_works_in_the_viewport(tmp_path):
+    result = run_interactive("stop", tmp_path)
+    during = result["during"]
+    assert during["rotated"], "the orbit key did not reach the 3D view during the bake"
+    assert during["frame_after"] == during["frame_before"] + 1, "the frame key did not reach the timeline"
+    assert during["solve_running"], "the solve had ended before Stop: stopping was not tested"
+    assert result["stop"] == ["FINISHED"]
+    observed = result["observed"]
+    assert observed["outcome"] == ["FINISHED"] and observed["stopped"] is True
+    assert observed["shots"] < 20000, "Stop did not end the bake"
+    assert_baked(result["values"], [1, 2, 3])
 
 
 def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):
@@ -90,3 +114,8 @@ def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):
         assert not values["display_modifier"], name
     assert result["before"]["frame"] == [2, 0.0]
     assert result["after"] == result["before"]
+
+
+def test_loading_a_file_during_the_bake_ends_it_cleanly(tmp_path):
+    result = run_interactive("reload", tmp_path)
+    assert result["reloaded"] == {"running_bake": False, "solve_alive": False, "native_scene_freed": True}

@@ -25,7 +25,7 @@ addon_utils.enable(module_name, default_set=True)
 module = sys.modules[module_name]
 
 scene = bpy.context.scene
-scene.animrad.quality = 'DRAFT'
+scene.animrad.tolerance = 0.05  # the Draft preset
 outcome = bpy.ops.radiosity.bake()
 objects = {}
 for obj in scene.objects:

@@ -1,13 +1,19 @@
 """Drives the add-on's interactive bake in a Blender session with a window (run under Xvfb with
---enable-event-simulate): invoke() exports and solves on a worker thread, a modal timer follows it.
-`blender -b` cannot exercise this path (there invoke() falls back to execute() and timers never fire).
+--enable-event-simulate): invoke() reads the frames from a modal timer, then solves on a worker
+thread while events pass through. `blender -b` cannot exercise this path (there invoke() falls back
+to execute() and timers never fire).
 
-Arguments: finish|cancel RESULT.json
-  finish  bakes the open file to completion (tolerance 0.05, 8 samples);
-  cancel  bakes with tolerance 1e-6 over frames 1..3, starting on frame 2, and presses Esc (simulated)
-          after a second.
-Writes RESULT.json (the operator's outcome and the scene before and after) and quits Blender; on an
-error or after WATCHDOG_SECONDS it writes {"error": ...} instead, so the test never waits for a hang.
+Arguments: finish|stop|cancel|reload RESULT.json
+  finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes the bake;
+  stop    bakes frames 1..3 towards tolerance 1e-6 and, once the first shot is reported, orbits the
+          3D view and steps the frame (simulated keys), then presses Stop (keep the result so far);
+  cancel  the same bake, starting on frame 2, and presses Esc (simulated) once the first shot is in;
+  reload  the same bake, and loads the startup file once the first shot is in: Blender ends the
+          operator, which must stop its solve and free everything.
+Every step waits on what the bake reports, never on a fixed delay, so a slow or busy machine only
+makes it take longer. Writes RESULT.json (the operator's outcome, what the user saw, the scene
+before and after) and quits Blender; on an error, or if the bake never ends (WATCHDOG_SECONDS, far
+beyond any bake here), it writes {"error": ...} instead, so the test never waits for a hang.
 """
 
 import json
@@ -22,9 +28,9 @@ import blender_util as util  # noqa: E402
 
 DISPLAY_MODIFIER = "Radiosity Display"
 WINDOW_READY_SECONDS = 1.0   # let the first redraw happen before invoking
-ESC_DELAY_SECONDS = 1.0      # the solve runs for about a minute at tolerance 1e-6, so Esc lands mid-solve
 POLL_SECONDS = 0.2
-WATCHDOG_SECONDS = 90.0      # below the test's hard timeout, so a hang still produces a result file
+WATCHDOG_SECONDS = 480.0     # below the test's hard timeout, so a hang still produces a result file
+LONG_BAKE_SHOTS = 20000      # bounds the stop/cancel bakes (tolerance 1e-6) should the key never arrive
 
 
 def observe_modal(operator_class, observed):
@@ -35,12 +41,14 @@ def observe_modal(operator_class, observed):
     def recording_modal(self, context, event):
         if event.type == 'TIMER':
             observed["timer_events"] += 1
-        elif event.type == 'ESC':
-            observed["esc"] = {"shots": self._job.progress.snapshot.shots, "solve_running": self._thread.is_alive()}
+        elif event.type == 'ESC' and event.value == 'PRESS':
+            observed["esc"] = {"shots": self._job.progress.snapshot.shots,
+                               "solve_running": self.solving and self._thread.is_alive()}
         result = modal(self, context, event)
-        if 'RUNNING_MODAL' not in result:
+        if not result & {'RUNNING_MODAL', 'PASS_THROUGH'}:
             observed["outcome"] = sorted(result)
             observed["shots"] = self._job.progress.snapshot.shots
+            observed["stopped"] = self._job.report.stopped
         return result
 
     operator_class.modal = recording_modal
@@ -94,12 +102,18 @@ def baked_values():
     return values
 
 
+def view_rotation(area):
+    return list(area.spaces.active.region_3d.view_rotation)
+
+
 class Session:
     def __init__(self, mode, result_path):
         self.mode = mode
         self.result_path = result_path
-        self.observed = {"timer_events": 0, "esc": None, "outcome": None, "shots": None}
+        self.observed = {"timer_events": 0, "esc": None, "outcome": None, "shots": None, "stopped": None}
         self.result = {"mode": mode, "background": bpy.app.background}
+        self.addon = None
+        self.acted = False  # the keys of stop/cancel are sent once
         self.done = False
 
     def step(self, action):
@@ -113,33 +127,77 @@ class Session:
             return None
 
     def start(self):
-        util.load_addon(lambda module: observe_modal(module.operators.RADIOSITY_OT_bake, self.observed))
+        self.addon = util.load_addon(lambda module: observe_modal(module.operators.RADIOSITY_OT_bake, self.observed))
         scene = bpy.context.scene
-        if self.mode == "cancel":
+        if self.mode == "finish":
+            scene.animrad.tolerance, scene.animrad.samples = 0.05, 8  # blender_run.DRAFT: fast
+        else:
             scene.frame_start, scene.frame_end, scene.frame_current = 1, 3, 2
             scene.animrad.tolerance, scene.animrad.samples = 1e-6, 16
-        else:
-            scene.animrad.tolerance, scene.animrad.samples = 0.05, 8  # blender_run.DRAFT: fast
+            scene.animrad.max_shots = LONG_BAKE_SHOTS
         self.result["before"] = scene_state()
         window, area, region = main_window_region()
         with bpy.context.temp_override(window=window, area=area, region=region):
             self.result["invoke"] = sorted(bpy.ops.radiosity.bake('INVOKE_DEFAULT'))
-        if self.mode == "cancel":
-            bpy.app.timers.register(lambda: self.step(lambda: self.press_esc(window)),
-                                    first_interval=ESC_DELAY_SECONDS)
-        bpy.app.timers.register(lambda: self.step(self.poll), first_interval=POLL_SECONDS)
+        # persistent: the reload mode loads another file, which drops other timers
+        bpy.app.timers.register(lambda: self.step(self.poll), first_interval=POLL_SECONDS, persistent=True)
 
-    @staticmethod
-    def press_esc(window):
-        window.event_simulate(type='ESC', value='PRESS')
-        window.event_simulate(type='ESC', value='RELEASE')
+    def first_shot_in(self):
+        bake = self.addon.operators.running_bake()
+        return bake is not None and bake.solving and bake._job.progress.snapshot.shots >= 1
+
+    def act(self):
+        """Once the solve has shot: cancel with Esc, or work in the viewport and then Stop."""
+        window, area, region = main_window_region()
+        if self.mode == "reload":
+            bake = self.addon.operators.running_bake()
+            thread, job = bake._thread, bake._job  # the operator itself is gone after the load
+            bpy.ops.wm.read_homefile()
+            self.result["reloaded"] = {"running_bake": self.addon.operators.running_bake() is not None,
+                                       "solve_alive": thread.is_alive(), "native_scene_freed": job._native is None}
+            bpy.app.timers.register(lambda: self.step(self.finish), first_interval=POLL_SECONDS, persistent=True)
+            return
+        if self.mode == "cancel":
+            window.event_simulate(type='ESC', value='PRESS')
+            window.event_simulate(type='ESC', value='RELEASE')
+            return
+        self.result["during"] = {"rotation_before": view_rotation(area), "frame_before": bpy.context.scene.frame_current}
+        centre = (region.x + region.width // 2, region.y + region.height // 2)
+        window.event_simulate(type='MOUSEMOVE', value='NOTHING', x=centre[0], y=centre[1])
+        for key in ('NUMPAD_4', 'RIGHT_ARROW'):  # orbit the view; next frame
+            window.event_simulate(type=key, value='PRESS', x=centre[0], y=centre[1])
+            window.event_simulate(type=key, value='RELEASE', x=centre[0], y=centre[1])
+
+    def worked_during_the_bake(self):
+        """After the simulated keys were handled: record what the user saw, then press Stop."""
+        _window, area, _region = main_window_region()
+        during = self.result["during"]
+        rotated = view_rotation(area) != during["rotation_before"]
+        stepped = bpy.context.scene.frame_current != during["frame_before"]
+        if not (rotated and stepped):
+            return False
+        bake = self.addon.operators.running_bake()
+        during.update(rotated=rotated, frame_after=bpy.context.scene.frame_current,
+                      solve_running=bake is not None and bake._thread.is_alive())
+        self.result["stop"] = sorted(bpy.ops.radiosity.bake_stop())
+        return True
 
     def poll(self):
         if self.observed["outcome"] is None:
+            if self.mode != "finish" and not self.acted and self.first_shot_in():
+                self.act()
+                self.acted = True
+            elif self.mode == "stop" and self.acted and "stop" not in self.result:
+                self.worked_during_the_bake()
             return POLL_SECONDS
         self.result["after"] = scene_state()
         self.result["values"] = baked_values()
         self.result["registered_operators"] = [op.bl_idname for op in bpy.context.window_manager.operators]
+        if self.mode == "finish":
+            window, area, region = main_window_region()
+            with bpy.context.temp_override(window=window, area=area, region=region):
+                bpy.ops.ed.undo()
+            self.result["after_undo"] = scene_state()
         self.finish()
         return None
 
@@ -159,7 +217,7 @@ def main():
     bpy.app.timers.register(lambda: session.step(session.start), first_interval=WINDOW_READY_SECONDS)
     bpy.app.timers.register(lambda: session.step(lambda: session.finish(
         error="no result after %g s (observed so far: %r)" % (WATCHDOG_SECONDS, session.observed))),
-        first_interval=WATCHDOG_SECONDS)
+        first_interval=WATCHDOG_SECONDS, persistent=True)
 
 
 main()
