@@ -49,20 +49,23 @@ if(ANIMRAD_TESTS)
 endif()
 
 # The installable Blender add-on: build/animated_radiosity.zip holds animated_radiosity/ (the
-# addon/ files) with the library in animated_radiosity/lib/.
+# addon/ files and its presets/) with the library in animated_radiosity/lib/.
 file(GLOB ANIMRAD_ADDON_FILES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.py ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.toml
   ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.md)
+file(GLOB ANIMRAD_ADDON_PRESETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/addon/presets/*.py)
 set(ANIMRAD_ADDON_STAGE ${CMAKE_BINARY_DIR}/addon_zip)
 add_custom_command(
   OUTPUT ${CMAKE_BINARY_DIR}/animated_radiosity.zip
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${ANIMRAD_ADDON_STAGE}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${ANIMRAD_ADDON_STAGE}/animated_radiosity/lib
   COMMAND ${CMAKE_COMMAND} -E copy ${ANIMRAD_ADDON_FILES} ${ANIMRAD_ADDON_STAGE}/animated_radiosity
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ANIMRAD_ADDON_STAGE}/animated_radiosity/presets
+  COMMAND ${CMAKE_COMMAND} -E copy ${ANIMRAD_ADDON_PRESETS} ${ANIMRAD_ADDON_STAGE}/animated_radiosity/presets
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:animrad> ${ANIMRAD_ADDON_STAGE}/animated_radiosity/lib/libanimrad.so
   COMMAND ${CMAKE_COMMAND} -E chdir ${ANIMRAD_ADDON_STAGE}
           ${CMAKE_COMMAND} -E tar cf ${CMAKE_BINARY_DIR}/animated_radiosity.zip --format=zip animated_radiosity
-  DEPENDS animrad ${ANIMRAD_ADDON_FILES}
+  DEPENDS animrad ${ANIMRAD_ADDON_FILES} ${ANIMRAD_ADDON_PRESETS}
   COMMENT "Packing the Blender add-on into animated_radiosity.zip"
   VERBATIM)
 add_custom_target(addon_zip DEPENDS ${CMAKE_BINARY_DIR}/animated_radiosity.zip)
