@@ -100,9 +100,12 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
         return self._thread is not None
 
     def status_text(self) -> str:
+        return " \u00b7 ".join(self.status_lines())
+
+    def status_lines(self):
         if not self.solving:
-            return "Reading frames: %d %%" % int(100 * self._export_fraction)
-        return self._job.progress.status_text()
+            return ["Reading frames: %d %%" % int(100 * self._export_fraction)]
+        return self._job.progress.status_parts()
 
     def stop(self) -> None:
         """Ends the solve at its next shot and writes what it has."""

@@ -91,11 +91,14 @@ class Progress:
         finish = (snapshot if snapshot is not None else self.snapshot).finish_time
         return None if finish is None else max(0.0, finish - self.clock())
 
+    def status_parts(self) -> List[str]:
+        """["63 %", "1,350 shots", "about 40 s left"]"""
+        snapshot = self.snapshot
+        return [_percent(snapshot.fraction), _count(snapshot.shots, "shot"), _time_left(self.seconds_left(snapshot))]
+
     def status_text(self) -> str:
         """For the status bar: 63 % · 1,350 shots · about 40 s left."""
-        snapshot = self.snapshot
-        return "%s \u00b7 %s \u00b7 %s" % (_percent(snapshot.fraction), _count(snapshot.shots, "shot"),
-                                          _time_left(self.seconds_left(snapshot)))
+        return " \u00b7 ".join(self.status_parts())
 
     def log_line(self, final: bool = False) -> str:
         """For a log: 63 % (1,350 shots, residual 3.1e-02), about 40 s left; final: without the time left."""

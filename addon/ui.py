@@ -53,9 +53,11 @@ class RadiositySidebarPanel:
 
 
 def _draw_running(layout, bake) -> None:
-    layout.label(text=bake.status_text(), icon='RENDER_ANIMATION')
+    column = layout.column(align=True)
+    for line in bake.status_lines():  # one fact per line: the sidebar is narrow
+        column.label(text=line)
     row = layout.row(align=True)
-    row.operator("radiosity.bake_stop", text="Stop and Keep", icon='PAUSE')
+    row.operator("radiosity.bake_stop", text="Stop", icon='PAUSE')
     row.operator("radiosity.bake_cancel", text="Cancel", icon='CANCEL')
 
 
@@ -76,12 +78,15 @@ class RADIOSITY_PT_bake(RadiositySidebarPanel, bpy.types.Panel):
         else:
             layout.operator("radiosity.bake", text="Bake", icon='RENDER_ANIMATION')
         layout.prop(settings, "error_target")
-        layout.prop(settings, "use_scene_range")
         column = layout.column(align=True)
-        column.active = not settings.use_scene_range
-        column.prop(settings, "frame_start")
-        column.prop(settings, "frame_end")
-        layout.prop(settings, "setup_viewing")
+        # The range shown is the one that is baked: the scene's own (editing it edits the scene's) or the custom one.
+        frames = context.scene if settings.use_scene_range else settings
+        column.prop(frames, "frame_start", text="Frame Start")
+        column.prop(frames, "frame_end", text="End")
+        toggles = layout.column()
+        toggles.use_property_split = False  # full width: a narrow sidebar cuts split labels
+        toggles.prop(settings, "use_scene_range")
+        toggles.prop(settings, "setup_viewing")
 
 
 class RADIOSITY_PT_bake_advanced(RadiositySidebarPanel, bpy.types.Panel):
