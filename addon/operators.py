@@ -18,6 +18,7 @@ TIMER_SECONDS = 0.1
 EXPORT_STEP_SECONDS = 0.05  # read frames for about this long per timer step: Esc and redraws stay prompt
 
 _running = None  # the modal bake in progress (one at a time), for the panel and the Stop/Cancel buttons
+_last_outcome = None  # (icon, message, warnings) of the last bake in this session, for the panel
 
 
 def running_bake():
@@ -25,16 +26,28 @@ def running_bake():
     return _running
 
 
-def _report_warnings(operator, report) -> None:
-    for message in report.warnings:
-        operator.report({'WARNING'}, message)
+def last_outcome():
+    """How the last bake of this session ended, (icon, message, [warnings]), or None. Reports reach the
+    status bar for a moment only, so the panel keeps them."""
+    return _last_outcome
+
+
+def _tell(operator, level, message, warnings=()) -> None:
+    global _last_outcome
+    for warning in warnings:
+        operator.report({'WARNING'}, warning)
+    operator.report(level, message)
+    _last_outcome = ({'ERROR': 'ERROR', 'WARNING': 'CANCEL'}.get(next(iter(level)), 'CHECKMARK'), message,
+                     list(warnings))
 
 
 def _summary(report) -> str:
-    ending = "Stopped early, kept the result so far" if report.stopped else "Baked"
-    return ("%s: %d frames, %d shots, residual %.2e (export %.1f s, solve %.1f s, write %.1f s)"
-            % (ending, report.frames, report.shots, report.residual, report.export_seconds, report.solve_seconds,
-               report.write_seconds))
+    """Baked 40 frames in 12.3 s: 1,350 shots, 1.9 % of the light left unshot."""
+    ending = "Stopped early, kept" if report.stopped else "Baked"
+    frames = "1 frame" if report.frames == 1 else "%d frames" % report.frames
+    seconds = report.export_seconds + report.solve_seconds + report.write_seconds
+    return ("%s %s in %.1f s: {:,} shots, %.2g %% of the light left unshot".format(report.shots)
+            % (ending, frames, seconds, 100.0 * report.residual))
 
 
 def _message(error: Exception) -> str:
@@ -70,10 +83,9 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
         try:
             report = bake_job.run_bake(context)
         except BakeError as error:
-            self.report({'ERROR'}, str(error))
+            _tell(self, {'ERROR'}, str(error))
             return {'CANCELLED'}
-        _report_warnings(self, report)
-        self.report({'INFO'}, _summary(report))
+        _tell(self, {'INFO'}, _summary(report), report.warnings)
         return {'FINISHED'}
 
     def invoke(self, context, _event):
@@ -169,12 +181,12 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
             self._job.write_back(context)  # this context: an undo during the solve replaces the scene's data
         except Exception as error:  # noqa: BLE001
             return self._end(context, {'ERROR'}, _message(error))
-        _report_warnings(self, self._job.report)
         return self._end(context, {'INFO'}, _summary(self._job.report), {'FINISHED'})
 
     def _end(self, context, level, message, outcome=frozenset({'CANCELLED'})):
+        warnings = self._job.report.warnings
         self._release(context)
-        self.report(level, message)
+        _tell(self, level, message, warnings)
         return set(outcome)
 
     def cancel(self, context):

@@ -3,6 +3,7 @@ the bake is watched (progress, Stop and Cancel beside the view being orbited), a
 Render menu, which F3 search lists. Render Properties cannot hold it above the engines' own panels:
 add-on panels come after every built-in one there."""
 import os
+import textwrap
 
 import bpy
 from bl_operators.presets import AddPresetBase
@@ -105,12 +106,31 @@ class RADIOSITY_PT_bake_advanced(RadiositySidebarPanel, bpy.types.Panel):
         layout.prop(settings, "ambient")
 
 
+class RADIOSITY_PT_last_bake(RadiositySidebarPanel, bpy.types.Panel):
+    bl_label = "Last Bake"
+    bl_parent_id = "RADIOSITY_PT_bake"
+
+    @classmethod
+    def poll(cls, _context):
+        return operators.last_outcome() is not None
+
+    def draw(self, context):
+        icon, message, warnings = operators.last_outcome()
+        # Labels do not wrap: wrap to the sidebar's width (about 7 pixels a character at scale 1).
+        width = max(20, int(context.region.width / (7 * context.preferences.view.ui_scale)) - 4)
+        column = self.layout.column(align=True)
+        for text, first_icon in [(message, icon)] + [(warning, 'ERROR') for warning in warnings]:
+            for index, line in enumerate(textwrap.wrap(text, width)):
+                column.label(text=line, icon=first_icon if index == 0 else 'BLANK1')
+
+
 def draw_render_menu(menu, _context) -> None:
     menu.layout.separator()
     menu.layout.operator("radiosity.bake", icon='RENDER_ANIMATION')
 
 
-classes = (RADIOSITY_PT_presets, RADIOSITY_OT_preset_add, RADIOSITY_PT_bake, RADIOSITY_PT_bake_advanced)
+classes = (RADIOSITY_PT_presets, RADIOSITY_OT_preset_add, RADIOSITY_PT_bake, RADIOSITY_PT_bake_advanced,
+           RADIOSITY_PT_last_bake)
 
 
 def register():

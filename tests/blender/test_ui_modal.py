@@ -82,6 +82,8 @@ def test_interactive_bake_writes_the_results_and_undo_removes_them(tmp_path):
     assert result["observed"]["timer_events"] >= 1, "the modal timer never fired"
     assert "RADIOSITY_OT_bake" in result["registered_operators"]
     assert_baked(result["values"], [1])
+    icon, message, _warnings = result["last_outcome"]  # what the panel shows after the bake
+    assert icon == "CHECKMARK" and message.startswith("Baked 1 frame in "), message
     assert result["after"]["frame"] == result["before"]["frame"]
     before, undone = result["before"], result["after_undo"]
     assert undone["objects"] == before["objects"], "undo must remove the attributes and modifiers the bake added"
@@ -99,6 +101,7 @@ def test_stop_keeps_the_result_while_the_user_works_in_the_viewport(tmp_path):
     assert observed["outcome"] == ["FINISHED"] and observed["stopped"] is True
     assert observed["shots"] < 20000, "Stop did not end the bake"
     assert_baked(result["values"], [1, 2, 3])
+    assert result["last_outcome"][1].startswith("Stopped early, kept 3 frames in "), result["last_outcome"]
 
 
 def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):
@@ -114,6 +117,7 @@ def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):
         assert not values["display_modifier"], name
     assert result["before"]["frame"] == [2, 0.0]
     assert result["after"] == result["before"]
+    assert result["last_outcome"][:2] == ["CANCEL", "Bake cancelled; nothing was changed"]
 
 
 def test_loading_a_file_during_the_bake_ends_it_cleanly(tmp_path):

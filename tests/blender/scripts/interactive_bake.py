@@ -193,6 +193,7 @@ class Session:
         self.result["after"] = scene_state()
         self.result["values"] = baked_values()
         self.result["registered_operators"] = [op.bl_idname for op in bpy.context.window_manager.operators]
+        self.result["last_outcome"] = list(self.addon.operators.last_outcome())
         if self.mode == "finish":
             window, area, region = main_window_region()
             with bpy.context.temp_override(window=window, area=area, region=region):
