@@ -176,7 +176,8 @@ class _MeshTrack:
                         positions=positions, corner_normals=normals, reflectance=reflectance,
                         emission=emission if emission.any() else None,
                         presence=None if self.present.all() else self.present.copy(),
-                        write_back=self.obj.type == 'MESH')
+                        write_back=self.obj.type == 'MESH',
+                        casts_shadows=getattr(self.obj, "visible_shadow", True))  # Cycles' Shadow ray visibility
 
     def _filled(self, per_frame: List[Optional[np.ndarray]]) -> np.ndarray:
         """Stacks per-frame arrays; absent frames repeat the nearest earlier (else later) present frame.

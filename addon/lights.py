@@ -106,7 +106,8 @@ class LightTrack:
                         triangle_faces=np.zeros(len(triangles), dtype=np.uint32),
                         positions=positions, corner_normals=normals,
                         reflectance=np.zeros((1, 3), dtype=np.float32), emission=emission,
-                        presence=None if present.all() else present, write_back=False)
+                        presence=None if present.all() else present, write_back=False,
+                        casts_shadows=False)  # Blender's lights never block light
 
 
 def is_exported_light(obj) -> bool:

@@ -25,6 +25,7 @@ class MeshData:
     emission: Optional[np.ndarray] = None   # like reflectance, or None
     presence: Optional[np.ndarray] = None   # (F,) uint8, or None for "every frame"
     write_back: bool = True            # False for area lights and non-mesh objects
+    casts_shadows: bool = True         # False for area lights and objects whose shadow visibility is off
 
     @property
     def corner_count(self) -> int:

@@ -19,7 +19,8 @@ enum {
     MESH_POSITIONS_PER_FRAME = 1u << 0,
     MESH_REFLECTANCE_PER_FRAME = 1u << 1,
     MESH_EMISSION_PER_FRAME = 1u << 2,
-    MESH_KNOWN_FLAGS = (1u << 3) - 1u
+    MESH_CASTS_NO_SHADOWS = 1u << 3,
+    MESH_KNOWN_FLAGS = (1u << 4) - 1u
 };
 
 enum {

@@ -210,6 +210,7 @@ static animrad_result read_mesh_arrays(file_reader *r, uint32_t index, animrad_m
     m->positions_per_frame = (flags & MESH_POSITIONS_PER_FRAME) != 0;
     m->reflectance_per_frame = (flags & MESH_REFLECTANCE_PER_FRAME) != 0;
     m->emission_per_frame = (flags & MESH_EMISSION_PER_FRAME) != 0;
+    m->casts_no_shadows = (flags & MESH_CASTS_NO_SHADOWS) != 0;
     uint64_t triangles = m->triangle_count;
     TRY(read_array(r, "triangle_vertices", 4, 3 * triangles, 0, &a->triangle_vertices));
     TRY(read_array(r, "triangle_corners", 4, 3 * triangles, 0, &a->triangle_corners));

@@ -62,6 +62,12 @@ static uint32_t valid_triangle_count(const mesh *m)
     return count;
 }
 
+/* Whether mesh m is in the ray tracing scenes: it has valid triangles and blocks light. */
+static bool occludes(const mesh *m)
+{
+    return !m->desc.casts_no_shadows && valid_triangle_count(m) > 0;
+}
+
 static void box_add(box *b, const float p[3])
 {
     for (int a = 0; a < 3; a++) {
@@ -159,7 +165,7 @@ animrad_result visibility_build(const mesh *meshes, uint32_t mesh_count, uint32_
     for (uint32_t i = 0; ok && i < mesh_count; i++) {
         const mesh *m = &meshes[i];
         if (m->info.is_static) {
-            if (valid_triangle_count(m) > 0)
+            if (occludes(m))
                 ok = attach_mesh(v, v->static_scene, m, 0, NULL);
             v->has_static = true;
         } else if (!v->frames) {
@@ -178,7 +184,7 @@ animrad_result visibility_build(const mesh *meshes, uint32_t mesh_count, uint32_
         fs->bounds = empty_box;
         for (uint32_t i = 0; ok && i < mesh_count; i++) {
             const mesh *m = &meshes[i];
-            if (m->info.is_static || !mesh_present(m, f) || valid_triangle_count(m) == 0)
+            if (m->info.is_static || !mesh_present(m, f) || !occludes(m))
                 continue;
             if (!fs->scene)
                 fs->scene = new_scene(v->device);

@@ -44,7 +44,7 @@ extern "C" {
 /* Before 1.0 every minor version may change the ABI: the shared library's SONAME is
  * libanimrad.so.MAJOR.MINOR, and a binding checks animrad_version() against the version it mirrors. */
 #define ANIMRAD_VERSION_MAJOR 0
-#define ANIMRAD_VERSION_MINOR 2
+#define ANIMRAD_VERSION_MINOR 3
 #define ANIMRAD_VERSION_PATCH 0
 #define ANIMRAD_VERSION (ANIMRAD_VERSION_MAJOR * 10000 + ANIMRAD_VERSION_MINOR * 100 + ANIMRAD_VERSION_PATCH)
 
@@ -201,6 +201,10 @@ typedef struct animrad_mesh_desc {
     /* frame_count bytes, nonzero where the mesh exists, or NULL for "present in every frame".
      * An absent mesh neither shoots, receives nor blocks; its results read 0. */
     const uint8_t *presence;
+
+    /* Nonzero: the mesh shoots and receives light but blocks none, as Blender's lights and objects
+     * with shadow ray visibility off do in Cycles. 0 (the default): it blocks light. */
+    uint8_t casts_no_shadows;
 } animrad_mesh_desc;
 
 /* Adds a mesh; on success *out_mesh_index (may be NULL) receives its index (0, 1, 2, ... in the
