@@ -233,6 +233,44 @@ def _warn_about_world(scene, scene_data: SceneData) -> None:
             return
 
 
+def _first_frame_positions(mesh: MeshData) -> np.ndarray:
+    return mesh.positions.reshape(-1, mesh.positions.shape[-2], 3)[0].astype(np.float64)
+
+
+def _light_sources(scene_data: SceneData, besides: MeshData) -> np.ndarray:
+    """(K, 3) points that give light, in the first frame: point and spot lights, and the vertices of
+    emitting meshes (area lights included) other than besides."""
+    points = [light.position.reshape(-1, 3)[0] for light in scene_data.lights if light.type != 'SUN']
+    points += [p for m in scene_data.meshes if m.emission is not None and m is not besides
+               for p in _first_frame_positions(m)]
+    return np.array(points, dtype=np.float64).reshape(-1, 3)
+
+
+def _warn_about_inside_out(scene_data: SceneData) -> None:
+    """A closed mesh with its faces pointing out (a scaled default cube used as a room) that holds
+    the light bakes black inside: only a face's front takes light here, where Cycles lights both."""
+    for mesh in scene_data.meshes:
+        sources = _light_sources(scene_data, mesh)
+        if not mesh.write_back or not len(sources):
+            continue
+        positions = _first_frame_positions(mesh)
+        triangles = mesh.triangle_vertices.reshape(-1, 3)
+        edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
+        _unique, uses = np.unique(edges, axis=0, return_counts=True)
+        if not len(triangles) or (uses != 2).any():
+            continue  # open or non-manifold: no inside to speak of
+        a, b, c = (positions[triangles[:, k]] for k in range(3))
+        if np.einsum("ij,ij->", a, np.cross(b, c)) <= 0.0:
+            continue  # faces point inwards (a room) or the volume is empty
+        lo, hi = positions.min(axis=0), positions.max(axis=0)
+        inside = ((sources > lo) & (sources < hi)).all(axis=1)
+        if inside.any():
+            scene_data.warn("object '%s' is closed with its faces pointing out, and light is given inside it: "
+                            "only the front of a face takes light, so its inside bakes black (Cycles lights "
+                            "both sides); flip its normals (Edit Mode > Mesh > Normals > Flip) if it is a room"
+                            % mesh.name)
+
+
 def _check_write_targets(tracks: List[_MeshTrack], meshes: List[MeshData]) -> None:
     """Results are stored in the mesh data: each baked mesh needs its own, editable data."""
     exported = {m.name for m in meshes if m.write_back}
@@ -328,6 +366,7 @@ def gather_steps(context, frames: List[int], check_memory=None) -> Generator[int
         elif light is not None:
             scene_data.lights.append(light)
     _warn_about_world(scene, scene_data)
+    _warn_about_inside_out(scene_data)
     if not any(m.write_back for m in scene_data.meshes):
         raise BakeError("nothing to bake: no mesh object renders in frames %d..%d" % (frames[0], frames[-1]))
     emitting = (any(m.emission is not None for m in scene_data.meshes)
