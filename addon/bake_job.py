@@ -168,10 +168,13 @@ class BakeJob:
     def _describe_meshes(self) -> None:
         for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
             info = self._native.mesh_info(index)
+            if mesh.back_of is not None:  # the back of an open surface: part of its object's entry
+                self.report.objects[mesh.back_of].update(two_sided=True, back_receivers=info["receiver_count"])
+                continue
             self.report.objects[mesh.name] = {
                 "dynamic": mesh.is_dynamic, "static_in_library": bool(info["is_static"]),
                 "faces": mesh.face_count, "corners": mesh.corner_count, "receivers": info["receiver_count"],
-                "has_presence": mesh.presence is not None, "attributes": mesh.write_back}
+                "has_presence": mesh.presence is not None, "attributes": mesh.write_back, "two_sided": False}
 
     def cancel(self) -> None:
         """Ends the solve at its next shot; solve() raises BakeCancelled and nothing is written."""
@@ -216,11 +219,15 @@ class BakeJob:
         context = context or self.context
         started = time.perf_counter()
         frames = self._scene_data.frames
-        results = {}
+        results, back_results = {}, {}
         for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
-            if mesh.write_back:
-                results[mesh.name] = np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
-        writeback.write_results(context.scene, frames, results)
+            if mesh.write_back or mesh.back_of is not None:
+                radiance = np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
+                if mesh.back_of is not None:
+                    back_results[mesh.back_of] = radiance
+                else:
+                    results[mesh.name] = radiance
+        writeback.write_results(context.scene, frames, results, back_results)
         if self.settings.setup_viewing:
             writeback.setup_viewing(context.scene, context.view_layer)
         self.report.write_seconds = time.perf_counter() - started

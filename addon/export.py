@@ -55,6 +55,29 @@ def _corner_normals(mesh) -> np.ndarray:
     return _floats(mesh.loops, "normal", count).reshape(-1, 3)
 
 
+def _is_open(mesh) -> bool:
+    """Whether the mesh's surface has a boundary or a non-manifold edge (a single plane, an open box,
+    a wall meeting a floor in one mesh): then its faces' backs can see light, as in Cycles."""
+    if not len(mesh.loops):
+        return False
+    uses = np.bincount(_ints(mesh.loops, "edge_index", len(mesh.loops)), minlength=len(mesh.edges))
+    return bool(((uses == 1) | (uses > 2)).any())
+
+
+def back_side(front: MeshData) -> MeshData:
+    """The back of an open surface as a mesh of its own: the same faces wound the other way with the
+    normals reversed, so it receives and reflects on the other side (Cycles shades both). It blocks
+    no light: the front already does, in the same place. It emits nothing yet: an emitter's back
+    under a ceiling lights ceiling faces that straddle its outline, and each such face shoots its
+    average from its whole area, leaking the light Cycles keeps in the gap (docs/ALGORITHM.md §2a)."""
+    reverse = [0, 2, 1]  # vertices and corners together: each corner keeps its vertex
+    return MeshData(name=front.name + " (back)", triangle_vertices=front.triangle_vertices[:, reverse].copy(),
+                    triangle_corners=front.triangle_corners[:, reverse].copy(), triangle_faces=front.triangle_faces,
+                    positions=front.positions, corner_normals=-front.corner_normals,
+                    reflectance=front.reflectance, emission=None, presence=front.presence,
+                    write_back=False, casts_shadows=False, back_of=front.name)
+
+
 class _MeshTrack:
     """One geometry object's data over the frame range."""
 
@@ -68,6 +91,7 @@ class _MeshTrack:
         self.slot_surfaces: List[Optional[np.ndarray]] = [None] * frame_count  # (S, 2, 3)
         self.topology = None
         self.flipped = False
+        self.two_sided = False
         self.slots = []
         self.empty = False
 
@@ -112,6 +136,7 @@ class _MeshTrack:
         self.vertex_count = len(mesh.vertices)
         self.loop_vertices = loop_vertices
         self.flipped = geometry.flips_winding(matrix)
+        self.two_sided = _is_open(mesh)
         mesh.calc_loop_triangles()
         triangle_count = len(mesh.loop_triangles)
         self.slots = [slot.material.original if slot.material else None for slot in evaluated_obj.material_slots]
@@ -143,12 +168,13 @@ class _MeshTrack:
             face_triangles = np.maximum(_ints(mesh.polygons, "loop_total", len(mesh.polygons)) - 2, 0) \
                 if mesh is not None else np.zeros(0, dtype=np.int32)
             vertex_count, corner_count = (len(mesh.vertices), len(mesh.loops)) if mesh is not None else (0, 0)
+            sides = 2 if mesh is not None and _is_open(mesh) else 1  # the back is a mesh of its own
         finally:
             evaluated.to_mesh_clear()
         moving = not self.static
         animated = any(slot.material is not None and is_animated(slot.material) for slot in self.obj.material_slots)
-        return {"vertex_count": vertex_count, "triangle_count": int(face_triangles.sum()),
-                "corner_count": corner_count, "face_count": len(face_triangles),
+        return {"vertex_count": sides * vertex_count, "triangle_count": sides * int(face_triangles.sum()),
+                "corner_count": sides * corner_count, "face_count": sides * len(face_triangles),
                 "largest_face_triangles": int(face_triangles.max(initial=0)), "positions_per_frame": moving,
                 "reflectance_per_frame": animated, "has_emission": True, "emission_per_frame": animated,
                 "has_presence": moving}
@@ -353,6 +379,8 @@ def gather_steps(context, frames: List[int], check_memory=None) -> Generator[int
         mesh = track.finish()
         if mesh is not None:
             scene_data.meshes.append(mesh)
+            if track.two_sided:
+                scene_data.meshes.append(back_side(mesh))
             if not mesh.write_back:
                 scene_data.warn("object '%s' is a %s: it takes part in the bake but gets no attributes "
                                 "(convert it to a mesh to keep its result)" % (track.name, track.obj.type.lower()))

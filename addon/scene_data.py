@@ -26,6 +26,7 @@ class MeshData:
     presence: Optional[np.ndarray] = None   # (F,) uint8, or None for "every frame"
     write_back: bool = True            # False for area lights and non-mesh objects
     casts_shadows: bool = True         # False for area lights and objects whose shadow visibility is off
+    back_of: Optional[str] = None      # the back side of an open surface: the front's name
 
     @property
     def corner_count(self) -> int:

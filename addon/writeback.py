@@ -5,17 +5,18 @@ Per baked mesh object: one FLOAT_COLOR CORNER attribute per frame, radiosity_NNN
 current frame's values at evaluation time, so playback and renders follow the frame without the
 add-on installed. If anything fails midway every change is undone.
 """
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 import bpy
 import numpy as np
 
-from .display_names import (ATTRIBUTE_PREFIX, DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME,
-                            DISPLAY_MODIFIER_NAME, FRAME_DIGITS, attribute_name, is_bake_attribute)
+from .display_names import (ATTRIBUTE_PREFIX, BACK_ATTRIBUTE_PREFIX, BACK_DISPLAY_ATTRIBUTE, DISPLAY_ATTRIBUTE,
+                            DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME, DISPLAY_MODIFIER_NAME, FRAME_DIGITS,
+                            attribute_name, back_attribute_name, is_bake_attribute)
 from .scene_data import BakeError
 
 _GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
-_GROUP_VERSION = 1
+_GROUP_VERSION = 2  # 2: the back of open surfaces
 _SET_ASIDE_PREFIX = ".radiosity_previous_"
 
 # Fault injection for tests/blender/test_faults.py: when set, called as hook(mesh name, attribute
@@ -44,8 +45,9 @@ def _enabled(sockets, name: str, socket_type: str):
 
 
 def _build_display_group():
-    """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute ->
-    Store Named Attribute "radiosity" (corner color)."""
+    """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute -> Store
+    Named Attribute "radiosity" (corner color); with "Two Sided" on, the same again for
+    "radiosity_back_NNNN" -> "radiosity_back"."""
     group = bpy.data.node_groups.new(DISPLAY_GROUP_NAME, 'GeometryNodeTree')
     group[_GROUP_MARKER] = _GROUP_VERSION
     if hasattr(group, "is_modifier"):
@@ -53,29 +55,24 @@ def _build_display_group():
     _new_group_socket(group, 'INPUT', 'NodeSocketGeometry', "Geometry")
     _new_group_socket(group, 'INPUT', 'NodeSocketInt', "First Frame")
     _new_group_socket(group, 'INPUT', 'NodeSocketInt', "Last Frame")
+    _new_group_socket(group, 'INPUT', 'NodeSocketBool', "Two Sided")
     _new_group_socket(group, 'OUTPUT', 'NodeSocketGeometry', "Geometry")
     nodes, links = group.nodes, group.links
 
-    def node(kind, x, **settings):
+    def node(kind, x, y=0, **settings):
         new = nodes.new(kind)
-        new.location = (x, 0)
+        new.location = (x, y)
         for key, value in settings.items():
             setattr(new, key, value)
         return new
 
     group_in = node('NodeGroupInput', -1400)
-    time = node('GeometryNodeInputSceneTime', -1400)
-    time.location = (-1400, -200)
+    time = node('GeometryNodeInputSceneTime', -1400, -200)
     clamp = node('ShaderNodeClamp', -1200)
     floor = node('ShaderNodeMath', -1000, operation='FLOOR')  # subframes (motion blur) use their frame
     offset = node('ShaderNodeMath', -800, operation='ADD')
     to_string = node('FunctionNodeValueToString', -600)
     digits = node('FunctionNodeSliceString', -400)
-    name = node('FunctionNodeReplaceString', -200)  # not Join Strings: its input order varies by version
-    named = node('GeometryNodeInputNamedAttribute', 0, data_type='FLOAT_COLOR')
-    store = node('GeometryNodeStoreNamedAttribute', 200, data_type='FLOAT_COLOR', domain='CORNER')
-    group_out = node('NodeGroupOutput', 400)
-
     links.new(time.outputs["Frame"], clamp.inputs["Value"])
     links.new(group_in.outputs["First Frame"], clamp.inputs["Min"])
     links.new(group_in.outputs["Last Frame"], clamp.inputs["Max"])
@@ -87,14 +84,29 @@ def _build_display_group():
     links.new(to_string.outputs["String"], digits.inputs["String"])
     digits.inputs["Position"].default_value = 1
     digits.inputs["Length"].default_value = FRAME_DIGITS
-    name.inputs["String"].default_value = ATTRIBUTE_PREFIX + "#" * FRAME_DIGITS
-    name.inputs["Find"].default_value = "#" * FRAME_DIGITS
-    links.new(digits.outputs["String"], name.inputs["Replace"])
-    links.new(name.outputs["String"], named.inputs["Name"])
-    links.new(group_in.outputs["Geometry"], store.inputs["Geometry"])
-    store.inputs["Name"].default_value = DISPLAY_ATTRIBUTE
-    links.new(_enabled(named.outputs, "Attribute", 'RGBA'), _enabled(store.inputs, "Value", 'RGBA'))
-    links.new(store.outputs["Geometry"], group_out.inputs["Geometry"])
+
+    def store(geometry_socket, prefix, display_name, y):
+        """prefix + the frame's digits -> Named Attribute -> Store Named Attribute display_name."""
+        name = node('FunctionNodeReplaceString', -200, y)  # not Join Strings: its input order varies by version
+        named = node('GeometryNodeInputNamedAttribute', 0, y, data_type='FLOAT_COLOR')
+        stored = node('GeometryNodeStoreNamedAttribute', 200, y, data_type='FLOAT_COLOR', domain='CORNER')
+        name.inputs["String"].default_value = prefix + "#" * FRAME_DIGITS
+        name.inputs["Find"].default_value = "#" * FRAME_DIGITS
+        links.new(digits.outputs["String"], name.inputs["Replace"])
+        links.new(name.outputs["String"], named.inputs["Name"])
+        links.new(geometry_socket, stored.inputs["Geometry"])
+        stored.inputs["Name"].default_value = display_name
+        links.new(_enabled(named.outputs, "Attribute", 'RGBA'), _enabled(stored.inputs, "Value", 'RGBA'))
+        return stored
+
+    front = store(group_in.outputs["Geometry"], ATTRIBUTE_PREFIX, DISPLAY_ATTRIBUTE, 0)
+    back = store(front.outputs["Geometry"], BACK_ATTRIBUTE_PREFIX, BACK_DISPLAY_ATTRIBUTE, -300)
+    sides = node('GeometryNodeSwitch', 400, input_type='GEOMETRY')  # one-sided objects store no back
+    links.new(group_in.outputs["Two Sided"], _enabled(sides.inputs, "Switch", 'BOOLEAN'))
+    links.new(front.outputs["Geometry"], _enabled(sides.inputs, "False", 'GEOMETRY'))
+    links.new(back.outputs["Geometry"], _enabled(sides.inputs, "True", 'GEOMETRY'))
+    group_out = node('NodeGroupOutput', 600)
+    links.new(_enabled(sides.outputs, "Output", 'GEOMETRY'), group_out.inputs["Geometry"])
     return group
 
 
@@ -159,7 +171,14 @@ def _set_active_color(mesh, name, render_index) -> None:
         colors.render_color_index = render_index
 
 
-def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np.ndarray, shown_frame: int) -> None:
+def _rgba(radiance: np.ndarray) -> np.ndarray:
+    rgba = np.ones(radiance.shape[:2] + (4,), dtype=np.float32)
+    rgba[..., :3] = radiance
+    return rgba
+
+
+def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np.ndarray,
+                back: Optional[np.ndarray], shown_frame: int) -> None:
     colors = mesh.color_attributes
     active = colors.active_color.name if colors.active_color is not None else None
     transaction.active_colors.append((mesh, active, colors.render_color_index))
@@ -167,10 +186,14 @@ def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np
         temporary = _SET_ASIDE_PREFIX + name
         mesh.attributes[name].name = temporary
         transaction.set_aside.append((mesh, temporary, name))
-    rgba = np.ones(radiance.shape[:2] + (4,), dtype=np.float32)
-    rgba[..., :3] = radiance
+    shown = frames.index(shown_frame)
+    rgba = _rgba(radiance)
     names = [attribute_name(f) for f in frames] + [DISPLAY_ATTRIBUTE]
-    values = list(rgba) + [rgba[frames.index(shown_frame)]]
+    values = list(rgba) + [rgba[shown]]
+    if back is not None:
+        back_rgba = _rgba(back)
+        names += [back_attribute_name(f) for f in frames] + [BACK_DISPLAY_ATTRIBUTE]
+        values += list(back_rgba) + [back_rgba[shown]]
     for name, value in zip(names, values):
         attribute = mesh.attributes.new(name, 'FLOAT_COLOR', 'CORNER')
         transaction.added.append((mesh, attribute.name))
@@ -183,27 +206,31 @@ def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np
     _set_active_color(mesh, DISPLAY_ATTRIBUTE, list(colors.keys()).index(DISPLAY_ATTRIBUTE))
 
 
-def _attach_display(transaction: _Transaction, obj, group, frames: List[int]) -> None:
+def _attach_display(transaction: _Transaction, obj, group, frames: List[int], two_sided: bool) -> None:
     modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
     if modifier is not None and modifier.type != 'NODES':
         raise BakeError("object '%s': a modifier named '%s' exists and is not ours; rename it"
                         % (obj.name, DISPLAY_MODIFIER_NAME))
-    first, last = _group_input_identifier(group, "First Frame"), _group_input_identifier(group, "Last Frame")
+    first, last, sides = (_group_input_identifier(group, name) for name in ("First Frame", "Last Frame", "Two Sided"))
     if modifier is None:
         modifier = obj.modifiers.new(DISPLAY_MODIFIER_NAME, 'NODES')
         transaction.modifiers.append((obj, modifier.name, None))
     else:
         previous = {"group": modifier.node_group,
-                    "values": {k: modifier[k] for k in (first, last) if k in modifier.keys()}}
+                    "values": {k: modifier[k] for k in (first, last, sides) if k in modifier.keys()}}
         transaction.modifiers.append((obj, modifier.name, previous))
     modifier.node_group = group
     modifier[first] = int(frames[0])
     modifier[last] = int(frames[-1])
+    modifier[sides] = two_sided
     obj.update_tag()
 
 
-def write_results(scene, frames: List[int], results: Dict[str, np.ndarray]) -> None:
-    """results maps object name -> (F, C, 3) radiance. All-or-nothing."""
+def write_results(scene, frames: List[int], results: Dict[str, np.ndarray],
+                  back_results: Optional[Dict[str, np.ndarray]] = None) -> None:
+    """results maps object name -> (F, C, 3) radiance, back_results the same for the backs of open
+    surfaces (a subset of the names). All-or-nothing."""
+    back_results = back_results or {}
     targets = []
     for name, radiance in results.items():
         obj = scene.objects.get(name)
@@ -219,10 +246,10 @@ def write_results(scene, frames: List[int], results: Dict[str, np.ndarray]) -> N
     transaction = _Transaction()
     try:
         for obj, radiance in targets:
-            _write_mesh(transaction, obj.data, frames, radiance, shown_frame)
+            _write_mesh(transaction, obj.data, frames, radiance, back_results.get(obj.name), shown_frame)
         group = _display_group(transaction)
         for obj, _radiance in targets:
-            _attach_display(transaction, obj, group, frames)
+            _attach_display(transaction, obj, group, frames, obj.name in back_results)
     except BaseException:
         transaction.rollback()
         raise
@@ -241,15 +268,23 @@ def _display_material():
     material.use_nodes = True
     nodes, links = material.node_tree.nodes, material.node_tree.links
     nodes.clear()
-    attribute = nodes.new('ShaderNodeAttribute')
-    attribute.attribute_type = 'GEOMETRY'
-    attribute.attribute_name = DISPLAY_ATTRIBUTE
-    emission = nodes.new('ShaderNodeEmission')
-    emission.inputs["Strength"].default_value = 1.0
+    sides = nodes.new('ShaderNodeMixShader')  # the back of an open surface shows its own bake
+    sides.location = (100, 0)
+    for index, name in enumerate((DISPLAY_ATTRIBUTE, BACK_DISPLAY_ATTRIBUTE)):
+        attribute = nodes.new('ShaderNodeAttribute')
+        attribute.attribute_type = 'GEOMETRY'
+        attribute.attribute_name = name
+        emission = nodes.new('ShaderNodeEmission')
+        emission.inputs["Strength"].default_value = 1.0
+        attribute.location, emission.location = (-400, -200 * index), (-150, -200 * index)
+        links.new(attribute.outputs["Color"], emission.inputs["Color"])
+        links.new(emission.outputs["Emission"], sides.inputs[1 + index])
+    geometry = nodes.new('ShaderNodeNewGeometry')
+    geometry.location = (-150, 200)
+    links.new(geometry.outputs["Backfacing"], sides.inputs["Fac"])
     output = nodes.new('ShaderNodeOutputMaterial')
-    attribute.location, emission.location, output.location = (-400, 0), (-150, 0), (100, 0)
-    links.new(attribute.outputs["Color"], emission.inputs["Color"])
-    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    output.location = (350, 0)
+    links.new(sides.outputs["Shader"], output.inputs["Surface"])
     return material
 
 

@@ -13,7 +13,7 @@ Runs inside Blender (it touches bpy). Import it from a script run by `blender -b
 or run it as a script:
 
     blender -b FILE.blend -P tools/cycles_bake.py -- --objects Room,ShortBox --frames 1:3 \
-        --samples 256 [--seed 0] [--bounces 32] [--emission] [--keep-principled] [--two-sided] \
+        --samples 256 [--seed 0] [--bounces 32] [--emission] [--keep-principled] \
         --output ref.npz [--interior-margin 0.05] [--attributes radiosity_0001,...]
 
 (the .npz holds one array per object, "frames", and with the last two options NAME::interior and
@@ -30,15 +30,13 @@ adaptive sampling and denoising off, clamping off (0), light threshold 0 (no bia
 `bounces` diffuse and total bounces (glossy, transmission and volume bounces 0, caustics off), the
 given seed. The scene's settings are restored afterwards.
 
-Materials, rewired for the bake only (restored afterwards) to libanimrad's surface model:
-  - lambertian=True (default): libanimrad reads a Principled BSDF as its Base Color plus its
-    emission, but Cycles' Principled is not Lambertian (Disney diffuse, a specular layer). Every
-    Principled BSDF becomes Diffuse BSDF (roughness 0) + Emission fed by the Principled's own Base
-    Color / Emission / Emission Strength (links kept, keyframed values copied at every frame).
-  - one_sided=True (default): libanimrad's surfaces reflect and emit on their front only (back
-    faces absorb), Cycles' on both sides (an emissive panel under a ceiling lights it). Every node
-    material's surface becomes Mix(Backfacing, surface, black Diffuse).
-Objects without a material, or with use_nodes off, are left as Cycles has them.
+Materials, rewired for the bake only (restored afterwards), with lambertian=True (default):
+libanimrad reads a Principled BSDF as its Base Color plus its emission, but Cycles' Principled is
+not Lambertian (Disney diffuse, a specular layer). Every Principled BSDF becomes Diffuse BSDF
+(roughness 0) + Emission fed by the Principled's own Base Color / Emission / Emission Strength
+(links kept, keyframed values copied at every frame). Surfaces keep both sides, as Cycles has them
+and as libanimrad bakes open surfaces. Objects without a material, or with use_nodes off, are left
+as Cycles has them.
 
 Each frame: scene.frame_set(frame), then one bake of all the objects together (each into a
 temporary FLOAT_COLOR corner attribute, removed afterwards). Cost: about corners x samples paths
@@ -92,7 +90,7 @@ class _ReferenceMaterials:
     """Rewires the file's node materials to libanimrad's surface model for the bake (see the top of
     the file); restore() puts every link back and removes the added nodes."""
 
-    def __init__(self, materials, lambertian, one_sided):
+    def __init__(self, materials, lambertian):
         self._edits = []      # (node tree, added nodes, original links as (from socket, to socket))
         self._replaced = []   # (Principled, Diffuse, Emission) whose values sync() copies
         for material in materials:
@@ -103,9 +101,6 @@ class _ReferenceMaterials:
                 for node in list(tree.nodes):
                     if node.bl_idname == "ShaderNodeBsdfPrincipled" and node.outputs["BSDF"].is_linked:
                         self._replace_principled(tree, node)
-            output = tree.get_output_node("CYCLES")
-            if one_sided and output is not None and output.inputs["Surface"].is_linked:
-                self._absorb_back_faces(tree, output.inputs["Surface"])
         self.sync()
 
     @staticmethod
@@ -137,18 +132,6 @@ class _ReferenceMaterials:
                 tree.links.new(source.links[0].from_socket, target)
         self._redirect(tree, principled.outputs["BSDF"], add.outputs["Shader"], (diffuse, emission, add))
         self._replaced.append((principled, diffuse, emission))
-
-    def _absorb_back_faces(self, tree, surface):
-        """Back faces absorb everything and emit nothing: Mix(Backfacing, surface, black diffuse)."""
-        shader = surface.links[0].from_socket
-        geometry = tree.nodes.new("ShaderNodeNewGeometry")
-        black = tree.nodes.new("ShaderNodeBsdfDiffuse")
-        black.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
-        mix = tree.nodes.new("ShaderNodeMixShader")
-        self._redirect(tree, shader, mix.outputs["Shader"], (geometry, black, mix))
-        tree.links.new(geometry.outputs["Backfacing"], mix.inputs["Fac"])
-        tree.links.new(shader, mix.inputs[1])
-        tree.links.new(black.outputs["BSDF"], mix.inputs[2])
 
     def sync(self):
         """Copies the Principled inputs' current (possibly keyframed) values to the replacements."""
@@ -208,8 +191,7 @@ def _bake_pass(objects, bake_type, pass_filter):
     return {obj.name: corner_attribute(obj, ATTRIBUTE) for obj in objects}
 
 
-def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emission=False, lambertian=True,
-                 one_sided=True):
+def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emission=False, lambertian=True):
     """Bakes Cycles at every corner of `objects` (names or mesh objects) in each of `frames` (scene
     frame numbers) with `samples` samples; returns {object name: float32 array (frames, corners, 3)}.
     The current frame, the render settings, the materials and the objects' attributes are restored."""
@@ -222,7 +204,7 @@ def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emis
     for obj in objects:
         attribute = obj.data.color_attributes.new(ATTRIBUTE, "FLOAT_COLOR", "CORNER")
         obj.data.color_attributes.active_color = attribute
-    materials = _ReferenceMaterials(bpy.data.materials, lambertian, one_sided)
+    materials = _ReferenceMaterials(bpy.data.materials, lambertian)
     result = {obj.name: np.zeros((len(frames), len(obj.data.loops), 3), dtype=np.float32) for obj in objects}
     try:
         with _scene_settings(scene, bake_settings(samples, seed, bounces)), _selected(objects):
@@ -332,7 +314,6 @@ def main(argv):
     parser.add_argument("--bounces", type=int, default=DEFAULT_BOUNCES)
     parser.add_argument("--emission", action="store_true", help="add the EMIT bake (emitters read E)")
     parser.add_argument("--keep-principled", action="store_true", help="do not rewire Principled BSDFs")
-    parser.add_argument("--two-sided", action="store_true", help="leave back faces as Cycles has them")
     parser.add_argument("--interior-margin", type=float, default=None,
                         help="also write NAME::interior (interior_corners with this margin)")
     parser.add_argument("--attributes", default="",
@@ -349,7 +330,7 @@ def main(argv):
     for attribute in filter(None, arguments.attributes.split(",")):
         extras.update(((name, attribute), corner_attribute(bpy.data.objects[name], attribute)) for name in names)
     values = bake_corners(names, frames, arguments.samples, arguments.seed, arguments.bounces,
-                          arguments.emission, not arguments.keep_principled, not arguments.two_sided)
+                          arguments.emission, not arguments.keep_principled)
     save(arguments.output, values, frames, extras)
 
 

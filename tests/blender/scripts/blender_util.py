@@ -58,7 +58,9 @@ def summary(values):
 
 
 def radiosity_attributes(mesh):
-    return sorted(a.name for a in mesh.attributes if a.name.startswith(RADIOSITY_PREFIX))
+    """The per-frame attributes of the front (radiosity_NNNN), without the backs' (radiosity_back_NNNN)."""
+    return sorted(a.name for a in mesh.attributes
+                  if a.name.startswith(RADIOSITY_PREFIX) and not a.name.startswith(RADIOSITY_PREFIX + "back"))
 
 
 def attribute_digest(attribute):
