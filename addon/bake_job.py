@@ -14,7 +14,7 @@ import numpy as np
 from . import export, native, progress, writeback
 from .scene_data import BakeError, SceneData
 
-# What solve() raises when cancel() stopped it, named here so callers need not import the binding.
+# What solve() raises when cancel() ended it, named here so callers need not import the binding.
 BakeCancelled = native.RadiosityCancelled
 
 
@@ -65,6 +65,7 @@ class BakeReport:
     write_seconds: float = 0.0
     history: List[List[float]] = field(default_factory=list)   # [shot, seconds, relative residual]
     warnings: List[str] = field(default_factory=list)
+    stopped: bool = False  # stop() ended the solve before the tolerance or max_shots: the results so far
     objects: dict = field(default_factory=dict)  # name -> {"dynamic", "static_in_library", ...}
 
     def to_dict(self) -> dict:
@@ -81,6 +82,7 @@ class BakeJob:
         self.progress = progress.Progress(settings.tolerance)  # updated by the solve thread
         self._progress_listener = on_progress
         self._cancel = threading.Event()
+        self._stop = threading.Event()
         self._native: Optional[native.Scene] = None
         self._scene_data: Optional[SceneData] = None
         self._mesh_indices: List[int] = []
@@ -144,13 +146,23 @@ class BakeJob:
                 "has_presence": mesh.presence is not None, "attributes": mesh.write_back}
 
     def cancel(self) -> None:
+        """Ends the solve at the next shot, discarding it: solve() raises BakeCancelled."""
         self._cancel.set()
+
+    def stop(self) -> None:
+        """Ends the solve at the next shot, keeping the results so far: solve() returns, with
+        report.stopped set, and write_back() writes them."""
+        self._stop.set()
+
+    @property
+    def stopped(self) -> bool:
+        return self._stop.is_set()
 
     def _on_progress(self, fraction: float, shots: int, residual: float) -> bool:
         self.progress.update(fraction, shots, residual)
         if self._progress_listener is not None:
             self._progress_listener(self.progress)
-        return self._cancel.is_set()
+        return self._cancel.is_set() or self._stop.is_set()
 
     def solve(self) -> None:
         """Raises BakeCancelled when cancelled."""
@@ -159,6 +171,10 @@ class BakeJob:
         try:
             self._native.solve(mode=s.mode, tolerance=s.tolerance, max_shots=s.max_shots, samples=s.samples,
                                threads=s.threads, ambient=s.ambient, progress=self._on_progress)
+        except BakeCancelled:
+            if self._cancel.is_set() or not self._stop.is_set():
+                raise
+            self.report.stopped = True  # the library keeps the partial results readable
         finally:
             self.report.solve_seconds = time.perf_counter() - started
         stats = self._native.stats()

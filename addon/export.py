@@ -318,8 +318,9 @@ def gather(context, frames: List[int], check_memory=None) -> SceneData:
         raise BakeError("nothing to bake: no mesh object renders in frames %d..%d" % (frames[0], frames[-1]))
     emitting = (any(m.emission is not None for m in scene_data.meshes)
                 or any(light.intensity.any() for light in scene_data.lights))
-    if not emitting:
-        scene_data.warn("nothing emits light in frames %d..%d (no emissive material, no light with power), so the "
-                        "bake of %s is black" % (frames[0], frames[-1],
-                                                 ", ".join("'%s'" % m.name for m in scene_data.meshes if m.write_back)))
+    if not emitting:  # the bake would be black: refuse rather than write it
+        raise BakeError("nothing emits light in frames %d..%d, so the bake of %s would be black: add a light with "
+                        "power, or a material with an Emission strength above 0, that renders in those frames"
+                        % (frames[0], frames[-1],
+                           ", ".join("'%s'" % m.name for m in scene_data.meshes if m.write_back)))
     return scene_data

@@ -433,18 +433,25 @@ class Scene:
               samples: int = 0, patch_faces: int = 0, threads: int = 0, seed: int = 0, ambient: bool = False,
               progress: Optional[Callable[[float, int, float], bool]] = None) -> None:
         """Solves every frame. progress(fraction, shots, residual) returning True cancels; the solve
-        then raises RadiosityCancelled (partial results stay readable). The GIL is released while
+        then raises RadiosityCancelled (partial results stay readable). An exception in progress
+        (KeyboardInterrupt too) cancels, and solve() raises it. The GIL is released while
         the library runs, so this may run on a worker thread."""
+        raised = []
+
         def on_progress(_user_data, fraction, shots, residual):
             try:
                 return 1 if progress(fraction, shots, residual) else 0
-            except Exception:  # an exception must not unwind through C: cancel instead
+            except BaseException as error:  # must not unwind through C: cancel, and raise it once the solve returns
+                raised.append(error)
                 return 1
         callback = _PROGRESS_FN(on_progress) if progress is not None else _PROGRESS_FN()
         options = _sized(_Options, mode=MODES[mode], max_shots=max_shots, tolerance=tolerance, samples=samples,
                          patch_faces=patch_faces, threads=threads, seed=seed, ambient=int(bool(ambient)),
                          progress=callback)
-        self._check(self._lib.animrad_solve(self._handle, ctypes.byref(options)))
+        result = self._lib.animrad_solve(self._handle, ctypes.byref(options))
+        if raised:
+            raise raised[0]
+        self._check(result)
 
     def corner_radiance(self, mesh_index: int, frame: int) -> np.ndarray:
         """(C, 3) float32 outgoing radiance of every corner of a mesh in a frame."""
