@@ -166,10 +166,17 @@ def _is_copy(module_name):
     return parts == [ADDON_NAME] or (len(parts) == 3 and parts[0] == "bl_ext" and parts[2] == ADDON_NAME)
 
 
+def _is_enabled(module):
+    return getattr(module, "__addon_enabled__", False)  # what addon_utils.enable() sets
+
+
 def _disable_copies(keep=None):
-    """Disables every enabled copy of the add-on but keep: two copies would register the same classes."""
+    """Disables every enabled copy of the add-on but keep (two copies would register the same
+    classes): those the preferences list, and those enabled without being saved there."""
     import addon_utils
-    for name in [name for name in bpy.context.preferences.addons.keys() if _is_copy(name) and name != keep]:
+    names = set(bpy.context.preferences.addons.keys())
+    names.update(name for name, module in list(sys.modules.items()) if _is_enabled(module))
+    for name in sorted(name for name in names if _is_copy(name) and name != keep):
         addon_utils.disable(name)
 
 
@@ -207,7 +214,7 @@ def load_installed(folder):
     if name is None or (loaded is not None and not _same_folder(loaded, folder)):
         return load_folder(folder)
     _disable_copies(keep=name)
-    if name in bpy.context.preferences.addons:
+    if _is_enabled(loaded):
         return loaded
     module = importlib.import_module(name)
     module.register()
@@ -379,6 +386,7 @@ def run(argv, load_addon, prog):
     with CtrlC() as ctrl_c:
         try:
             addon = load_addon()
+            print("using the add-on in %s" % os.path.dirname(os.path.abspath(addon.__file__)), flush=True)
             check_against_library(arguments, addon)
             return bake(arguments, addon, ctrl_c)
         except UsageError as error:

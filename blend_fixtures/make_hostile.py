@@ -108,6 +108,36 @@ def no_emitters():
     fx.box_object("Crate", (-0.2, -0.2, 0.0), (0.2, 0.2, 0.4), 0.4, white)
 
 
+def _light(name, kind, energy, location=(0.0, 0.0, 1.5)):
+    light = bpy.data.objects.new(name, bpy.data.lights.new(name, kind))
+    light.data.energy = energy
+    light.location = location
+    bpy.context.scene.collection.objects.link(light)
+    return light
+
+
+def powerless_light():
+    """"Floor" under a point light "Dark" of power 0, nothing emissive."""
+    _lit_floor(lamp=False)
+    _light("Dark", 'POINT', 0.0)
+
+
+def sun_only():
+    """"Floor" lit only by a sun "Sun" of strength 1 (a sun has no position: it lights from anywhere)."""
+    _lit_floor(lamp=False)
+    _light("Sun", 'SUN', 1.0, location=(0.0, 0.0, -10.0))
+
+
+def light_from_zero():
+    """"Floor" under a point light "Rising" whose power is keyed 0 in frame 1 and 100 W in frame 2."""
+    _lit_floor(lamp=False)
+    rising = _light("Rising", 'POINT', 0.0)
+    for frame, energy in ((1, 0.0), (2, 100.0)):
+        rising.data.energy = energy
+        rising.data.keyframe_insert("energy", frame=frame)
+    fx.set_interpolation(rising.data, "CONSTANT")
+
+
 def bright_base_color():
     """"Bright": a quad whose Base Color is 4 (reflecting more than it receives)."""
     _lit_floor()
@@ -166,7 +196,8 @@ def huge_frames():
 
 KINDS = {function.__name__: function for function in (
     nan_vertex, inf_vertex, degenerate, concave, concave_reference, edges_only, empty_scene, no_emitters,
-    bright_base_color, no_material, shared_mesh, topology_build, topology_array, huge_frames)}
+    powerless_light, sun_only, light_from_zero, bright_base_color, no_material, shared_mesh, topology_build,
+    topology_array, huge_frames)}
 
 
 def main(argv):

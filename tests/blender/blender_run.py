@@ -1,7 +1,7 @@
 """Runs Blender headless for the tests: inspection scripts, the repository's bake.py, renders.
 
 Every run is `blender -b --factory-startup --python-exit-code 1 [FILE] -P SCRIPT -- ARGS`, so user
-preferences and installed add-ons never leak in. The environment is inherited: ANIMRAD_LIBRARY,
+preferences and installed add-ons never leak in (unless a test installs them in its own user folders). The environment is inherited: ANIMRAD_LIBRARY,
 when set, tells the add-on which libanimrad to load (otherwise it finds build/libanimrad.so).
 Inspection scripts print one line `RESULT {json}` that run_script() parses.
 """
@@ -26,10 +26,11 @@ DRAFT = ("--tolerance", "0.05", "--samples", "8")
 MOVING_EMITTER = ("--tolerance", "0.01", "--samples", "8")
 
 
-def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS, env=None):
+def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS, env=None, factory_startup=True):
     """Runs Blender in the background and returns the CompletedProcess (text output, not checked);
-    env, when given, replaces the inherited environment."""
-    command = [BLENDER, "-b", "--factory-startup", "--python-exit-code", "1"]
+    env, when given, replaces the inherited environment; factory_startup=False loads the user's
+    preferences and the add-ons they enable, as a user's Blender does."""
+    command = [BLENDER, "-b", *(["--factory-startup"] if factory_startup else []), "--python-exit-code", "1"]
     if blend is not None:
         command.append(str(blend))
     command.extend(str(argument) for argument in arguments)

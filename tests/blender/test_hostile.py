@@ -63,15 +63,33 @@ def assert_baked_with_warning(process, source, digest, *names):
     ("shared_mesh", ["'Left'", "'Right'", "SharedQuad"]),
     ("topology_build", ["'Growing'", "topology changes"]),
     ("topology_array", ["'Arrayed'", "topology changes"]),
+    ("no_emitters", ["nothing emits light in frames 1..2", "'Floor'", "'Crate'", "add a light"]),
+    ("powerless_light", ["nothing emits light in frames 1..2", "'Floor'", "add a light"]),
 ])
 def test_refused_naming_the_object(hostile_scenes, tmp_path, kind, names):
-    assert_refused(*bake_copy(hostile_scenes, tmp_path, kind), *names)
+    process, source, digest = bake_copy(hostile_scenes, tmp_path, kind)
+    assert_refused(process, source, digest, *names)
+    assert process.returncode == 1, blender_run.describe(process)
+
+
+def test_a_light_dark_in_the_baked_frames_is_refused(hostile_scenes, tmp_path):
+    """"Rising" has power only from frame 2: frame 1 alone has nothing to light it."""
+    assert_refused(*bake_copy(hostile_scenes, tmp_path, "light_from_zero", "--frames", "1:1"),
+                   "nothing emits light in frames 1..1", "'Floor'")
+
+
+@pytest.mark.parametrize("kind, lit_frames", [("sun_only", [True, True]), ("light_from_zero", [False, True])])
+def test_a_scene_lit_in_some_frame_is_baked(hostile_scenes, tmp_path, kind, lit_frames):
+    process, source, digest = bake_copy(hostile_scenes, tmp_path, kind)
+    blender_run.check(process)
+    summary = blender_run.run_script("radiosity_summary", blend=tmp_path / "out.blend")
+    floor = summary["objects"]["Floor"]["radiosity"]
+    assert [floor[name]["max"][0] > 0 for name in sorted(floor)] == lit_frames, floor
 
 
 @pytest.mark.parametrize("kind, names", [
     ("degenerate", ["'Degenerate'", "3 degenerate triangles"]),
     ("edges_only", ["'Wire'", "no faces"]),
-    ("no_emitters", ["nothing emits", "'Floor'", "'Crate'"]),
     ("bright_base_color", ["'Bright'", "clamped"]),
     ("no_material", ["'Bare'", "no material"]),
 ])
@@ -79,7 +97,7 @@ def test_baked_with_a_warning_naming_the_object(hostile_scenes, tmp_path, kind, 
     summary = assert_baked_with_warning(*bake_copy(hostile_scenes, tmp_path, kind), *names)
     floor = summary["objects"]["Floor"]["radiosity"]
     lit = [frame["max"][0] > 0 for frame in floor.values()]
-    assert lit and all(lit) == (kind != "no_emitters"), floor
+    assert lit and all(lit), floor
 
 
 @pytest.mark.parametrize("frames, names", [

@@ -6,6 +6,7 @@ The packages are built in the build tree that holds $ANIMRAD_LIBRARY (else build
 
 import os
 import subprocess
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -73,3 +74,40 @@ def test_headless_bake_beside_the_installed_zip(tmp_path):
     assert process.returncode == 0, blender_run.describe(process)
     assert output.exists(), blender_run.describe(process)
     assert "baked 1 frames" in process.stdout, blender_run.describe(process)
+    assert f"using the add-on in {blender_run.REPO / 'addon'}" in process.stdout.splitlines()
+
+
+def test_zip_holds_the_headless_entry():
+    with zipfile.ZipFile(build_package("legacy")) as archive:
+        assert "animated_radiosity/headless.py" in archive.namelist()
+
+
+HEADLESS_EXPRESSION = "import animated_radiosity.headless as h; h.main()"
+
+
+@pytest.mark.parametrize("entry, enabled", [("script", False), ("script", True), ("expression", False)],
+                         ids=["script-not-enabled", "script-enabled", "expression-not-enabled"])
+def test_headless_entry_of_the_installed_zip_bakes_with_the_installed_add_on(tmp_path, summary_of, entry, enabled):
+    """README's headless command for a user who has only the zip: installed into the user folders
+    (enabled in the saved preferences or not), run without --factory-startup so Blender starts as
+    the user's does."""
+    env = blender_run.isolated_user_folders(tmp_path / "user")
+    install = "import addon_utils, bpy; bpy.ops.preferences.addon_install(filepath=%r)" % str(build_package("legacy"))
+    if enabled:
+        install += "; addon_utils.enable('animated_radiosity', default_set=True); bpy.ops.wm.save_userpref()"
+    blender_run.check(blender_run.blender("--python-expr", install, env=env))
+    installed = tmp_path / "user" / "scripts" / "addons" / "animated_radiosity"
+    assert (installed / "headless.py").is_file()
+    source = blender_run.copy_fixture("cornell", tmp_path / "in")
+    output = tmp_path / "baked.blend"
+    run = ["-P", installed / "headless.py"] if entry == "script" else ["--python-expr", HEADLESS_EXPRESSION]
+    process = blender_run.blender(*run, "--", "--output", output, *blender_run.DRAFT, blend=source, env=env,
+                                  factory_startup=False)
+
+    assert process.returncode == 0, blender_run.describe(process)
+    lines = process.stdout.splitlines()
+    assert f"using the add-on in {installed}" in lines, blender_run.describe(process)
+    assert f"wrote {output}" in lines, blender_run.describe(process)
+    for name, mesh in summary_of(output)["objects"].items():
+        values = mesh["radiosity"]["radiosity_0001"]
+        assert values["count"] == mesh["corners"] and max(values["max"]) > 0.0, name
