@@ -111,3 +111,17 @@ def test_headless_entry_of_the_installed_zip_bakes_with_the_installed_add_on(tmp
     for name, mesh in summary_of(output)["objects"].items():
         values = mesh["radiosity"]["radiosity_0001"]
         assert values["count"] == mesh["corners"] and max(values["max"]) > 0.0, name
+
+
+def test_headless_bake_disables_an_enabled_extension_copy(tmp_path):
+    """A 4.2+ extension's module is bl_ext.<repository>.animated_radiosity: bake.py must recognise it
+    as a copy of the add-on and disable it before registering its own (emulated on any Blender)."""
+    source = blender_run.copy_fixture("cornell", tmp_path)
+    output = tmp_path / "baked.blend"
+    report = ("import sys; print('EXTENSION_ENABLED', "
+              "sys.modules['bl_ext.user_default.animated_radiosity'].__addon_enabled__)")
+    process = blender_run.blender("-P", blender_run.SCRIPTS / "enable_as_extension.py", "-P", blender_run.BAKE_SCRIPT,
+                                  "--python-expr", report, "--", "--output", output, *blender_run.DRAFT, blend=source)
+    assert process.returncode == 0, blender_run.describe(process)
+    assert "EXTENSION_ENABLED False" in process.stdout.splitlines(), blender_run.describe(process)
+    assert output.exists()
