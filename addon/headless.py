@@ -15,8 +15,8 @@ From a clone of the repository, `-P bake.py` runs this with the repository's cop
 
 Exit status:
     0    baked and saved (with --export-only: the scene file written)
-    1    the bake failed (the scene cannot be baked, the library failed, the file cannot be saved):
-         nothing was saved
+    1    the bake failed: the scene cannot be baked, the library failed or a file cannot be written
+         (the error names it; the .blend is saved only when that file is the --stats one)
     2    bad usage: an option's value, a destination that cannot be written, no saved .blend open;
          checked before any work, nothing was done
     3    stopped by Ctrl-C during the solve: the results so far were written and saved
@@ -26,7 +26,7 @@ Every failure prints one line "error: ..."; warnings are "warning: ..." lines on
 
 Ctrl-C during the solve stops it at the end of the shot in progress and keeps the results so far
 (they are written and saved, as after a bake that reached --max-shots); a second Ctrl-C aborts
-without saving. Once the file is being saved, Ctrl-C waits for the save to end.
+without saving. Once the file is being saved, Ctrl-C no longer stops anything.
 
 This module imports only the standard library and Blender's, and reaches the rest of the add-on
 through the module that load_folder() or load_installed() returns, so bake.py can run it from the
@@ -81,6 +81,9 @@ def _tolerance(text):
     return value
 
 
+_tolerance.__name__ = "number"
+
+
 def _frame_range(text):
     try:
         start, end = (int(part) for part in text.split(":"))
@@ -91,15 +94,12 @@ def _frame_range(text):
     return start, end
 
 
-_tolerance.__name__ = "number"
-_frame_range.__name__ = "frame range"
-
-
 def parse_arguments(argv, prog):
     parser = _Parser(
         prog=prog, description="Bake animated radiosity into per-frame color attributes (radiosity_NNNN).",
-        epilog="Exit status: 0 baked and saved, 1 the bake failed, 2 bad usage, 3 stopped by Ctrl-C with the "
-               "results so far saved, 130 aborted by a second Ctrl-C (nothing saved).")
+        epilog="Ctrl-C during the solve stops it and saves the results so far; a second one aborts without "
+               "saving. Exit status: 0 baked and saved, 1 the bake failed, 2 bad usage (nothing done), 3 stopped "
+               "by Ctrl-C with the results so far saved, 130 aborted by Ctrl-C (nothing saved).")
     parser.add_argument("--output", metavar="OUT.blend", help="save here; the input file is never written")
     parser.add_argument("--frames", type=_frame_range, metavar="A:B",
                         help="frame range, inclusive (default: the scene's)")
@@ -244,9 +244,10 @@ class ProgressPrinter:
 
 class CtrlC:
     """Handles SIGINT while installed (a with block) as the module docstring says: the solve's job,
-    while set, is stopped by the first Ctrl-C; otherwise Ctrl-C raises KeyboardInterrupt, except
-    while saving. The handler runs on the main thread between Python statements: during the solve,
-    at the next shot's progress call."""
+    while set, is stopped by the first Ctrl-C; otherwise Ctrl-C raises KeyboardInterrupt, until
+    saving starts (from then on an abort could no longer say truly that nothing was saved). The
+    handler runs on the main thread between Python statements: during the solve, at the next
+    shot's progress call."""
 
     def __init__(self):
         self.solving = None   # the BakeJob whose solve() is running
@@ -263,7 +264,7 @@ class CtrlC:
 
     def _handle(self, _signal_number, _frame):
         if self.saving:
-            print("bake: Ctrl-C: the file is being saved; it is written first", flush=True)
+            print("bake: Ctrl-C: the file is being saved; the bake ends once it is written", flush=True)
         elif self.solving is not None and not self.solving.stopped:
             self.solving.stop()
             print("bake: Ctrl-C: stopping after this shot and saving the results so far "
@@ -343,10 +344,7 @@ def bake(arguments, addon, ctrl_c):
         if not arguments.export_only:
             started = time.perf_counter()
             ctrl_c.saving = True
-            try:
-                written = save(arguments.output)
-            finally:
-                ctrl_c.saving = False
+            written = save(arguments.output)
             report.write_seconds += time.perf_counter() - started
             print("wrote %s" % written, flush=True)
     finally:
@@ -408,8 +406,8 @@ def arguments_after_separator():
 
 
 def exit_with(status):
-    """Ends Blender with a failing status. On success the script just returns, so Blender quits as usual
-    (an uncaught exception other than SystemExit would end it with status 0)."""
+    """Ends Blender with status when it is not 0 (SystemExit is what Blender ends with its status:
+    any other exception would end it with 0). On success the script returns and Blender quits as usual."""
     if status != 0:
         raise SystemExit(status)
 

@@ -35,19 +35,28 @@ def assert_usage_refused(process, source, digest, *needles):
     (["--tolerance", "1"], ["--tolerance", "[0, 1)"]),
     (["--tolerance", "-0.01"], ["--tolerance", "[0, 1)"]),
     (["--tolerance", "nan"], ["--tolerance", "nan"]),
+    (["--tolerance", "low"], ["--tolerance", "low"]),
     (["--frames", "5:2"], ["--frames", "5..2", "empty"]),
     (["--frames", "1:2:3"], ["--frames", "A:B"]),
     (["--frames", "1:10000"], ["--frames", "0..9999"]),
     (["--mode", "fast"], ["--mode", "fast"]),
     (["--export-only"], ["--export-only needs --export-scene"]),
+    (["--export-scene", "{tmp}/scene.animrad", "--export-only"], ["--output", "--export-only"]),
     (["--unknown-option"], ["--unknown-option"]),
 ], ids=lambda value: " ".join(value) if isinstance(value, list) and value[0].startswith("--") else None)
 def test_bad_option_is_refused_before_any_work(tmp_path, options, needles):
     source = blender_run.copy_fixture("cornell", tmp_path / "in")
     digest = blender_run.file_digest(source)
+    options = [option.format(tmp=tmp_path) for option in options]
     process = blender_run.bake(source, "--output", tmp_path / "out.blend", *options)
     assert_usage_refused(process, source, digest, *needles)
-    assert not (tmp_path / "out.blend").exists()
+    assert os.listdir(tmp_path) == ["in"]
+
+
+def test_bake_without_a_saved_file_is_refused():
+    process = blender_run.bake(None, "--max-shots", "1")
+    blender_run.check_refused(process, "open a saved .blend file")
+    assert process.returncode == EXIT_USAGE, blender_run.describe(process)
 
 
 @pytest.mark.parametrize("option", ["--output", "--stats", "--export-scene"])
