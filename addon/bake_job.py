@@ -1,4 +1,4 @@
-"""Export -> solve -> write-back, usable from the operator and from bake.py (touches bpy).
+"""Export -> solve -> write-back, usable from the operator and from the headless entry (touches bpy).
 
 The three phases are separate so the operator can run solve() on a worker thread: export() and
 write_back() must run on Blender's main thread, solve() touches only the native scene.
@@ -165,7 +165,7 @@ class BakeJob:
         return self._cancel.is_set() or self._stop.is_set()
 
     def solve(self) -> None:
-        """Raises BakeCancelled when cancelled."""
+        """Raises BakeCancelled when cancelled; after stop() (and no cancel()) returns as after a full solve."""
         s = self.settings
         started = time.perf_counter()
         try:
