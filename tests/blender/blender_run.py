@@ -1,8 +1,9 @@
 """Runs Blender headless for the tests: inspection scripts, the repository's bake.py, renders.
 
 Every run is `blender -b --factory-startup --python-exit-code 1 [FILE] -P SCRIPT -- ARGS`, so user
-preferences and installed add-ons never leak in (unless a test installs them in its own user folders). The environment is inherited: ANIMRAD_LIBRARY,
-when set, tells the add-on which libanimrad to load (otherwise it finds build/libanimrad.so).
+preferences and installed add-ons never leak in (but for the tests that start Blender as a user's
+starts, from user folders of their own). The environment is inherited: ANIMRAD_LIBRARY, when set,
+tells the add-on which libanimrad to load (otherwise it finds build/libanimrad.so).
 Inspection scripts print one line `RESULT {json}` that run_script() parses.
 """
 
