@@ -5,9 +5,11 @@ With the add-on installed (Edit > Preferences > Add-ons > Install, enabled or no
 
     blender -b scene.blend --python-expr "import animated_radiosity.headless as h; h.main()" -- --output baked.blend
 
-or, for any installed copy (a 4.2+ extension too: its folder is extensions/<repository>/animated_radiosity):
+(a 4.2+ extension's package is bl_ext.<repository>.animated_radiosity), or, for any installed copy:
 
     blender -b scene.blend -P <add-on folder>/headless.py -- --output baked.blend
+
+(the extension's folder is extensions/<repository>/animated_radiosity in Blender's user folder).
 
 From a clone of the repository, `-P bake.py` runs this with the repository's copy of the add-on.
 `-- --help` lists the options. While it solves it prints "bake: 63 % (1,350 shots, residual
@@ -20,7 +22,7 @@ Exit status:
     2    bad usage: an option's value, a destination that cannot be written, no saved .blend open;
          checked before any work, nothing was done
     3    stopped by Ctrl-C during the solve: the results so far were written and saved
-    130  aborted by Ctrl-C (during the export, or a second one during the solve or the write-back):
+    130  aborted by Ctrl-C (during the export or the write-back, or a second one during the solve):
          nothing was saved
 Every failure prints one line "error: ..."; warnings are "warning: ..." lines on stderr.
 
