@@ -82,25 +82,35 @@ def test_zip_holds_the_headless_entry():
         assert "animated_radiosity/headless.py" in archive.namelist()
 
 
-HEADLESS_EXPRESSION = "import animated_radiosity.headless as h; h.main()"
+MODULES = {"legacy": "animated_radiosity", "extension": "bl_ext.user_default.animated_radiosity"}
+INSTALL = {"legacy": "bpy.ops.preferences.addon_install(filepath=%r)",
+           "extension": "bpy.ops.extensions.package_install_files(filepath=%r, repo='user_default', "
+                        "enable_on_install=False)"}
 
 
+@pytest.mark.parametrize("kind", sorted(PACKAGES))
 @pytest.mark.parametrize("entry, enabled", [("script", False), ("script", True), ("expression", False)],
                          ids=["script-not-enabled", "script-enabled", "expression-not-enabled"])
-def test_headless_entry_of_the_installed_zip_bakes_with_the_installed_add_on(tmp_path, summary_of, entry, enabled):
-    """README's headless command for a user who has only the zip: installed into the user folders
-    (enabled in the saved preferences or not), run without --factory-startup so Blender starts as
-    the user's does."""
-    env = blender_run.isolated_user_folders(tmp_path / "user")
-    install = "import addon_utils, bpy; bpy.ops.preferences.addon_install(filepath=%r)" % str(build_package("legacy"))
+def test_headless_entry_of_the_installed_package_bakes_with_the_installed_add_on(
+        has_extensions, tmp_path, summary_of, kind, entry, enabled):
+    """README's headless command for a user who has only the package: installed into the user
+    folders (enabled in the saved preferences or not), run without --factory-startup so Blender
+    starts as the user's does."""
+    if kind == "extension" and not has_extensions:
+        pytest.skip("this Blender has no extensions (they came in 4.2): the add-on zip is its package")
+    user = tmp_path / "user"
+    env = blender_run.isolated_user_folders(user)
+    install = "import addon_utils, bpy; " + INSTALL[kind] % str(build_package(kind))
     if enabled:
-        install += "; addon_utils.enable('animated_radiosity', default_set=True); bpy.ops.wm.save_userpref()"
+        install += "; addon_utils.enable(%r, default_set=True); bpy.ops.wm.save_userpref()" % MODULES[kind]
     blender_run.check(blender_run.blender("--python-expr", install, env=env))
-    installed = tmp_path / "user" / "scripts" / "addons" / "animated_radiosity"
-    assert (installed / "headless.py").is_file()
+    entries = sorted(user.rglob("animated_radiosity/headless.py"))
+    assert len(entries) == 1, entries
+    installed = entries[0].parent
     source = blender_run.copy_fixture("cornell", tmp_path / "in")
     output = tmp_path / "baked.blend"
-    run = ["-P", installed / "headless.py"] if entry == "script" else ["--python-expr", HEADLESS_EXPRESSION]
+    run = (["-P", entries[0]] if entry == "script"
+           else ["--python-expr", "import %s.headless as h; h.main()" % MODULES[kind]])
     process = blender_run.blender(*run, "--", "--output", output, *blender_run.DRAFT, blend=source, env=env,
                                   factory_startup=False)
 
