@@ -249,7 +249,8 @@ class CtrlC:
     while set, is stopped by the first Ctrl-C; otherwise Ctrl-C raises KeyboardInterrupt, until
     saving starts (from then on an abort could no longer say truly that nothing was saved). The
     handler runs on the main thread between Python statements: during the solve, at the next
-    shot's progress call."""
+    shot's progress call. It may run inside a print() (a write interrupted by the signal), so it
+    never prints: a second print there raises "reentrant call" and would fail the bake."""
 
     def __init__(self):
         self.solving = None   # the BakeJob whose solve() is running
@@ -266,11 +267,9 @@ class CtrlC:
 
     def _handle(self, _signal_number, _frame):
         if self.saving:
-            print("bake: Ctrl-C: the file is being saved; the bake ends once it is written", flush=True)
+            os.write(sys.stderr.fileno(), b"bake: Ctrl-C: the file is being saved; the bake ends once it is written\n")
         elif self.solving is not None and not self.solving.stopped:
-            self.solving.stop()
-            print("bake: Ctrl-C: stopping after this shot and saving the results so far "
-                  "(Ctrl-C again aborts without saving)", flush=True)
+            self.solving.stop()  # bake() says so once the solve has returned
         else:
             raise KeyboardInterrupt
 
@@ -340,6 +339,9 @@ def bake(arguments, addon, ctrl_c):
             finally:
                 ctrl_c.solving = None
             printer.finish()
+            if report.stopped:
+                print("bake: Ctrl-C: stopped after %d shots; writing and saving the results so far (Ctrl-C again "
+                      "aborts without saving)" % report.shots, flush=True)
             job.write_back()
         for message in report.warnings:
             print("warning: %s" % message, file=sys.stderr)

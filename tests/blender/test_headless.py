@@ -85,8 +85,8 @@ def test_output_is_named_and_never_the_temporary_file(baked):
 def run_until_progress_then_interrupt(command):
     """Runs command, sends SIGINT once the first `bake:` progress line is out, returns the process
     with all its output (stderr merged into stdout)."""
-    popen = subprocess.Popen([str(part) for part in command], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                             text=True)
+    command = [str(part) for part in command]
+    popen = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines = []
     try:
         for line in popen.stdout:
@@ -112,7 +112,7 @@ def test_ctrl_c_stops_the_solve_and_saves_the_results_so_far(tmp_path, summary_o
 
     assert process.returncode == EXIT_STOPPED, blender_run.describe(process)
     lines = process.stdout.splitlines()
-    assert any(line.startswith("bake: Ctrl-C: stopping") for line in lines), blender_run.describe(process)
+    assert any(line.startswith("bake: Ctrl-C: stopped after") for line in lines), blender_run.describe(process)
     assert f"wrote {output}" in lines, blender_run.describe(process)
     assert any(line.startswith("stopped by Ctrl-C") and str(output) in line for line in lines)
     report = json.loads(stats.read_text())
@@ -136,6 +136,5 @@ def test_second_ctrl_c_aborts_without_saving(tmp_path, in_place):
                                   *([] if in_place else ["--output", output]), *LONG_SOLVE, blend=source)
     blender_run.check_refused(process, "aborted by Ctrl-C", "nothing was saved")
     assert process.returncode == EXIT_ABORTED, blender_run.describe(process)
-    assert "bake: Ctrl-C: stopping" in process.stdout, blender_run.describe(process)
     blender_run.check_untouched(source, digest)
     assert not output.exists()
