@@ -49,7 +49,7 @@ if(ANIMRAD_TESTS)
 endif()
 
 # The installable Blender add-on: build/animated_radiosity.zip holds animated_radiosity/ (the
-# addon/ files) with the library in animated_radiosity/lib/.
+# addon/ files, headless.py the headless entry among them) with the library in animated_radiosity/lib/.
 file(GLOB ANIMRAD_ADDON_FILES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.py ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.toml
   ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.md)
