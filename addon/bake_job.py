@@ -1,4 +1,4 @@
-"""Export -> solve -> write-back, usable from the operator and from bake.py (touches bpy).
+"""Export -> solve -> write-back, usable from the operator and from the headless entry (touches bpy).
 
 The three phases are separate so the operator can run solve() on a worker thread: export() and
 write_back() must run on Blender's main thread, solve() touches only the native scene.
@@ -14,7 +14,7 @@ import numpy as np
 from . import export, native, preferences, progress, writeback
 from .scene_data import BakeError, SceneData
 
-# What solve() raises when cancel() stopped it, named here so callers need not import the binding.
+# What solve() raises when cancel() ended it, named here so callers need not import the binding.
 BakeCancelled = native.RadiosityCancelled
 
 
@@ -72,6 +72,7 @@ class BakeReport:
     write_seconds: float = 0.0
     history: List[List[float]] = field(default_factory=list)   # [shot, seconds, relative residual]
     warnings: List[str] = field(default_factory=list)
+    stopped: bool = False  # stop() ended the solve before the tolerance or max_shots: the results so far
     objects: dict = field(default_factory=dict)  # name -> {"dynamic", "static_in_library", ...}
 
     def to_dict(self) -> dict:
@@ -177,17 +178,21 @@ class BakeJob:
                 "has_presence": mesh.presence is not None, "attributes": mesh.write_back, "two_sided": False}
 
     def cancel(self) -> None:
-        """Ends the solve at its next shot; solve() raises BakeCancelled and nothing is written."""
+        """Ends the solve at the next shot, discarding it: solve() raises BakeCancelled."""
         self._cancel.set()
+
+    def stop(self) -> None:
+        """Ends the solve at the next shot, keeping the results so far: solve() returns, with
+        report.stopped set, and write_back() writes them."""
+        self._stop.set()
+
+    @property
+    def stopped(self) -> bool:
+        return self._stop.is_set()
 
     @property
     def cancelled(self) -> bool:
         return self._cancel.is_set()
-
-    def stop(self) -> None:
-        """Ends the solve at its next shot and keeps what it has: every shot leaves a usable answer
-        (the ambient term stands in for the light not yet shot), so write_back() may follow."""
-        self._stop.set()
 
     def _on_progress(self, fraction: float, shots: int, residual: float) -> bool:
         self.progress.update(fraction, shots, residual)
@@ -196,7 +201,7 @@ class BakeJob:
         return self._cancel.is_set() or self._stop.is_set()
 
     def solve(self) -> None:
-        """Raises BakeCancelled when cancelled; after stop() it returns with report.stopped set."""
+        """Raises BakeCancelled when cancelled; after stop() (and no cancel()) returns as after a full solve."""
         s = self.settings
         started = time.perf_counter()
         try:
@@ -205,7 +210,7 @@ class BakeJob:
         except BakeCancelled:
             if self._cancel.is_set() or not self._stop.is_set():
                 raise
-            self.report.stopped = True
+            self.report.stopped = True  # the library keeps the partial results readable
         finally:
             self.report.solve_seconds = time.perf_counter() - started
         stats = self._native.stats()

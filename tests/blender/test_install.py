@@ -6,6 +6,7 @@ The packages are built in the build tree that holds $ANIMRAD_LIBRARY (else build
 
 import os
 import subprocess
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -73,3 +74,64 @@ def test_headless_bake_beside_the_installed_zip(tmp_path):
     assert process.returncode == 0, blender_run.describe(process)
     assert output.exists(), blender_run.describe(process)
     assert "baked 1 frames" in process.stdout, blender_run.describe(process)
+    assert f"using the add-on in {blender_run.REPO / 'addon'}" in process.stdout.splitlines()
+
+
+def test_zip_holds_the_headless_entry():
+    with zipfile.ZipFile(build_package("legacy")) as archive:
+        assert "animated_radiosity/headless.py" in archive.namelist()
+
+
+MODULES = {"legacy": "animated_radiosity", "extension": "bl_ext.user_default.animated_radiosity"}
+INSTALL = {"legacy": "bpy.ops.preferences.addon_install(filepath=%r)",
+           "extension": "bpy.ops.extensions.package_install_files(filepath=%r, repo='user_default', "
+                        "enable_on_install=False)"}
+
+
+@pytest.mark.parametrize("kind", sorted(PACKAGES))
+@pytest.mark.parametrize("entry, enabled", [("script", False), ("script", True), ("expression", False)],
+                         ids=["script-not-enabled", "script-enabled", "expression-not-enabled"])
+def test_headless_entry_of_the_installed_package_bakes_with_the_installed_add_on(
+        has_extensions, tmp_path, summary_of, kind, entry, enabled):
+    """README's headless command for a user who has only the package: installed into the user
+    folders (enabled in the saved preferences or not), run without --factory-startup so Blender
+    starts as the user's does."""
+    if kind == "extension" and not has_extensions:
+        pytest.skip("this Blender has no extensions (they came in 4.2): the add-on zip is its package")
+    user = tmp_path / "user"
+    env = blender_run.isolated_user_folders(user)
+    install = "import addon_utils, bpy; " + INSTALL[kind] % str(build_package(kind))
+    if enabled:
+        install += "; addon_utils.enable(%r, default_set=True); bpy.ops.wm.save_userpref()" % MODULES[kind]
+    blender_run.check(blender_run.blender("--python-expr", install, env=env))
+    entries = sorted(user.rglob("animated_radiosity/headless.py"))
+    assert len(entries) == 1, entries
+    installed = entries[0].parent
+    source = blender_run.copy_fixture("cornell", tmp_path / "in")
+    output = tmp_path / "baked.blend"
+    run = (["-P", entries[0]] if entry == "script"
+           else ["--python-expr", "import %s.headless as h; h.main()" % MODULES[kind]])
+    process = blender_run.blender(*run, "--", "--output", output, *blender_run.DRAFT, blend=source, env=env,
+                                  factory_startup=False)
+
+    assert process.returncode == 0, blender_run.describe(process)
+    lines = process.stdout.splitlines()
+    assert f"using the add-on in {installed}" in lines, blender_run.describe(process)
+    assert f"wrote {output}" in lines, blender_run.describe(process)
+    for name, mesh in summary_of(output)["objects"].items():
+        values = mesh["radiosity"]["radiosity_0001"]
+        assert values["count"] == mesh["corners"] and max(values["max"]) > 0.0, name
+
+
+def test_headless_bake_disables_an_enabled_extension_copy(tmp_path):
+    """A 4.2+ extension's module is bl_ext.<repository>.animated_radiosity: bake.py must recognise it
+    as a copy of the add-on and disable it before registering its own (emulated on any Blender)."""
+    source = blender_run.copy_fixture("cornell", tmp_path)
+    output = tmp_path / "baked.blend"
+    report = ("import sys; print('EXTENSION_ENABLED', "
+              "sys.modules['bl_ext.user_default.animated_radiosity'].__addon_enabled__)")
+    process = blender_run.blender("-P", blender_run.SCRIPTS / "enable_as_extension.py", "-P", blender_run.BAKE_SCRIPT,
+                                  "--python-expr", report, "--", "--output", output, *blender_run.DRAFT, blend=source)
+    assert process.returncode == 0, blender_run.describe(process)
+    assert "EXTENSION_ENABLED False" in process.stdout.splitlines(), blender_run.describe(process)
+    assert output.exists()
