@@ -39,7 +39,11 @@ def parse_arguments(argv):
     parser.add_argument("--stats", metavar="FILE.json", help="write timings, shot counts and the history")
     parser.add_argument("--export-scene", metavar="FILE", help="also write the scene file for the animrad CLI")
     parser.add_argument("--export-only", action="store_true", help="with --export-scene: do not bake or save")
-    parser.add_argument("--no-viewing", action="store_true", help="do not set up viewport and render display")
+    parser.add_argument("--no-viewing", action="store_true",
+                        help="leave Solid mode as it is (by default the file's current screen and Workbench "
+                             "renders show the bake in Solid mode; the materials show it either way)")
+    parser.add_argument("--material-override", action="store_true",
+                        help="make the view layer render the baked light alone (a material override)")
     arguments = parser.parse_args(argv)
     if arguments.export_only and not arguments.export_scene:
         parser.error("--export-only needs --export-scene")
@@ -150,6 +154,7 @@ def main(argv):
         "threads": arguments.threads, "ambient": arguments.ambient,
         "export_scene_path": os.path.abspath(arguments.export_scene) if arguments.export_scene else None,
         "export_only": arguments.export_only, "setup_viewing": False if arguments.no_viewing else None,
+        "material_override": True if arguments.material_override else None,
     }
     if arguments.frames:
         overrides["frame_start"], overrides["frame_end"] = frame_range(arguments.frames)

@@ -12,7 +12,7 @@ bl_info = {
 
 import bpy
 
-from . import operators, properties, ui
+from . import operators, properties, ui, viewing
 
 _classes = operators.classes + ui.classes
 
@@ -21,9 +21,11 @@ def register():
     properties.register()  # first: it registers the settings the other classes use
     for cls in _classes:
         bpy.utils.register_class(cls)
+    viewing.register()
 
 
 def unregister():
+    viewing.unregister()
     for cls in reversed(_classes):
         bpy.utils.unregister_class(cls)
     properties.unregister()

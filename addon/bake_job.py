@@ -11,7 +11,7 @@ from typing import Callable, List, Optional
 import bpy
 import numpy as np
 
-from . import export, native, progress, writeback
+from . import export, native, progress, viewing, writeback
 from .scene_data import BakeError, SceneData
 
 # What solve() raises when cancel() stopped it, named here so callers need not import the binding.
@@ -30,7 +30,8 @@ class BakeSettings:
     mode: str
     threads: int
     ambient: bool
-    setup_viewing: bool
+    setup_viewing: bool      # Solid mode shows the bake (the current screen's viewports, Workbench)
+    material_override: bool  # the view layer renders the bake alone
     export_scene_path: Optional[str] = None  # also write the library's scene file
     export_only: bool = False                # stop after writing it
 
@@ -41,7 +42,7 @@ def settings_from_scene(scene, **overrides) -> BakeSettings:
     start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
     settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
                             samples=props.samples, mode=props.mode, threads=props.threads, ambient=props.ambient,
-                            setup_viewing=props.setup_viewing)
+                            setup_viewing=props.setup_viewing, material_override=props.material_override)
     for key, value in overrides.items():
         if value is not None:
             if not hasattr(settings, key):
@@ -174,9 +175,11 @@ class BakeJob:
         for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
             if mesh.write_back:
                 results[mesh.name] = np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
-        writeback.write_results(self.context.scene, frames, results)
+        self.report.warnings += writeback.write_results(self.context.scene, frames, results)
         if self.settings.setup_viewing:
-            writeback.setup_viewing(self.context.scene, self.context.view_layer)
+            viewing.show_in_solid(self.context.scene, self.context.screen)
+        if self.settings.material_override:
+            viewing.use_material_override(self.context.view_layer)
         self.report.write_seconds = time.perf_counter() - started
 
     def close(self) -> None:

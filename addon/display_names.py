@@ -5,7 +5,14 @@ import re
 DISPLAY_ATTRIBUTE = "radiosity"            # the current frame's values: active and render color attribute
 DISPLAY_MODIFIER_NAME = "Radiosity Display"  # ours; it never changes geometry
 DISPLAY_GROUP_NAME = "Radiosity Display"     # the modifier's node group
-DISPLAY_MATERIAL_NAME = "Radiosity Emission"  # the view layer's material override
+DISPLAY_MATERIAL_NAME = "Radiosity Emission"  # the view layer's material override (an option)
+# Set to 1 on the points by the display modifier, so only a baked object's evaluated mesh has it: a
+# missing float attribute reads 0 in Cycles and Eevee (a missing color's Alpha reads 1 in both).
+BAKED_FLAG_ATTRIBUTE = "radiosity_baked"
+LIGHT_GROUP_NAME = "Radiosity Light"          # the shader group inserted before each Material Output
+LIGHT_GROUP_MARKER = "animrad_light_version"  # identifies it (and its nodes in materials)
+LIGHT_SWITCH_NODE = "Baked Light"             # the group's Value node: 1 baked light, 0 the material as it was
+BAKED_MATERIAL_NAME = "Radiosity Surface"     # made for baked objects without a material
 
 ATTRIBUTE_PREFIX = DISPLAY_ATTRIBUTE + "_"
 FRAME_DIGITS = 4  # names stay fixed-width, so the display's node group can build them from the frame

@@ -4,7 +4,7 @@ import threading
 
 import bpy
 
-from . import bake_job
+from . import bake_job, viewing, writeback
 from .scene_data import BakeError
 
 
@@ -102,4 +102,29 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
         return {'FINISHED'}
 
 
-classes = (RADIOSITY_OT_bake,)
+class RADIOSITY_OT_remove_bake(bpy.types.Operator):
+    """Remove the bake: radiosity attributes, display modifier, the baked light in the materials
+    (their nodes as they were) and the materials the bake made"""
+    bl_idname = "radiosity.remove_bake"
+    bl_label = "Remove Bake"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    selected_only: bpy.props.BoolProperty(
+        name="Selected Only", default=True,
+        description="Remove the bake from the selected objects only, not from every baked object")
+
+    @classmethod
+    def poll(cls, context):
+        return context.mode == 'OBJECT' and any(writeback.is_baked(obj) for obj in bpy.data.objects)
+
+    def execute(self, context):
+        objects = context.selected_objects if self.selected_only else bpy.data.objects
+        removed = writeback.remove_bake(objects)
+        if not any(writeback.is_baked(obj) for obj in bpy.data.objects):
+            viewing.remove_material_override([layer for scene in bpy.data.scenes for layer in scene.view_layers])
+        viewing.sync_viewports()
+        self.report({'INFO'}, "Removed the bake from %d objects" % removed)
+        return {'FINISHED'}
+
+
+classes = (RADIOSITY_OT_bake, RADIOSITY_OT_remove_bake)

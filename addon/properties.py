@@ -2,8 +2,8 @@
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import native
-from .display_names import LAST_FRAME
+from . import native, writeback
+from .display_names import LAST_FRAME, LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE
 
 # preset -> (tolerance, samples per shooter). The tolerance is the light left unshot (the library's
 # residual), so each preset names its error target; the samples stay the library's default, as
@@ -17,6 +17,18 @@ QUALITY_PRESETS = {
 
 def _apply_quality(settings, _context):
     settings.tolerance, settings.samples = QUALITY_PRESETS[settings.quality]
+
+
+# The switch lives in the file's shared light group, not in these settings.
+def _get_baked_light(_settings) -> bool:
+    switch = writeback.light_switch()
+    return switch is None or switch.default_value > 0.5
+
+
+def _set_baked_light(_settings, value: bool) -> None:
+    switch = writeback.light_switch()
+    if switch is not None:
+        switch.default_value = 1.0 if value else 0.0
 
 
 class RadiositySceneSettings(bpy.types.PropertyGroup):
@@ -53,9 +65,19 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
         description="Add an even estimate of the light not yet shot to the results, so a bake stopped "
                     "early is not too dark")
     setup_viewing: BoolProperty(
-        name="Set Up Viewing", default=True,
-        description="After baking, show the bake in Solid viewports and render it as emission "
-                    "(material override, Standard view transform)")
+        name="Show in Solid Mode", default=True,
+        description="After baking, the 3D viewports of this screen and Workbench renders show the baked "
+                    "light in Solid mode (flat lighting, attribute color); the materials show it in Material "
+                    "Preview, Rendered mode and renders either way")
+    material_override: BoolProperty(
+        name="Material Override", default=False,
+        description="After baking, the view layer renders every object with the baked light alone (emission "
+                    "of the radiosity attribute) instead of its materials")
+    baked_light: BoolProperty(
+        name="Baked Light", get=_get_baked_light, set=_set_baked_light,
+        description="Materials show the baked light on baked objects; off, they render as they were. The "
+                    "switch is the Value node \"%s\" in the node group \"%s\" (1 or 0), so it works "
+                    "without the add-on" % (LIGHT_SWITCH_NODE, LIGHT_GROUP_NAME))
 
 
 # Settings whose maximum is the library's (native.limits() key).

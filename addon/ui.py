@@ -1,6 +1,8 @@
 """Panels in Properties > Render."""
 import bpy
 
+from . import writeback
+
 
 class RadiosityButtonsPanel:
     bl_space_type = 'PROPERTIES'
@@ -30,6 +32,24 @@ class RADIOSITY_PT_bake(RadiosityButtonsPanel, bpy.types.Panel):
         layout.prop(settings, "setup_viewing")
 
 
+class RADIOSITY_PT_bake_result(RadiosityButtonsPanel, bpy.types.Panel):
+    bl_label = "Baked Light"
+    bl_parent_id = "RADIOSITY_PT_bake"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.animrad
+        layout.prop(settings, "material_override")
+        row = layout.row()
+        row.enabled = writeback.light_switch() is not None
+        row.prop(settings, "baked_light", text="Materials Show Bake")
+        row = layout.row(align=True)
+        row.operator("radiosity.remove_bake", text="Remove from Selected").selected_only = True
+        row.operator("radiosity.remove_bake", text="Remove All").selected_only = False
+
+
 class RADIOSITY_PT_bake_advanced(RadiosityButtonsPanel, bpy.types.Panel):
     bl_label = "Advanced"
     bl_parent_id = "RADIOSITY_PT_bake"
@@ -48,4 +68,4 @@ class RADIOSITY_PT_bake_advanced(RadiosityButtonsPanel, bpy.types.Panel):
         layout.prop(settings, "ambient")
 
 
-classes = (RADIOSITY_PT_bake, RADIOSITY_PT_bake_advanced)
+classes = (RADIOSITY_PT_bake, RADIOSITY_PT_bake_result, RADIOSITY_PT_bake_advanced)

@@ -1,21 +1,29 @@
-"""Writes bake results into the .blend (touches bpy), transactionally.
+"""Writes bake results into the .blend (touches bpy), transactionally, and removes them.
 
 Per baked mesh object: one FLOAT_COLOR CORNER attribute per frame, radiosity_NNNN, plus a
 "radiosity" attribute that a Geometry Nodes modifier ("Radiosity Display") overwrites with the
 current frame's values at evaluation time, so playback and renders follow the frame without the
-add-on installed. If anything fails midway every change is undone.
+add-on installed. Each of the object's materials gets a "Radiosity Light" shader group before its
+Material Output that shows the baked light on baked objects and the material as it was on others.
+If anything fails midway every change is undone.
 """
 from typing import Dict, List
 
 import bpy
 import numpy as np
 
-from .display_names import (ATTRIBUTE_PREFIX, DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME,
-                            DISPLAY_MODIFIER_NAME, FRAME_DIGITS, attribute_name, is_bake_attribute)
+from .display_names import (ATTRIBUTE_PREFIX, BAKED_FLAG_ATTRIBUTE, BAKED_MATERIAL_NAME, DISPLAY_ATTRIBUTE,
+                            DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME, DISPLAY_MODIFIER_NAME, FRAME_DIGITS,
+                            LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE, attribute_name,
+                            is_bake_attribute)
 from .scene_data import BakeError
 
 _GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
-_GROUP_VERSION = 1
+_GROUP_VERSION = 2
+_LIGHT_GROUP_VERSION = 1                   # the same for the shader group (LIGHT_GROUP_MARKER)
+_CREATED_MARKER = "animrad_created"        # on a material the bake made for objects without one
+_NODES_MARKER = "animrad_enabled_nodes"    # on a material whose nodes the bake switched on
+_ADDED_SLOT_MARKER = "animrad_added_slot"  # on a mesh that got its only material slot from the bake
 _SET_ASIDE_PREFIX = ".radiosity_previous_"
 
 # Fault injection for tests/blender/test_faults.py: when set, called as hook(mesh name, attribute
@@ -45,7 +53,7 @@ def _enabled(sockets, name: str, socket_type: str):
 
 def _build_display_group():
     """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute ->
-    Store Named Attribute "radiosity" (corner color)."""
+    Store Named Attribute "radiosity" (corner color); and "radiosity_baked" = 1 on the points."""
     group = bpy.data.node_groups.new(DISPLAY_GROUP_NAME, 'GeometryNodeTree')
     group[_GROUP_MARKER] = _GROUP_VERSION
     if hasattr(group, "is_modifier"):
@@ -74,7 +82,8 @@ def _build_display_group():
     name = node('FunctionNodeReplaceString', -200)  # not Join Strings: its input order varies by version
     named = node('GeometryNodeInputNamedAttribute', 0, data_type='FLOAT_COLOR')
     store = node('GeometryNodeStoreNamedAttribute', 200, data_type='FLOAT_COLOR', domain='CORNER')
-    group_out = node('NodeGroupOutput', 400)
+    flag = node('GeometryNodeStoreNamedAttribute', 400, data_type='FLOAT', domain='POINT')
+    group_out = node('NodeGroupOutput', 600)
 
     links.new(time.outputs["Frame"], clamp.inputs["Value"])
     links.new(group_in.outputs["First Frame"], clamp.inputs["Min"])
@@ -94,17 +103,222 @@ def _build_display_group():
     links.new(group_in.outputs["Geometry"], store.inputs["Geometry"])
     store.inputs["Name"].default_value = DISPLAY_ATTRIBUTE
     links.new(_enabled(named.outputs, "Attribute", 'RGBA'), _enabled(store.inputs, "Value", 'RGBA'))
-    links.new(store.outputs["Geometry"], group_out.inputs["Geometry"])
+    links.new(store.outputs["Geometry"], flag.inputs["Geometry"])
+    flag.inputs["Name"].default_value = BAKED_FLAG_ATTRIBUTE
+    _enabled(flag.inputs, "Value", 'VALUE').default_value = 1.0
+    links.new(flag.outputs["Geometry"], group_out.inputs["Geometry"])
+    return group
+
+
+def _current_group(transaction, name: str, marker: str, version: int, build):
+    """Our node group of that name at the current version, built when missing or outdated."""
+    existing = bpy.data.node_groups.get(name)
+    if existing is not None and existing.get(marker) == version and existing.library is None:
+        return existing
+    group = build()
+    group[marker] = version
+    transaction.created_groups.append((group, name))
     return group
 
 
 def _display_group(transaction):
-    existing = bpy.data.node_groups.get(DISPLAY_GROUP_NAME)
-    if existing is not None and existing.get(_GROUP_MARKER) == _GROUP_VERSION and existing.library is None:
-        return existing
-    group = _build_display_group()
-    transaction.created_groups.append(group)
+    return _current_group(transaction, DISPLAY_GROUP_NAME, _GROUP_MARKER, _GROUP_VERSION, _build_display_group)
+
+
+# --- Baked light in the materials ----------------------------------------------------------------
+
+def _build_light_group():
+    """Shader -> Mix Shader(Shader, Emission of "radiosity", factor "radiosity_baked" x switch): the
+    baked light where the object has a bake and the switch is 1, the shader unchanged elsewhere."""
+    group = bpy.data.node_groups.new(LIGHT_GROUP_NAME, 'ShaderNodeTree')
+    _new_group_socket(group, 'INPUT', 'NodeSocketShader', "Shader")
+    _new_group_socket(group, 'OUTPUT', 'NodeSocketShader', "Shader")
+    nodes, links = group.nodes, group.links
+
+    def node(kind, x, y=0, **settings):
+        new = nodes.new(kind)
+        new.location = (x, y)
+        for key, value in settings.items():
+            setattr(new, key, value)
+        return new
+
+    group_in = node('NodeGroupInput', -600, 100)
+    color = node('ShaderNodeAttribute', -600, -100, attribute_type='GEOMETRY', attribute_name=DISPLAY_ATTRIBUTE)
+    flag = node('ShaderNodeAttribute', -600, 300, attribute_type='GEOMETRY', attribute_name=BAKED_FLAG_ATTRIBUTE)
+    switch = node('ShaderNodeValue', -600, 500, name=LIGHT_SWITCH_NODE, label=LIGHT_SWITCH_NODE)
+    switch.outputs[0].default_value = 1.0
+    factor = node('ShaderNodeMath', -350, 400, operation='MULTIPLY')
+    emission = node('ShaderNodeEmission', -350, -100)
+    mix = node('ShaderNodeMixShader', -100, 100)
+    group_out = node('NodeGroupOutput', 150, 100)
+    emission.inputs["Strength"].default_value = 1.0
+    links.new(color.outputs["Color"], emission.inputs["Color"])
+    links.new(flag.outputs["Fac"], factor.inputs[0])
+    links.new(switch.outputs[0], factor.inputs[1])
+    links.new(factor.outputs[0], mix.inputs["Fac"])
+    links.new(group_in.outputs["Shader"], mix.inputs[1])
+    links.new(emission.outputs["Emission"], mix.inputs[2])
+    links.new(mix.outputs["Shader"], group_out.inputs["Shader"])
     return group
+
+
+def _light_group(transaction):
+    return _current_group(transaction, LIGHT_GROUP_NAME, LIGHT_GROUP_MARKER, _LIGHT_GROUP_VERSION,
+                          _build_light_group)
+
+
+def light_switch():
+    """The socket holding the shared switch (1 baked light, 0 the materials as they were), or None."""
+    group = bpy.data.node_groups.get(LIGHT_GROUP_NAME)
+    if group is None or group.get(LIGHT_GROUP_MARKER) is None or LIGHT_SWITCH_NODE not in group.nodes:
+        return None
+    return group.nodes[LIGHT_SWITCH_NODE].outputs[0]
+
+
+def _is_light_node(node) -> bool:
+    return node.bl_idname == 'ShaderNodeGroup' and node.node_tree is not None \
+        and node.node_tree.get(LIGHT_GROUP_MARKER) is not None
+
+
+def _light_nodes(material):
+    if material.node_tree is None:
+        return []
+    return [node for node in material.node_tree.nodes if _is_light_node(node)]
+
+
+def _render_outputs(tree):
+    """The Material Output nodes that Cycles and Eevee render (one node, or one each)."""
+    outputs = []
+    for target in ('CYCLES', 'EEVEE'):
+        output = tree.get_output_node(target)
+        if output is not None and output not in outputs:
+            outputs.append(output)
+    return outputs
+
+
+def _insert_light(transaction, material, group) -> None:
+    """Puts the group between each rendered Material Output and the shader feeding it; the group's
+    own input link keeps the original one (socket and mute state), so removal needs no other record."""
+    tree = material.node_tree
+    for output in _render_outputs(tree):
+        surface = output.inputs["Surface"]
+        feeding = surface.links[0] if surface.is_linked else None
+        if feeding is not None and _is_light_node(feeding.from_node):  # baked before: never stack
+            if feeding.from_node.node_tree != group:
+                transaction.retargeted.append((material, feeding.from_node.name, feeding.from_node.node_tree))
+                feeding.from_node.node_tree = group
+            continue
+        node = tree.nodes.new('ShaderNodeGroup')
+        node.node_tree = group
+        node.label = LIGHT_GROUP_NAME
+        node.location = (output.location.x, output.location.y + 180)
+        transaction.inserted.append((material, node.name))
+        if feeding is not None:
+            source, muted = feeding.from_socket, feeding.is_muted
+            tree.links.remove(feeding)
+            tree.links.new(source, node.inputs[0]).is_muted = muted
+        tree.links.new(node.outputs[0], surface)
+
+
+def _take_out_light(material, node) -> None:
+    """Removes one inserted group node, linking its input's source where its output went."""
+    tree = material.node_tree
+    feeding = node.inputs[0].links[0] if node.inputs[0].is_linked else None
+    source, muted = (feeding.from_socket, feeding.is_muted) if feeding is not None else (None, False)
+    targets = [link.to_socket for link in node.outputs[0].links]
+    tree.nodes.remove(node)
+    if source is not None:
+        for target in targets:
+            tree.links.new(source, target).is_muted = muted
+
+
+def _enable_nodes(transaction, material) -> None:
+    """Gives a material without nodes the node tree Blender would (a Principled BSDF with its color,
+    metallic and roughness), so the group has a shader to take."""
+    material.use_nodes = True
+    transaction.enabled_nodes.append(material)
+    material[_NODES_MARKER] = True
+    nodes = material.node_tree.nodes
+    nodes.clear()
+    shader = nodes.new('ShaderNodeBsdfPrincipled')
+    shader.inputs["Base Color"].default_value = material.diffuse_color
+    shader.inputs["Metallic"].default_value = material.metallic
+    shader.inputs["Roughness"].default_value = material.roughness
+    output = nodes.new('ShaderNodeOutputMaterial')
+    shader.location, output.location = (-300, 0), (100, 0)
+    material.node_tree.links.new(shader.outputs[0], output.inputs["Surface"])
+
+
+def _disable_nodes(material) -> None:
+    material.node_tree.nodes.clear()
+    material.use_nodes = False
+    del material[_NODES_MARKER]
+
+
+def _baked_material(transaction):
+    """The material for baked objects without one: diffuse gray 0.8, what Cycles renders and the
+    export reads for a missing material."""
+    material = next((m for m in bpy.data.materials if m.get(_CREATED_MARKER) and m.library is None), None)
+    if material is not None:
+        return material
+    material = bpy.data.materials.new(BAKED_MATERIAL_NAME)
+    material[_CREATED_MARKER] = True
+    transaction.created_materials.append(material)
+    material.use_nodes = True
+    nodes = material.node_tree.nodes
+    nodes.clear()
+    shader = nodes.new('ShaderNodeBsdfDiffuse')
+    shader.inputs["Color"].default_value = (0.8, 0.8, 0.8, 1.0)
+    output = nodes.new('ShaderNodeOutputMaterial')
+    shader.location, output.location = (-300, 0), (100, 0)
+    material.node_tree.links.new(shader.outputs[0], output.inputs["Surface"])
+    return material
+
+
+def _fill_slots(transaction, obj) -> None:
+    """A material for each empty slot, and a slot for an object without any."""
+    if not obj.material_slots:
+        obj.data.materials.append(_baked_material(transaction))
+        obj.data[_ADDED_SLOT_MARKER] = True
+        transaction.added_slots.append(obj.data)
+        return
+    for index, slot in enumerate(obj.material_slots):
+        if slot.material is None:
+            slot.material = _baked_material(transaction)
+            transaction.filled_slots.append((obj, index))
+
+
+def _unfill_slots(obj) -> None:
+    for slot in obj.material_slots:
+        if slot.material is not None and slot.material.get(_CREATED_MARKER):
+            slot.material = None
+    if obj.data.get(_ADDED_SLOT_MARKER):
+        obj.data.materials.pop()
+        del obj.data[_ADDED_SLOT_MARKER]
+
+
+def _show_light_in_materials(transaction, objects, warnings: List[str]) -> None:
+    group = _light_group(transaction)
+    done = set()
+    for obj in objects:
+        _fill_slots(transaction, obj)
+        for slot in obj.material_slots:
+            material = slot.material
+            if material is None or material.name_full in done:
+                continue
+            done.add(material.name_full)
+            if material.library is not None:
+                warnings.append("material '%s' is linked from %s and cannot be edited: it renders without the "
+                                "baked light (Solid mode or the material override show it)"
+                                % (material.name, material.library.filepath))
+                continue
+            if not material.use_nodes:
+                if material.node_tree is not None and len(material.node_tree.nodes) > 0:
+                    warnings.append("material '%s' does not use nodes but keeps an unused node tree; left as it "
+                                    "is, so it renders without the baked light" % material.name)
+                    continue
+                _enable_nodes(transaction, material)
+            _insert_light(transaction, material, group)
 
 
 # --- Transaction ---------------------------------------------------------------------------------
@@ -117,9 +331,28 @@ class _Transaction:
         self.added = []            # (mesh, attribute name)
         self.active_colors = []    # (mesh, active color name or None, render color index)
         self.modifiers = []        # (object, modifier name, previous settings or None when added)
-        self.created_groups = []
+        self.created_groups = []   # (node group, the name it is to have)
+        self.inserted = []         # (material, name of the light group node)
+        self.retargeted = []       # (material, light group node name, its previous node group)
+        self.enabled_nodes = []    # materials whose nodes the bake switched on
+        self.created_materials = []
+        self.filled_slots = []     # (object, slot index)
+        self.added_slots = []      # meshes
 
     def rollback(self) -> None:
+        for material, name, previous in reversed(self.retargeted):
+            material.node_tree.nodes[name].node_tree = previous
+        for material, name in reversed(self.inserted):
+            _take_out_light(material, material.node_tree.nodes[name])
+        for material in reversed(self.enabled_nodes):
+            _disable_nodes(material)
+        for obj, index in reversed(self.filled_slots):
+            obj.material_slots[index].material = None
+        for mesh in reversed(self.added_slots):
+            mesh.materials.pop()
+            del mesh[_ADDED_SLOT_MARKER]
+        for material in self.created_materials:
+            bpy.data.materials.remove(material)
         for obj, name, previous in reversed(self.modifiers):
             modifier = obj.modifiers.get(name)
             if modifier is None:
@@ -130,7 +363,7 @@ class _Transaction:
                 modifier.node_group = previous["group"]
                 for key, value in previous["values"].items():
                     modifier[key] = value
-        for group in self.created_groups:
+        for group, _name in self.created_groups:
             bpy.data.node_groups.remove(group)
         for mesh, name in reversed(self.added):
             attribute = mesh.attributes.get(name)
@@ -144,11 +377,11 @@ class _Transaction:
     def commit(self) -> None:
         for mesh, temporary, _original in self.set_aside:
             mesh.attributes.remove(mesh.attributes[temporary])
-        for group in self.created_groups:  # an outdated group nothing uses any more gives way
-            outdated = bpy.data.node_groups.get(DISPLAY_GROUP_NAME)
+        for group, name in self.created_groups:  # an outdated group nothing uses any more gives way
+            outdated = bpy.data.node_groups.get(name)
             if outdated is not None and outdated != group and outdated.users == 0:
                 bpy.data.node_groups.remove(outdated)
-                group.name = DISPLAY_GROUP_NAME
+                group.name = name
 
 
 def _set_active_color(mesh, name, render_index) -> None:
@@ -202,8 +435,8 @@ def _attach_display(transaction: _Transaction, obj, group, frames: List[int]) ->
     obj.update_tag()
 
 
-def write_results(scene, frames: List[int], results: Dict[str, np.ndarray]) -> None:
-    """results maps object name -> (F, C, 3) radiance. All-or-nothing."""
+def write_results(scene, frames: List[int], results: Dict[str, np.ndarray]) -> List[str]:
+    """results maps object name -> (F, C, 3) radiance. All-or-nothing; returns warnings."""
     targets = []
     for name, radiance in results.items():
         obj = scene.objects.get(name)
@@ -217,7 +450,9 @@ def write_results(scene, frames: List[int], results: Dict[str, np.ndarray]) -> N
         targets.append((obj, radiance))
     shown_frame = min(max(scene.frame_current, frames[0]), frames[-1])
     transaction = _Transaction()
+    warnings = []
     try:
+        _show_light_in_materials(transaction, [obj for obj, _radiance in targets], warnings)
         for obj, radiance in targets:
             _write_mesh(transaction, obj.data, frames, radiance, shown_frame)
         group = _display_group(transaction)
@@ -229,11 +464,51 @@ def write_results(scene, frames: List[int], results: Dict[str, np.ndarray]) -> N
     transaction.commit()
     for obj, _radiance in targets:
         obj.data.update()
+    return warnings
 
 
-# --- Viewing -------------------------------------------------------------------------------------
+# --- Removal -------------------------------------------------------------------------------------
 
-def _display_material():
+def is_baked(obj) -> bool:
+    """Whether the object holds a bake (cheap: panels poll it on every redraw)."""
+    return obj.type == 'MESH' and obj.data.attributes.get(DISPLAY_ATTRIBUTE) is not None
+
+
+def remove_bake(objects) -> int:
+    """Removes the bake from the objects: their radiosity attributes, display modifier, the material
+    made for them, and the light group from their materials that no other baked object uses (each
+    material's links as they were). What no longer has users goes too. Returns how many objects
+    had a bake."""
+    objects = [obj for obj in objects if is_baked(obj)]
+    for obj in objects:
+        for name in [a.name for a in obj.data.attributes if is_bake_attribute(a.name)]:
+            obj.data.attributes.remove(obj.data.attributes[name])
+        modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
+        if modifier is not None and modifier.type == 'NODES':
+            obj.modifiers.remove(modifier)
+        _unfill_slots(obj)
+    still_baked = {slot.material for obj in bpy.data.objects if is_baked(obj) for slot in obj.material_slots}
+    materials = {slot.material for obj in objects for slot in obj.material_slots} - still_baked - {None}
+    for material in materials:
+        if material.library is not None:
+            continue
+        for node in _light_nodes(material):
+            _take_out_light(material, node)
+        if material.get(_NODES_MARKER):
+            _disable_nodes(material)
+    for material in [m for m in bpy.data.materials if m.get(_CREATED_MARKER) and m.users == 0]:
+        bpy.data.materials.remove(material)
+    for name, marker in ((DISPLAY_GROUP_NAME, _GROUP_MARKER), (LIGHT_GROUP_NAME, LIGHT_GROUP_MARKER)):
+        group = bpy.data.node_groups.get(name)
+        if group is not None and group.get(marker) is not None and group.users == 0:
+            bpy.data.node_groups.remove(group)
+    return len(objects)
+
+
+# --- Material override ---------------------------------------------------------------------------
+
+def display_material():
+    """The override material: the baked light alone, as emission of strength 1."""
     material = bpy.data.materials.get(DISPLAY_MATERIAL_NAME)
     if material is not None:
         return material
@@ -251,21 +526,3 @@ def _display_material():
     links.new(attribute.outputs["Color"], emission.inputs["Color"])
     links.new(emission.outputs["Emission"], output.inputs["Surface"])
     return material
-
-
-def setup_viewing(scene, view_layer) -> None:
-    """Solid shading by attribute color in every 3D viewport and in Workbench renders; a material
-    override rendering the bake as emission of strength 1; the Standard view transform so pixels
-    show the baked radiance unchanged."""
-    shadings = [scene.display.shading]
-    for screen in bpy.data.screens:
-        for area in screen.areas:
-            shadings += [space.shading for space in area.spaces if space.type == 'VIEW_3D']
-    for index, shading in enumerate(shadings):
-        if index > 0:
-            shading.type = 'SOLID'
-        shading.light = 'FLAT'
-        shading.color_type = 'VERTEX'
-    view_layer.material_override = _display_material()
-    scene.view_settings.view_transform = 'Standard'
-    scene.view_settings.look = 'None'

@@ -1,0 +1,50 @@
+"""Renders the open file's camera view with ENGINE (CYCLES, EEVEE or WORKBENCH) at SIZE x SIZE
+pixels to OUT (32-bit OpenEXR: linear, the view transform does not enter) and prints its mean RGB
+with the file's view settings, as the bake left them. With SWITCH "off" the baked light's shared
+switch (the Value node "Baked Light" in the node group "Radiosity Light") is set to 0 first,
+without the add-on. The objects named HIDE are left out of the render. Eevee and Workbench need an
+OpenGL context: run them under xvfb-run.
+Arguments: ENGINE SIZE SWITCH(on|off) OUT [HIDE ...]."""
+
+import math
+import os
+import sys
+from array import array
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_util as util  # noqa: E402
+
+ENGINES = {"CYCLES": ("CYCLES",), "EEVEE": ("BLENDER_EEVEE_NEXT", "BLENDER_EEVEE"),  # 4.2+ names it _NEXT
+           "WORKBENCH": ("BLENDER_WORKBENCH",)}
+
+engine, size, switch, out_path, *hidden = util.arguments()
+scene = bpy.context.scene
+view_layer = bpy.context.view_layer
+state = {"addon_loaded": util.addon_loaded(), "view_transform": scene.view_settings.view_transform,
+         "material_override": view_layer.material_override.name if view_layer.material_override else None}
+if switch == "off":
+    bpy.data.node_groups["Radiosity Light"].nodes["Baked Light"].outputs[0].default_value = 0.0
+for name in hidden:
+    bpy.data.objects[name].hide_render = True
+for name in ENGINES[engine]:
+    try:
+        scene.render.engine = name
+        break
+    except TypeError:
+        continue
+scene.cycles.samples = 16
+scene.cycles.use_denoising = False
+scene.eevee.taa_render_samples = 8
+scene.render.resolution_x = scene.render.resolution_y = int(size)
+scene.render.resolution_percentage = 100
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_depth = "32"
+scene.render.filepath = out_path
+bpy.ops.render.render(write_still=True)
+image = bpy.data.images.load(out_path)
+pixels = array("f", bytes(4 * len(image.pixels)))
+image.pixels.foreach_get(pixels)
+state["mean"] = [math.fsum(pixels[c::4]) / (len(pixels) // 4) for c in range(3)]
+util.emit(state)
