@@ -280,7 +280,7 @@ def _fill_slots(transaction, obj) -> None:
     if not obj.material_slots:
         obj.data.materials.append(_baked_material(transaction))
         obj.data[_ADDED_SLOT_MARKER] = True
-        transaction.added_slots.append(obj.data)
+        transaction.added_slots.append(obj)
         return
     for index, slot in enumerate(obj.material_slots):
         if slot.material is None:
@@ -288,13 +288,20 @@ def _fill_slots(transaction, obj) -> None:
             transaction.filled_slots.append((obj, index))
 
 
+def _remove_added_slot(obj) -> None:
+    # Not mesh.materials.pop(): it leaves the object's slot count as it was (3.4).
+    obj.active_material_index = len(obj.material_slots) - 1
+    with bpy.context.temp_override(object=obj):
+        bpy.ops.object.material_slot_remove()
+    del obj.data[_ADDED_SLOT_MARKER]
+
+
 def _unfill_slots(obj) -> None:
     for slot in obj.material_slots:
         if slot.material is not None and slot.material.get(_CREATED_MARKER):
             slot.material = None
     if obj.data.get(_ADDED_SLOT_MARKER):
-        obj.data.materials.pop()
-        del obj.data[_ADDED_SLOT_MARKER]
+        _remove_added_slot(obj)
 
 
 def _show_light_in_materials(transaction, objects, warnings: List[str]) -> None:
@@ -337,7 +344,7 @@ class _Transaction:
         self.enabled_nodes = []    # materials whose nodes the bake switched on
         self.created_materials = []
         self.filled_slots = []     # (object, slot index)
-        self.added_slots = []      # meshes
+        self.added_slots = []      # objects given their only slot
 
     def rollback(self) -> None:
         for material, name, previous in reversed(self.retargeted):
@@ -348,9 +355,8 @@ class _Transaction:
             _disable_nodes(material)
         for obj, index in reversed(self.filled_slots):
             obj.material_slots[index].material = None
-        for mesh in reversed(self.added_slots):
-            mesh.materials.pop()
-            del mesh[_ADDED_SLOT_MARKER]
+        for obj in reversed(self.added_slots):
+            _remove_added_slot(obj)
         for material in self.created_materials:
             bpy.data.materials.remove(material)
         for obj, name, previous in reversed(self.modifiers):

@@ -18,6 +18,7 @@ FIXTURES = REPO / "blend_fixtures"
 SCRIPTS = Path(__file__).resolve().parent / "scripts"
 BAKE_SCRIPT = REPO / "bake.py"
 BLENDER = os.environ.get("BLENDER", "blender")
+XVFB_RUN = shutil.which("xvfb-run")  # Eevee and Workbench renders need an OpenGL context, even with -b
 TIMEOUT_SECONDS = 900
 RESULT_PREFIX = "RESULT "
 # Bake options for checks that do not depend on convergence (keeps the suite fast), and for the
@@ -26,10 +27,10 @@ DRAFT = ("--tolerance", "0.05", "--samples", "8")
 MOVING_EMITTER = ("--tolerance", "0.01", "--samples", "8")
 
 
-def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS, env=None):
+def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS, env=None, gl=False):
     """Runs Blender in the background and returns the CompletedProcess (text output, not checked);
-    env, when given, replaces the inherited environment."""
-    command = [BLENDER, "-b", "--factory-startup", "--python-exit-code", "1"]
+    env, when given, replaces the inherited environment; gl runs it on a virtual display (xvfb-run)."""
+    command = ([XVFB_RUN, "-a"] if gl else []) + [BLENDER, "-b", "--factory-startup", "--python-exit-code", "1"]
     if blend is not None:
         command.append(str(blend))
     command.extend(str(argument) for argument in arguments)
@@ -47,9 +48,9 @@ def check(process):
     return process
 
 
-def run_script(script, *arguments, blend=None, env=None):
+def run_script(script, *arguments, blend=None, env=None, gl=False):
     """Runs tests/blender/scripts/<script>.py inside Blender and returns its RESULT json."""
-    process = check(blender("-P", SCRIPTS / f"{script}.py", "--", *arguments, blend=blend, env=env))
+    process = check(blender("-P", SCRIPTS / f"{script}.py", "--", *arguments, blend=blend, env=env, gl=gl))
     results = [line[len(RESULT_PREFIX):] for line in process.stdout.splitlines()
                if line.startswith(RESULT_PREFIX)]
     assert len(results) == 1, f"expected one {RESULT_PREFIX!r} line\n" + describe(process)

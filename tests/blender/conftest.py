@@ -52,3 +52,19 @@ def summary_of():
         return cache[blend]
 
     return summarise
+
+
+@dataclass
+class SharedMaterialScene:
+    before: Path   # unbaked
+    after: Path    # baked through the add-on's write-back
+    result: dict   # the radiance written per object, the Glow color, the write-back's warnings
+
+
+@pytest.fixture(scope="session")
+def shared_material_scene(tmp_path_factory):
+    """scripts/shared_material_scene.py's scene: baked and unbaked objects sharing materials."""
+    folder = tmp_path_factory.mktemp("shared_material")
+    before, after = folder / "before.blend", folder / "after.blend"
+    result = blender_run.run_script("shared_material_scene", before, after)
+    return SharedMaterialScene(before, after, result)

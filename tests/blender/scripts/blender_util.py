@@ -69,6 +69,19 @@ def attribute_digest(attribute):
     return hashlib.sha256(repr(values).encode()).hexdigest()
 
 
+def material_state(material):
+    """A material's node and link sets (with the sockets and mute state of each link)."""
+    tree = material.node_tree if material.use_nodes else None
+    return {
+        "use_nodes": material.use_nodes,
+        "nodes": sorted([node.name, node.bl_idname] for node in tree.nodes) if tree else [],
+        "links": sorted([link.from_node.name, link.from_socket.identifier, link.to_node.name,
+                         link.to_socket.identifier, link.is_muted] for link in tree.links) if tree else [],
+        "light_groups": sum(1 for node in tree.nodes if node.bl_idname == "ShaderNodeGroup"
+                            and node.node_tree and "animrad_light_version" in node.node_tree) if tree else 0,
+    }
+
+
 def snapshot():
     """Everything a bake may touch in the open file, comparable with ==."""
     import bpy
@@ -80,6 +93,7 @@ def snapshot():
         "material_override": view_layer.material_override.name if view_layer.material_override else None,
         "data": {kind: sorted(item.name for item in getattr(bpy.data, kind))
                  for kind in ("objects", "meshes", "materials", "node_groups", "images")},
+        "material_trees": {m.name: material_state(m) for m in bpy.data.materials if m.library is None},
         "objects": {},
     }
     for obj in scene.objects:

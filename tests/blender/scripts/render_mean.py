@@ -1,7 +1,7 @@
 """Renders the open file's camera view with ENGINE (CYCLES, EEVEE or WORKBENCH) at SIZE x SIZE
-pixels to OUT (32-bit OpenEXR: linear, the view transform does not enter) and prints its mean RGB
-with the file's view settings, as the bake left them. With SWITCH "off" the baked light's shared
-switch (the Value node "Baked Light" in the node group "Radiosity Light") is set to 0 first,
+pixels to OUT (32-bit OpenEXR: linear, the view transform does not enter) and prints its mean RGB,
+also of its left and right halves, with the file's view settings as the bake left them. With SWITCH
+"off" the baked light's shared switch (the Value node "Baked Light" in the node group "Radiosity Light") is set to 0 first,
 without the add-on. The objects named HIDE are left out of the render. Eevee and Workbench need an
 OpenGL context: run them under xvfb-run.
 Arguments: ENGINE SIZE SWITCH(on|off) OUT [HIDE ...]."""
@@ -46,5 +46,15 @@ bpy.ops.render.render(write_still=True)
 image = bpy.data.images.load(out_path)
 pixels = array("f", bytes(4 * len(image.pixels)))
 image.pixels.foreach_get(pixels)
-state["mean"] = [math.fsum(pixels[c::4]) / (len(pixels) // 4) for c in range(3)]
+width = image.size[0]
+
+
+def mean(columns):
+    """Mean RGB over the pixels whose column is in columns."""
+    chosen = [i for i in range(len(pixels) // 4) if i % width in columns]
+    return [math.fsum(pixels[4 * i + c] for i in chosen) / len(chosen) for c in range(3)]
+
+
+state["mean"] = mean(range(width))
+state["left"], state["right"] = mean(range(width // 2)), mean(range(width // 2, width))
 util.emit(state)

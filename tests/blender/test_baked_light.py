@@ -1,0 +1,93 @@
+"""The bake shows in the user's own materials (a shared "Radiosity Light" group before each Material
+Output): Cycles, Eevee and Solid mode (Workbench) render the same baked light, with the file's own
+view transform; objects without a bake keep their look in a shared material; the shared switch
+gives back the materials as they were; re-baking never stacks groups; Remove Bake restores the
+file. Renders are small EXR images (linear) compared by their pixel means."""
+
+import pytest
+
+import blender_run
+
+SIZE = 64
+ENGINES = ("CYCLES", "EEVEE", "WORKBENCH")
+# Left out of the engine comparison: the thin emitter is seen edge-on, a one-pixel row 12 times
+# brighter than the rest that each engine antialiases its own way. Its bake does not light the
+# others in the render (they emit what was baked), so hiding it changes nothing else.
+EMITTER = "Light"
+
+needs_gl = pytest.mark.skipif(blender_run.XVFB_RUN is None,
+                              reason="xvfb-run is not installed (Debian package xvfb): Eevee needs a display")
+
+
+def render(blend, engine, folder, switch="on", *hidden, size=SIZE):
+    out = folder / f"{blend.stem}_{engine}_{switch}.exr"
+    return blender_run.run_script("render_mean", engine, size, switch, out, *hidden, blend=blend,
+                                  gl=engine != "CYCLES")
+
+
+@needs_gl
+def test_cycles_eevee_and_solid_mode_render_the_same_bake(baked, tmp_path):
+    bake = baked("cornell", *blender_run.DRAFT)
+    means = {engine: render(bake.output, engine, tmp_path, "on", EMITTER) for engine in ENGINES}
+    unbaked = render(bake.source, "CYCLES", tmp_path, "on", EMITTER)
+    for engine, result in means.items():
+        assert result["addon_loaded"] is False
+        assert result["view_transform"] == unbaked["view_transform"], "the bake must keep the view transform"
+        assert result["material_override"] is None
+        assert min(result["mean"]) > 0.01, (engine, result["mean"])  # not black
+        assert result["mean"] == pytest.approx(means["CYCLES"]["mean"], rel=0.03), engine
+
+
+def test_the_switch_off_renders_like_the_unbaked_file(baked, tmp_path):
+    bake = baked("cornell", *blender_run.DRAFT)
+    off = render(bake.output, "CYCLES", tmp_path, "off")
+    unbaked = render(bake.source, "CYCLES", tmp_path, "on")
+    baked_light = render(bake.output, "CYCLES", tmp_path, "on")
+    assert off["mean"] == pytest.approx(unbaked["mean"], rel=0.01)
+    assert baked_light["mean"] != pytest.approx(unbaked["mean"], rel=0.05), "the switch must change the render"
+
+
+@pytest.mark.parametrize("engine", ["CYCLES", pytest.param("EEVEE", marks=needs_gl)])
+def test_an_object_without_bake_keeps_its_look_in_a_shared_material(shared_material_scene, tmp_path, engine):
+    """The left half of the image holds the baked plane, the right half the unbaked one; each
+    covers half of its half."""
+    scene = shared_material_scene.result
+    result = render(shared_material_scene.after, engine, tmp_path, size=32)
+    assert result["left"] == pytest.approx([0.5 * v for v in scene["radiance"]["Baked"]], rel=0.03, abs=2e-3)
+    assert result["right"] == pytest.approx([0.5 * v for v in scene["glow"]], rel=0.03, abs=2e-3)
+
+
+def test_objects_without_a_material_or_nodes_get_the_baked_light(shared_material_scene):
+    after, = blender_run.run_script("bake_state", "state", blend=shared_material_scene.after)
+    assert shared_material_scene.result["warnings"] == []
+    objects, materials = after["objects"], after["materials"]
+    assert objects["NoMaterial"]["slots"] == objects["EmptySlot"]["slots"] == ["Radiosity Surface"]
+    assert objects["Unbaked"]["bake_attributes"] == [] and objects["Baked"]["slots"] == ["Glow"]
+    for name in ("Glow", "Plain", "Radiosity Surface"):
+        assert materials[name]["use_nodes"] and materials[name]["light_groups"] == 1, name
+
+
+def test_remove_bake_gives_back_the_file_as_it_was(shared_material_scene):
+    before, = blender_run.run_script("bake_state", "state", blend=shared_material_scene.before)
+    removed, = blender_run.run_script("bake_state", "remove-all", blend=shared_material_scene.after)
+    assert removed == before
+
+
+def test_remove_bake_from_selected_objects_keeps_the_light_that_others_use(baked):
+    bake = baked("cornell", *blender_run.DRAFT)
+    before, = blender_run.run_script("bake_state", "state", blend=bake.source)
+    baked_state, one_removed, all_removed = blender_run.run_script(
+        "bake_state", "state", "remove:ShortBox", "remove-all", blend=bake.output)
+    short_box = one_removed["objects"]["ShortBox"]
+    assert short_box["bake_attributes"] == [] and short_box["modifiers"] == []
+    assert one_removed["objects"]["TallBox"] == baked_state["objects"]["TallBox"]
+    assert one_removed["materials"]["White"] == baked_state["materials"]["White"], "White is still baked elsewhere"
+    assert all_removed == before
+
+
+def test_rebaking_does_not_stack_the_light_group(baked):
+    bake = baked("cornell", *blender_run.DRAFT)
+    first, second = blender_run.run_script("bake_state", "state", "rebake", blend=bake.output)
+    assert second["materials"] == first["materials"]
+    assert second["node_groups"] == first["node_groups"] == ["Radiosity Display", "Radiosity Light"]
+    assert all(material["light_groups"] == 1 for material in first["materials"].values())
