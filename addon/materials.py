@@ -1,10 +1,11 @@
 """Per-material diffuse reflectance and emitted radiance from Cycles-style node trees (touches bpy).
 
 Supported: Principled BSDF (Base Color; Emission x Emission Strength), Diffuse BSDF, Emission,
-Add Shader, Mix Shader, and an earlier bake's light group (seen through); color inputs given as values, RGB nodes or image textures (the image's
-average color). Anything else falls back to a diffuse gray of FALLBACK_REFLECTANCE with a warning
-naming the material. Values animated by keyframes or drivers are read from the evaluated material,
-so the caller samples animated materials once per frame.
+Add Shader, Mix Shader; color inputs given as values, RGB nodes or image textures (the image's
+average color). An earlier bake's light group is seen through: its input is the material as it
+was. Anything else falls back to a diffuse gray of FALLBACK_REFLECTANCE with a warning naming the
+material. Values animated by keyframes or drivers are read from the evaluated material, so the
+caller samples animated materials once per frame.
 """
 from typing import Callable, Dict, Tuple
 
@@ -75,7 +76,7 @@ class MaterialReader:
             return _BLACK, _BLACK  # an unlinked shader renders black in Cycles
         kind = node.bl_idname
         if kind == 'ShaderNodeGroup' and node.node_tree is not None and LIGHT_GROUP_MARKER in node.node_tree:
-            return self._shader(material, node.inputs[0])  # an earlier bake's light: read the material as it was
+            return self._shader(material, node.inputs[0])  # an earlier bake's light: the material as it was
         if kind == 'ShaderNodeBsdfPrincipled':
             emission_input = node.inputs.get("Emission Color") or node.inputs["Emission"]  # 4.0 renamed it
             emission = self._color(material, emission_input) * self._value(material, node.inputs["Emission Strength"], 1.0)

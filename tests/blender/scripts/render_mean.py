@@ -1,9 +1,9 @@
 """Renders the open file's camera view with ENGINE (CYCLES, EEVEE or WORKBENCH) at SIZE x SIZE
 pixels to OUT (32-bit OpenEXR: linear, the view transform does not enter) and prints its mean RGB,
 also of its left and right halves, with the file's view settings as the bake left them. With SWITCH
-"off" the baked light's shared switch (the Value node "Baked Light" in the node group "Radiosity Light") is set to 0 first,
-without the add-on. The objects named HIDE are left out of the render. Eevee and Workbench need an
-OpenGL context: run them under xvfb-run.
+"off" the baked light's shared switch (the Value node "Baked Light" in the node group "Radiosity
+Light") is set to 0 first, without the add-on. The objects named HIDE are left out of the render.
+Eevee and Workbench need an OpenGL context: run them under xvfb-run.
 Arguments: ENGINE SIZE SWITCH(on|off) OUT [HIDE ...]."""
 
 import math
