@@ -88,6 +88,7 @@ def test_remove_bake_from_selected_objects_keeps_the_light_that_others_use(baked
 def test_rebaking_does_not_stack_the_light_group(baked):
     bake = baked("cornell", *blender_run.DRAFT)
     first, second = blender_run.run_script("bake_state", "state", "rebake", blend=bake.output)
+    assert second["bake_warnings"] == [], "the bake must read the materials through its own light group"
     assert second["materials"] == first["materials"]
     assert second["node_groups"] == first["node_groups"] == ["Radiosity Display", "Radiosity Light"]
     assert all(material["light_groups"] == 1 for material in first["materials"].values())

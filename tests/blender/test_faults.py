@@ -48,6 +48,16 @@ def test_write_back_failing_midway_rolls_back_exactly(baked):
     assert result["rebaked_frames"] > 0
 
 
+def test_write_back_failing_midway_restores_the_materials(shared_material_scene):
+    """A file never baked, whose materials the bake changes: a shared one, an empty slot, no slot,
+    a material without nodes."""
+    result = blender_run.run_script("faulty_bake", "writeback", blend=shared_material_scene.before)
+    assert result["raised"], result
+    assert result["after"] == result["before"]
+    assert result["after"]["objects"]["NoMaterial"]["materials"] == []
+    assert result["rebaked_frames"] > 0
+
+
 def test_bake_py_failing_in_write_back_saves_nothing(small_scene, tmp_path):
     source = copy_scene(small_scene, tmp_path)
     digest = blender_run.file_digest(source)

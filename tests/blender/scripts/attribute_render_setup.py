@@ -1,6 +1,7 @@
 """Prepares a baked file for a render that shows one object's display attribute as is. With
 MATERIAL "own" the object gets our emission material reading ATTRIBUTE (and any view-layer material
-override is removed); with "as-baked" the bake's own viewing set-up is kept. An orthographic camera
+override is removed); with "as-baked" the object keeps the materials the bake left (its own, with
+the bake's light group). An orthographic camera
 looks straight down from CAMERA_Z covering SIZE x SIZE metres around the origin; Cycles renders
 emission only (no bounces) to 32-bit OpenEXR. Saves to OUT.
 Arguments: MATERIAL OBJECT ATTRIBUTE CAMERA_Z SIZE OUT."""

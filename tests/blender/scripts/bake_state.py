@@ -1,7 +1,8 @@
 """Runs ACTIONS in order on the open file with the add-on loaded and prints the state after each:
 every local material's nodes and links, every mesh object's bake attributes, modifiers and slots,
 the node groups and materials of the file.
-Actions: "state" (nothing), "rebake" (a bake with tolerance 0.05, 8 samples), "remove-all",
+Actions: "state" (nothing), "rebake" (a bake with tolerance 0.05, 8 samples; the state then holds
+its warnings), "remove-all",
 "remove:NAME" (Remove Bake with only object NAME selected).
 Arguments: ACTION [ACTION ...]."""
 
@@ -14,8 +15,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_util as util  # noqa: E402
 
 
-def state():
+def state(warnings):
     return {
+        "bake_warnings": warnings,
         "materials": {m.name: util.material_state(m) for m in bpy.data.materials if m.library is None},
         "objects": {obj.name: {"bake_attributes": sorted(a.name for a in obj.data.attributes
                                                          if a.name.startswith("radiosity")),
@@ -30,8 +32,9 @@ def state():
 addon = util.load_addon()
 states = []
 for action in util.arguments():
+    warnings = []
     if action == "rebake":
-        addon.bake_job.run_bake(bpy.context, tolerance=0.05, samples=8)
+        warnings = addon.bake_job.run_bake(bpy.context, tolerance=0.05, samples=8).warnings
     elif action == "remove-all":
         assert bpy.ops.radiosity.remove_bake(selected_only=False) == {'FINISHED'}
     elif action.startswith("remove:"):
@@ -40,5 +43,5 @@ for action in util.arguments():
         assert bpy.ops.radiosity.remove_bake(selected_only=True) == {'FINISHED'}
     elif action != "state":
         raise SystemExit("unknown action %r" % action)
-    states.append(state())
+    states.append(state(warnings))
 util.emit(states)
