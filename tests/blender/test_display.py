@@ -26,8 +26,8 @@ def test_display_attribute_follows_the_frame_without_the_addon(baked):
 def test_a_render_without_the_addon_shows_each_frames_radiosity(baked, summary_of, tmp_path, material):
     """An orthographic top view of the floor of animated_material (gray turning red), rendered from
     the command line with the floor emitting its display attribute (through our material, or through
-    its own material with the bake's light group): the image mean of each frame is the floor's mean radiosity of
-    that frame."""
+    its own material with the bake's light group): the image mean of each frame is the floor's mean
+    radiosity of that frame."""
     bake = baked("animated_material", *blender_run.DRAFT)
     view = tmp_path / "view.blend"
     setup = blender_run.run_script("attribute_render_setup", material, "Floor", DISPLAY_ATTRIBUTE, "2.0", "4.0",
