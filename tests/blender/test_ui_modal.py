@@ -75,6 +75,17 @@ def test_interactive_bake_writes_the_results(tmp_path):
         assert summary["count"] > 0 and summary["finite"], (name, summary)
         assert min(summary["min"]) >= 0.0 and max(summary["max"]) > 0.0, (name, summary)
     assert result["after"]["frame"] == result["before"]["frame"]
+    before, after = result["before"], result["after"]
+    assert after["view_transform"] == before["view_transform"] and after["material_override"] is None
+    screen = before["screen"]
+    assert after["viewport_shading"][screen] and all(shading == [kind, 'FLAT', 'VERTEX'] for shading, (kind, _, _)
+                                                     in zip(after["viewport_shading"][screen],
+                                                            before["viewport_shading"][screen]))
+    others = {name: shadings for name, shadings in before["viewport_shading"].items() if name != screen}
+    assert {name: after["viewport_shading"][name] for name in others} == others, "other screens must not change"
+    assert result["after_undo"] == before, "undo must give back the viewports too"
+    assert result["after_redo"]["viewport_shading"] == after["viewport_shading"]
+    assert result["after_redo"]["objects"] == after["objects"]
 
 
 def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):

@@ -3,7 +3,7 @@
 `blender -b` cannot exercise this path (there invoke() falls back to execute() and timers never fire).
 
 Arguments: finish|cancel RESULT.json
-  finish  bakes the open file to completion (tolerance 0.05, 8 samples);
+  finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes and redoes it;
   cancel  bakes with tolerance 1e-6 over frames 1..3, starting on frame 2, and presses Esc (simulated)
           after a second.
 Writes RESULT.json (the operator's outcome and the scene before and after) and quits Blender; on an
@@ -65,9 +65,9 @@ def scene_state():
             active = mesh.color_attributes.active_color
             entry["active_color"] = active.name if active else None
         objects[obj.name] = entry
-    shadings = [[space.shading.type, space.shading.light, space.shading.color_type]
-                for screen in bpy.data.screens for area in screen.areas
-                for space in area.spaces if space.type == 'VIEW_3D']
+    shadings = {screen.name: [[space.shading.type, space.shading.light, space.shading.color_type]
+                              for area in screen.areas for space in area.spaces if space.type == 'VIEW_3D']
+                for screen in bpy.data.screens}
     return {
         "frame": [scene.frame_current, scene.frame_subframe],
         "view_transform": scene.view_settings.view_transform,
@@ -75,6 +75,7 @@ def scene_state():
         "node_groups": sorted(group.name for group in bpy.data.node_groups),
         "materials": sorted(material.name for material in bpy.data.materials),
         "viewport_shading": shadings,
+        "screen": bpy.context.window_manager.windows[0].screen.name,
         "objects": objects,
     }
 
@@ -140,6 +141,12 @@ class Session:
         self.result["after"] = scene_state()
         self.result["values"] = baked_values()
         self.result["registered_operators"] = [op.bl_idname for op in bpy.context.window_manager.operators]
+        if self.mode == "finish":
+            window, area, region = main_window_region()
+            for step in ("undo", "redo"):
+                with bpy.context.temp_override(window=window, area=area, region=region):
+                    getattr(bpy.ops.ed, step)()
+                self.result["after_" + step] = scene_state()
         self.finish()
         return None
 
