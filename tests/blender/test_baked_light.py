@@ -58,13 +58,17 @@ def test_an_object_without_bake_keeps_its_look_in_a_shared_material(shared_mater
 
 
 def test_objects_without_a_material_or_nodes_get_the_baked_light(shared_material_scene):
-    after, = blender_run.run_script("bake_state", "state", blend=shared_material_scene.after)
-    assert shared_material_scene.result["warnings"] == []
+    before, after = (blender_run.run_script("bake_state", "state", blend=blend)[0]
+                     for blend in (shared_material_scene.before, shared_material_scene.after))
     objects, materials = after["objects"], after["materials"]
     assert objects["NoMaterial"]["slots"] == objects["EmptySlot"]["slots"] == ["Radiosity Surface"]
     assert objects["Unbaked"]["bake_attributes"] == [] and objects["Baked"]["slots"] == ["Glow"]
     for name in ("Glow", "Plain", "Radiosity Surface"):
         assert materials[name]["use_nodes"] and materials[name]["light_groups"] == 1, name
+    assert materials["Unused"] == before["materials"]["Unused"]
+    linked, unused = sorted(shared_material_scene.result["warnings"])
+    assert "'Library' is linked from" in linked and "LIBRARY.blend" in linked, linked
+    assert "'Unused' does not use nodes" in unused, unused
 
 
 def test_remove_bake_gives_back_the_file_as_it_was(shared_material_scene):
@@ -83,6 +87,15 @@ def test_remove_bake_from_selected_objects_keeps_the_light_that_others_use(baked
     assert one_removed["objects"]["TallBox"] == baked_state["objects"]["TallBox"]
     assert one_removed["materials"]["White"] == baked_state["materials"]["White"], "White is still baked elsewhere"
     assert all_removed == before
+
+
+def test_the_material_override_is_an_option_that_remove_bake_takes_off(baked):
+    bake = baked("cornell", *blender_run.DRAFT, "--material-override")
+    overridden, removed = blender_run.run_script("bake_state", "state", "remove-all", blend=bake.output)
+    assert overridden["material_override"] == "Radiosity Emission"
+    assert removed["material_override"] is None and "Radiosity Emission" not in removed["material_names"]
+    default, = blender_run.run_script("bake_state", "state", blend=baked("cornell", *blender_run.DRAFT).output)
+    assert default["material_override"] is None
 
 
 def test_rebaking_does_not_stack_the_light_group(baked):

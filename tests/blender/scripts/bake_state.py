@@ -3,7 +3,8 @@ every local material's nodes and links, every mesh object's bake attributes, mod
 the node groups and materials of the file.
 Actions: "state" (nothing), "rebake" (a bake with tolerance 0.05, 8 samples; the state then holds
 its warnings), "remove-all",
-"remove:NAME" (Remove Bake with only object NAME selected).
+"remove:NAME" (Remove Bake with only object NAME selected). The state also holds the view layer's
+material override.
 Arguments: ACTION [ACTION ...]."""
 
 import os
@@ -18,6 +19,7 @@ import blender_util as util  # noqa: E402
 def state(warnings):
     return {
         "bake_warnings": warnings,
+        "material_override": getattr(bpy.context.view_layer.material_override, "name", None),
         "materials": {m.name: util.material_state(m) for m in bpy.data.materials if m.library is None},
         "objects": {obj.name: {"bake_attributes": sorted(a.name for a in obj.data.attributes
                                                          if a.name.startswith("radiosity")),

@@ -16,11 +16,17 @@ import blender_util as util  # noqa: E402
 
 GLOW = (0.1, 0.3, 0.5)
 RADIANCE = {"Baked": (0.6, 0.2, 0.1), "NoMaterial": (0.3, 0.3, 0.3), "EmptySlot": (0.2, 0.2, 0.2),
-            "NoNodes": (0.1, 0.4, 0.1)}
+            "NoNodes": (0.1, 0.4, 0.1), "UnusedNodes": (0.1, 0.1, 0.1), "Linked": (0.2, 0.1, 0.1)}
 
 before_path, after_path = util.arguments()
+library_path = os.path.join(os.path.dirname(before_path), "LIBRARY.blend")
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.data.materials.new("Library").use_fake_user = True
+bpy.data.libraries.write(library_path, set(bpy.data.materials))
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
+with bpy.data.libraries.load(library_path, link=True) as (source, target):
+    target.materials = ["Library"]
 scene.frame_start = scene.frame_end = scene.frame_current = 1
 
 glow = bpy.data.materials.new("Glow")
@@ -32,6 +38,9 @@ emission.inputs["Color"].default_value = GLOW + (1.0,)
 glow.node_tree.links.new(emission.outputs["Emission"], nodes["Material Output"].inputs["Surface"])
 plain = bpy.data.materials.new("Plain")
 plain.diffuse_color = (0.2, 0.7, 0.2, 1.0)
+unused = bpy.data.materials.new("Unused")
+unused.use_nodes = True
+unused.use_nodes = False
 
 
 def plane(name, x, material):
@@ -50,6 +59,8 @@ plane("Unbaked", 0.5, glow)
 plane("NoMaterial", 5.0, "none")
 plane("EmptySlot", 7.0, None)
 plane("NoNodes", 9.0, plain)
+plane("UnusedNodes", 11.0, unused)
+plane("Linked", 13.0, target.materials[0])
 camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
 camera.data.type = "ORTHO"
 camera.data.ortho_scale = 2.0
