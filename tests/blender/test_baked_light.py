@@ -4,6 +4,9 @@ view transform; objects without a bake keep their look in a shared material; the
 gives back the materials as they were; re-baking never stacks groups; Remove Bake restores the
 file. Renders are small EXR images (linear) compared by their pixel means."""
 
+import json
+import subprocess
+
 import pytest
 
 import blender_run
@@ -36,6 +39,21 @@ def test_cycles_eevee_and_solid_mode_render_the_same_bake(baked, tmp_path):
         assert result["material_override"] is None
         assert min(result["mean"]) > 0.01, (engine, result["mean"])  # not black
         assert result["mean"] == pytest.approx(means["CYCLES"]["mean"], rel=0.03), engine
+
+
+@needs_gl
+def test_material_preview_shows_the_bake(baked, tmp_path):
+    """Material Preview (Eevee in a viewport with a window) shows what the Eevee render shows."""
+    bake = baked("cornell", *blender_run.DRAFT)
+    command = [blender_run.XVFB_RUN, "-a", "-s", "-screen 0 1280x720x24", blender_run.BLENDER, "--factory-startup",
+               str(bake.output), "--python", str(blender_run.SCRIPTS / "material_preview.py"), "--",
+               str(SIZE), str(tmp_path / "preview.exr"), EMITTER]
+    process = subprocess.run(command, capture_output=True, text=True, timeout=180)
+    lines = [line for line in process.stdout.splitlines() if line.startswith(blender_run.RESULT_PREFIX)]
+    assert len(lines) == 1, blender_run.describe(process)
+    preview = json.loads(lines[0][len(blender_run.RESULT_PREFIX):])
+    assert preview["shading"] == "MATERIAL"
+    assert preview["mean"] == pytest.approx(render(bake.output, "EEVEE", tmp_path, "on", EMITTER)["mean"], rel=0.05)
 
 
 def test_the_switch_off_renders_like_the_unbaked_file(baked, tmp_path):
