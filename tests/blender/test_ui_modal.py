@@ -86,6 +86,9 @@ def test_interactive_bake_writes_the_results(tmp_path):
     assert result["after_undo"] == before, "undo must give back the viewports too"
     assert result["after_redo"]["viewport_shading"] == after["viewport_shading"]
     assert result["after_redo"]["objects"] == after["objects"]
+    assert result["after_remove"] == before, "Remove Bake must give back the file and the viewports"
+    assert result["after_remove_undo"]["objects"] == after["objects"]
+    assert result["after_remove_undo"]["viewport_shading"] == after["viewport_shading"]
 
 
 def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):

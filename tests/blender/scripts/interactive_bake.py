@@ -3,7 +3,8 @@
 `blender -b` cannot exercise this path (there invoke() falls back to execute() and timers never fire).
 
 Arguments: finish|cancel RESULT.json
-  finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes and redoes it;
+  finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes and redoes it,
+          removes the bake (Remove Bake, all objects) and undoes that;
   cancel  bakes with tolerance 1e-6 over frames 1..3, starting on frame 2, and presses Esc (simulated)
           after a second.
 Writes RESULT.json (the operator's outcome and the scene before and after) and quits Blender; on an
@@ -143,9 +144,13 @@ class Session:
         self.result["registered_operators"] = [op.bl_idname for op in bpy.context.window_manager.operators]
         if self.mode == "finish":
             window, area, region = main_window_region()
-            for step in ("undo", "redo"):
+            steps = {"undo": bpy.ops.ed.undo, "redo": bpy.ops.ed.redo,
+                     # undo=True: an operator called from Python pushes an undo step only when asked
+                     "remove": lambda: bpy.ops.radiosity.remove_bake('EXEC_DEFAULT', True, selected_only=False),
+                     "remove_undo": bpy.ops.ed.undo}
+            for step, operator in steps.items():
                 with bpy.context.temp_override(window=window, area=area, region=region):
-                    getattr(bpy.ops.ed, step)()
+                    operator()
                 self.result["after_" + step] = scene_state()
         self.finish()
         return None
