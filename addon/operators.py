@@ -120,6 +120,9 @@ class RADIOSITY_OT_remove_bake(bpy.types.Operator):
     def execute(self, context):
         objects = context.selected_objects if self.selected_only else bpy.data.objects
         removed = writeback.remove_bake(objects)
+        if removed == 0:
+            self.report({'WARNING'}, "No selected object holds a bake")
+            return {'CANCELLED'}
         if not any(writeback.is_baked(obj) for obj in bpy.data.objects):
             viewing.remove_material_override([layer for scene in bpy.data.scenes for layer in scene.view_layers])
         viewing.sync_viewports()

@@ -485,7 +485,7 @@ def remove_bake(objects) -> int:
     made for them, and the light group from their materials that no other baked object uses (each
     material's links as they were). What no longer has users goes too. Returns how many objects
     had a bake."""
-    objects = [obj for obj in objects if is_baked(obj)]
+    objects = [obj for obj in objects if is_baked(obj) and obj.data.library is None]  # linked: read-only
     for obj in objects:
         for name in [a.name for a in obj.data.attributes if is_bake_attribute(a.name)]:
             obj.data.attributes.remove(obj.data.attributes[name])

@@ -3,8 +3,8 @@
 blender -b baked.blend -P tools/contact_sheet.py -- --frames 1,10,20 --output sheet.png
 [--width 320] [--height 180] [--samples 4]
 
-Runs without the add-on: the baked file's "Radiosity Display" modifier and "Radiosity Emission"
-override show each frame's own radiosity attribute.
+Runs without the add-on: the baked file's "Radiosity Display" modifier and the "Radiosity Light"
+group in its materials show each frame's own radiosity attribute.
 """
 import argparse
 import os
