@@ -233,20 +233,27 @@ def _take_out_light(material, node) -> None:
 
 
 def _enable_nodes(transaction, material) -> None:
-    """Gives a material without nodes the node tree Blender would (a Principled BSDF with its color,
-    metallic and roughness), so the group has a shader to take."""
+    """Gives a material without nodes the trees each engine renders it with, so the group has a
+    shader to take and the material keeps its look: Cycles a Diffuse BSDF of its viewport color,
+    Eevee a Principled BSDF of its color, metallic, roughness and specular."""
     material.use_nodes = True
     transaction.enabled_nodes.append(material)
     material[_NODES_MARKER] = True
-    nodes = material.node_tree.nodes
+    nodes, links = material.node_tree.nodes, material.node_tree.links
     nodes.clear()
-    shader = nodes.new('ShaderNodeBsdfPrincipled')
-    shader.inputs["Base Color"].default_value = material.diffuse_color
-    shader.inputs["Metallic"].default_value = material.metallic
-    shader.inputs["Roughness"].default_value = material.roughness
-    output = nodes.new('ShaderNodeOutputMaterial')
-    shader.location, output.location = (-300, 0), (100, 0)
-    material.node_tree.links.new(shader.outputs[0], output.inputs["Surface"])
+    diffuse = nodes.new('ShaderNodeBsdfDiffuse')
+    diffuse.inputs["Color"].default_value = material.diffuse_color
+    principled = nodes.new('ShaderNodeBsdfPrincipled')
+    principled.inputs["Base Color"].default_value = material.diffuse_color
+    principled.inputs["Metallic"].default_value = material.metallic
+    principled.inputs["Roughness"].default_value = material.roughness
+    specular = principled.inputs.get("Specular") or principled.inputs["Specular IOR Level"]  # 4.0 renamed it
+    specular.default_value = material.specular_intensity
+    for y, (shader, target) in enumerate(((diffuse, 'CYCLES'), (principled, 'EEVEE'))):
+        output = nodes.new('ShaderNodeOutputMaterial')
+        output.target = target
+        shader.location, output.location = (-300, -400 * y), (100, -400 * y)
+        links.new(shader.outputs[0], output.inputs["Surface"])
 
 
 def _disable_nodes(material) -> None:

@@ -81,8 +81,8 @@ def test_objects_without_a_material_or_nodes_get_the_baked_light(shared_material
     objects, materials = after["objects"], after["materials"]
     assert objects["NoMaterial"]["slots"] == objects["EmptySlot"]["slots"] == ["Radiosity Surface"]
     assert objects["Unbaked"]["bake_attributes"] == [] and objects["Baked"]["slots"] == ["Glow"]
-    for name in ("Glow", "Plain", "Radiosity Surface"):
-        assert materials[name]["use_nodes"] and materials[name]["light_groups"] == 1, name
+    for name, outputs in (("Glow", 1), ("Radiosity Surface", 1), ("Plain", 2)):  # Plain: one per engine
+        assert materials[name]["use_nodes"] and materials[name]["light_groups"] == outputs, name
     assert materials["Unused"] == before["materials"]["Unused"]
     linked, unused = sorted(shared_material_scene.result["warnings"])
     assert "'Library' is linked from" in linked and "LIBRARY.blend" in linked, linked
