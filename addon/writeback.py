@@ -311,28 +311,32 @@ def _unfill_slots(obj) -> None:
         _remove_added_slot(obj)
 
 
+def _editable(material, warnings: List[str]) -> bool:
+    """Whether the bake can put its light into the material; a warning says why not."""
+    if material.library is not None:
+        warnings.append("material '%s' is linked from %s and cannot be edited: it renders without the baked "
+                        "light (Solid mode or the material override show it)"
+                        % (material.name, material.library.filepath))
+        return False
+    if not material.use_nodes and material.node_tree is not None and len(material.node_tree.nodes) > 0:
+        warnings.append("material '%s' does not use nodes but keeps an unused node tree; left as it is, so it "
+                        "renders without the baked light" % material.name)
+        return False
+    return True
+
+
 def _show_light_in_materials(transaction, objects, warnings: List[str]) -> None:
-    group = _light_group(transaction)
-    done = set()
     for obj in objects:
         _fill_slots(transaction, obj)
-        for slot in obj.material_slots:
-            material = slot.material
-            if material is None or material.name_full in done:
-                continue
-            done.add(material.name_full)
-            if material.library is not None:
-                warnings.append("material '%s' is linked from %s and cannot be edited: it renders without the "
-                                "baked light (Solid mode or the material override show it)"
-                                % (material.name, material.library.filepath))
-                continue
-            if not material.use_nodes:
-                if material.node_tree is not None and len(material.node_tree.nodes) > 0:
-                    warnings.append("material '%s' does not use nodes but keeps an unused node tree; left as it "
-                                    "is, so it renders without the baked light" % material.name)
-                    continue
-                _enable_nodes(transaction, material)
-            _insert_light(transaction, material, group)
+    used = dict.fromkeys(slot.material for obj in objects for slot in obj.material_slots)  # in order, once each
+    materials = [material for material in used if material is not None and _editable(material, warnings)]
+    if not materials:
+        return
+    group = _light_group(transaction)
+    for material in materials:
+        if not material.use_nodes:
+            _enable_nodes(transaction, material)
+        _insert_light(transaction, material, group)
 
 
 # --- Transaction ---------------------------------------------------------------------------------
