@@ -125,7 +125,7 @@ class RADIOSITY_OT_remove_bake(bpy.types.Operator):
             return {'CANCELLED'}
         if not any(writeback.is_baked(obj) for obj in bpy.data.objects):
             viewing.remove_material_override([layer for scene in bpy.data.scenes for layer in scene.view_layers])
-        viewing.sync_viewports()
+            viewing.restore_solid()
         self.report({'INFO'}, "Removed the bake from %d objects" % removed)
         return {'FINISHED'}
 

@@ -1,9 +1,10 @@
 """Showing a bake beyond the materials (touches bpy): Solid shading by attribute color in the current
 screen's 3D viewports and in Workbench renders, and optionally the view layer's material override.
 
-Viewport shading is interface data, which undo does not restore; so the viewports switched here
-are remembered, and undo/redo handlers give them back their shading whenever the file stops (or
-starts again) holding a bake.
+Each switched shading's own (light, color) is kept on its scene or screen, so Remove Bake can give
+it back in any later session. Viewport shading is interface data, which undo does not restore: undo
+and redo handlers give the switched viewports their own shading whenever the file stops holding a
+bake, and the bake's when it holds one again.
 """
 import bpy
 from bpy.app.handlers import persistent
@@ -11,28 +12,68 @@ from bpy.app.handlers import persistent
 from . import writeback
 from .display_names import DISPLAY_MATERIAL_NAME
 
-# space pointer -> (light, color_type) the viewport had before it showed the bake
-_previous_shading = {}
-_showing = False  # whether the switched viewports show the bake (the file held one when last looked at)
+_SHOWN = ('FLAT', 'VERTEX')
+_RECORD = "animrad_solid_before"  # on a scene or screen: {shading key: "LIGHT COLOR_TYPE"} before the bake
+_showing = False  # whether the file held a bake when last looked at
 
 
-def _view3d_spaces(screens):
-    for screen in screens:
-        for area in screen.areas:
-            for space in area.spaces:
-                if space.type == 'VIEW_3D':
-                    yield space
+def _file_has_bake() -> bool:
+    return any(writeback.is_baked(obj) for obj in bpy.data.objects)
+
+
+def _shadings(owner):
+    """(key, shading): a scene's Workbench render shading, or the 3D viewports of a screen."""
+    if isinstance(owner, bpy.types.Scene):
+        yield "workbench", owner.display.shading
+        return
+    for area_index, area in enumerate(owner.areas):
+        for space_index, space in enumerate(area.spaces):
+            if space.type == 'VIEW_3D':
+                yield "%d/%d" % (area_index, space_index), space.shading
 
 
 def show_in_solid(scene, screen) -> None:
     """Solid mode shows the bake, flat: in Workbench renders and the screen's 3D viewports (no other)."""
     global _showing
-    scene.display.shading.light = 'FLAT'
-    scene.display.shading.color_type = 'VERTEX'
-    for space in _view3d_spaces([screen] if screen is not None else []):
-        _previous_shading.setdefault(space.as_pointer(), (space.shading.light, space.shading.color_type))
-        space.shading.light, space.shading.color_type = 'FLAT', 'VERTEX'
+    for owner in (scene, screen):
+        if owner is None:  # no screen: a script's context
+            continue
+        if _RECORD not in owner:
+            owner[_RECORD] = {}
+        record = owner[_RECORD]
+        for key, shading in _shadings(owner):
+            if key not in record:  # the shading before the first bake shown there
+                record[key] = "%s %s" % (shading.light, shading.color_type)
+            shading.light, shading.color_type = _SHOWN
     _showing = True
+
+
+def _apply(showing: bool) -> None:
+    for owner in list(bpy.data.scenes) + list(bpy.data.screens):
+        record = owner.get(_RECORD)
+        if record is None:
+            continue
+        for key, shading in _shadings(owner):
+            if key in record:
+                shading.light, shading.color_type = _SHOWN if showing else record[key].split()
+
+
+@persistent
+def _sync(*_arguments) -> None:
+    """After an undo or redo: switched shadings show the bake while the file holds one and their own
+    shading otherwise. The records stay, for the next redo."""
+    global _showing
+    showing = _file_has_bake()
+    if showing != _showing:
+        _showing = showing
+        _apply(showing)
+
+
+def restore_solid() -> None:
+    """After Remove Bake has left no bake: the switched shadings get their own back."""
+    global _showing
+    _showing = False
+    _apply(False)
 
 
 def use_material_override(view_layer) -> None:
@@ -52,29 +93,13 @@ def remove_material_override(view_layers) -> None:
 
 
 @persistent
-def sync_viewports(*_arguments) -> None:
-    """Gives the switched viewports their own shading back when the file no longer holds a bake
-    (undo of the bake, Remove Bake) and the bake's when it does again (redo)."""
+def _on_load(*_arguments) -> None:
     global _showing
-    showing = any(writeback.is_baked(obj) for obj in bpy.data.objects)
-    if showing == _showing:
-        return
-    _showing = showing
-    for space in _view3d_spaces(bpy.data.screens):
-        previous = _previous_shading.get(space.as_pointer())
-        if previous is not None:
-            space.shading.light, space.shading.color_type = ('FLAT', 'VERTEX') if showing else previous
+    _showing = _file_has_bake()
 
 
-@persistent
-def _forget(*_arguments) -> None:
-    global _showing
-    _previous_shading.clear()
-    _showing = False
-
-
-_HANDLERS = ((bpy.app.handlers.undo_post, sync_viewports), (bpy.app.handlers.redo_post, sync_viewports),
-             (bpy.app.handlers.load_post, _forget))
+_HANDLERS = ((bpy.app.handlers.undo_post, _sync), (bpy.app.handlers.redo_post, _sync),
+             (bpy.app.handlers.load_post, _on_load))
 
 
 def register():

@@ -116,6 +116,20 @@ def test_the_material_override_is_an_option_that_remove_bake_takes_off(baked):
     assert default["material_override"] is None
 
 
+@pytest.mark.parametrize("options", [(), ("--no-viewing",)], ids=["default", "no-viewing"])
+def test_solid_mode_shows_the_bake_in_the_current_screen_only(baked, options):
+    bake = baked("cornell", *blender_run.DRAFT, *options)
+    before, = blender_run.run_script("bake_state", "state", blend=bake.source)
+    after, = blender_run.run_script("bake_state", "state", blend=bake.output)
+    assert after["view_transform"] == before["view_transform"]
+    solid, expected = after["solid"], before["solid"]
+    if not options:
+        screen = expected["current_screen"]
+        shown = {screen: [["FLAT", "VERTEX"]] * len(expected["screens"][screen])}
+        expected = dict(expected, workbench=["FLAT", "VERTEX"], screens=dict(expected["screens"], **shown))
+    assert solid == expected
+
+
 def test_rebaking_does_not_stack_the_light_group(baked):
     bake = baked("cornell", *blender_run.DRAFT)
     first, second = blender_run.run_script("bake_state", "state", "rebake", blend=bake.output)

@@ -4,7 +4,8 @@ the node groups and materials of the file.
 Actions: "state" (nothing), "rebake" (a bake with tolerance 0.05, 8 samples; the state then holds
 its warnings), "remove-all",
 "remove:NAME" (Remove Bake with only object NAME selected). The state also holds the view layer's
-material override.
+material override, the view transform and the Solid shading (light, color) of Workbench renders and
+of the 3D viewports of each screen.
 Arguments: ACTION [ACTION ...]."""
 
 import os
@@ -20,6 +21,12 @@ def state(warnings):
     return {
         "bake_warnings": warnings,
         "material_override": getattr(bpy.context.view_layer.material_override, "name", None),
+        "view_transform": bpy.context.scene.view_settings.view_transform,
+        "solid": {"workbench": [bpy.context.scene.display.shading.light, bpy.context.scene.display.shading.color_type],
+                  "screens": {screen.name: [[space.shading.light, space.shading.color_type] for area in screen.areas
+                                            for space in area.spaces if space.type == "VIEW_3D"]
+                              for screen in bpy.data.screens},
+                  "current_screen": bpy.context.screen.name},
         "materials": {m.name: util.material_state(m) for m in bpy.data.materials if m.library is None},
         "objects": {obj.name: {"bake_attributes": sorted(a.name for a in obj.data.attributes
                                                          if a.name.startswith("radiosity")),
