@@ -12,7 +12,7 @@ bl_info = {
 
 import bpy
 
-from . import operators, preferences, properties, ui
+from . import operators, preferences, properties, ui, viewing
 
 
 def register():
@@ -21,9 +21,11 @@ def register():
     for cls in operators.classes:
         bpy.utils.register_class(cls)
     ui.register()
+    viewing.register()
 
 
 def unregister():
+    viewing.unregister()
     ui.unregister()
     for cls in reversed(operators.classes):
         bpy.utils.unregister_class(cls)

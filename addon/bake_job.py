@@ -11,7 +11,7 @@ from typing import Callable, Generator, List, Optional
 import bpy
 import numpy as np
 
-from . import export, native, preferences, progress, writeback
+from . import export, native, preferences, progress, viewing, writeback
 from .scene_data import BakeError, SceneData
 
 # What solve() raises when cancel() ended it, named here so callers need not import the binding.
@@ -30,7 +30,8 @@ class BakeSettings:
     mode: str
     threads: int
     ambient: bool
-    setup_viewing: bool
+    setup_viewing: bool      # Solid mode shows the bake (the current screen's viewports, Workbench)
+    material_override: bool  # the view layer renders the bake alone
     export_scene_path: Optional[str] = None  # also write the library's scene file
     export_only: bool = False                # stop after writing it
 
@@ -47,7 +48,7 @@ def settings_from_scene(scene, **overrides) -> BakeSettings:
     start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
     settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
                             samples=props.samples, mode=props.mode, threads=_machine_threads(), ambient=props.ambient,
-                            setup_viewing=props.setup_viewing)
+                            setup_viewing=props.setup_viewing, material_override=props.material_override)
     for key, value in overrides.items():
         if value is not None:
             if not hasattr(settings, key):
@@ -232,9 +233,11 @@ class BakeJob:
                     back_results[mesh.back_of] = radiance
                 else:
                     results[mesh.name] = radiance
-        writeback.write_results(context.scene, frames, results, back_results)
+        self.report.warnings += writeback.write_results(context.scene, frames, results, back_results)
         if self.settings.setup_viewing:
-            writeback.setup_viewing(context.scene, context.view_layer)
+            viewing.show_in_solid(context.scene, context.screen)
+        if self.settings.material_override:
+            viewing.use_material_override(context.view_layer)
         self.report.write_seconds = time.perf_counter() - started
 
     def close(self) -> None:

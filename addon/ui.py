@@ -9,7 +9,7 @@ import bpy
 from bl_operators.presets import AddPresetBase
 from bl_ui.utils import PresetPanel
 
-from . import operators
+from . import operators, writeback
 
 PRESET_SUBDIR = "animated_radiosity/bake"
 _SHIPPED_PRESETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "presets")
@@ -90,6 +90,24 @@ class RADIOSITY_PT_bake(RadiositySidebarPanel, bpy.types.Panel):
         toggles.prop(settings, "setup_viewing")
 
 
+class RADIOSITY_PT_bake_result(RadiositySidebarPanel, bpy.types.Panel):
+    bl_label = "Baked Light"
+    bl_parent_id = "RADIOSITY_PT_bake"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.animrad
+        layout.prop(settings, "material_override")
+        row = layout.row()
+        row.enabled = writeback.light_switch() is not None
+        row.prop(settings, "baked_light", text="Materials Show Bake")
+        column = layout.column(align=True)  # one button per row: the sidebar is narrow
+        column.operator("radiosity.remove_bake", text="Remove from Selected").selected_only = True
+        column.operator("radiosity.remove_bake", text="Remove All").selected_only = False
+
+
 class RADIOSITY_PT_bake_advanced(RadiositySidebarPanel, bpy.types.Panel):
     bl_label = "Advanced"
     bl_parent_id = "RADIOSITY_PT_bake"
@@ -129,8 +147,8 @@ def draw_render_menu(menu, _context) -> None:
     menu.layout.operator("radiosity.bake", icon='RENDER_ANIMATION')
 
 
-classes = (RADIOSITY_PT_presets, RADIOSITY_OT_preset_add, RADIOSITY_PT_bake, RADIOSITY_PT_bake_advanced,
-           RADIOSITY_PT_last_bake)
+classes = (RADIOSITY_PT_presets, RADIOSITY_OT_preset_add, RADIOSITY_PT_bake, RADIOSITY_PT_bake_result,
+           RADIOSITY_PT_bake_advanced, RADIOSITY_PT_last_bake)
 
 
 def register():

@@ -85,9 +85,20 @@ def test_interactive_bake_writes_the_results_and_undo_removes_them(tmp_path):
     icon, message, _warnings = result["last_outcome"]  # what the panel shows after the bake
     assert icon == "CHECKMARK" and message.startswith("Baked 1 frame in "), message
     assert result["after"]["frame"] == result["before"]["frame"]
-    before, undone = result["before"], result["after_undo"]
-    assert undone["objects"] == before["objects"], "undo must remove the attributes and modifiers the bake added"
-    assert undone["node_groups"] == before["node_groups"] and undone["materials"] == before["materials"]
+    before, after = result["before"], result["after"]
+    assert after["view_transform"] == before["view_transform"] and after["material_override"] is None
+    screen = before["screen"]
+    assert after["viewport_shading"][screen] and all(shading == [kind, 'FLAT', 'VERTEX'] for shading, (kind, _, _)
+                                                     in zip(after["viewport_shading"][screen],
+                                                            before["viewport_shading"][screen]))
+    others = {name: shadings for name, shadings in before["viewport_shading"].items() if name != screen}
+    assert {name: after["viewport_shading"][name] for name in others} == others, "other screens must not change"
+    assert result["after_undo"] == before, "undo must give back the viewports too"
+    assert result["after_redo"]["viewport_shading"] == after["viewport_shading"]
+    assert result["after_redo"]["objects"] == after["objects"]
+    assert result["after_remove"] == before, "Remove Bake must give back the file and the viewports"
+    assert result["after_remove_undo"]["objects"] == after["objects"]
+    assert result["after_remove_undo"]["viewport_shading"] == after["viewport_shading"]
 
 
 def test_stop_keeps_the_result_while_the_user_works_in_the_viewport(tmp_path):

@@ -4,7 +4,8 @@ thread while events pass through. `blender -b` cannot exercise this path (there 
 to execute() and timers never fire).
 
 Arguments: finish|stop|cancel|reload RESULT.json
-  finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes the bake;
+  finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes and redoes it,
+          removes the bake (Remove Bake, all objects) and undoes that;
   stop    bakes frames 1..3 towards tolerance 1e-6 and, once the first shot is reported, orbits the
           3D view and steps the frame (simulated keys), then presses Stop (keep the result so far);
   cancel  the same bake, starting on frame 2, and presses Esc (simulated) once the first shot is in;
@@ -73,9 +74,9 @@ def scene_state():
             active = mesh.color_attributes.active_color
             entry["active_color"] = active.name if active else None
         objects[obj.name] = entry
-    shadings = [[space.shading.type, space.shading.light, space.shading.color_type]
-                for screen in bpy.data.screens for area in screen.areas
-                for space in area.spaces if space.type == 'VIEW_3D']
+    shadings = {screen.name: [[space.shading.type, space.shading.light, space.shading.color_type]
+                              for area in screen.areas for space in area.spaces if space.type == 'VIEW_3D']
+                for screen in bpy.data.screens}
     return {
         "frame": [scene.frame_current, scene.frame_subframe],
         "view_transform": scene.view_settings.view_transform,
@@ -83,6 +84,7 @@ def scene_state():
         "node_groups": sorted(group.name for group in bpy.data.node_groups),
         "materials": sorted(material.name for material in bpy.data.materials),
         "viewport_shading": shadings,
+        "screen": bpy.context.window_manager.windows[0].screen.name,
         "objects": objects,
     }
 
@@ -196,9 +198,14 @@ class Session:
         self.result["last_outcome"] = list(self.addon.operators.last_outcome())
         if self.mode == "finish":
             window, area, region = main_window_region()
-            with bpy.context.temp_override(window=window, area=area, region=region):
-                bpy.ops.ed.undo()
-            self.result["after_undo"] = scene_state()
+            steps = {"undo": bpy.ops.ed.undo, "redo": bpy.ops.ed.redo,
+                     # undo=True: an operator called from Python pushes an undo step only when asked
+                     "remove": lambda: bpy.ops.radiosity.remove_bake('EXEC_DEFAULT', True, selected_only=False),
+                     "remove_undo": bpy.ops.ed.undo}
+            for step, operator in steps.items():
+                with bpy.context.temp_override(window=window, area=area, region=region):
+                    operator()
+                self.result["after_" + step] = scene_state()
         self.finish()
         return None
 
