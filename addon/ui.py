@@ -99,8 +99,10 @@ class RADIOSITY_PT_bake_result(RadiositySidebarPanel, bpy.types.Panel):
         layout.use_property_split = True
         layout.use_property_decorate = False
         settings = context.scene.animrad
-        layout.prop(settings, "material_override")
-        row = layout.row()
+        toggles = layout.column()
+        toggles.use_property_split = False  # full width: a narrow sidebar cuts split labels
+        toggles.prop(settings, "material_override")
+        row = toggles.row()
         row.enabled = writeback.light_switch() is not None
         row.prop(settings, "baked_light", text="Materials Show Bake")
         column = layout.column(align=True)  # one button per row: the sidebar is narrow
@@ -134,8 +136,9 @@ class RADIOSITY_PT_last_bake(RadiositySidebarPanel, bpy.types.Panel):
 
     def draw(self, context):
         icon, message, warnings = operators.last_outcome()
-        # Labels do not wrap: wrap to the sidebar's width (about 7 pixels a character at scale 1).
-        width = max(20, int(context.region.width / (7 * context.preferences.view.ui_scale)) - 4)
+        # Labels do not wrap: wrap to the sidebar's width (at most 8 pixels a character at scale 1,
+        # less the icon's column).
+        width = max(20, int(context.region.width / (8 * context.preferences.view.ui_scale)) - 4)
         column = self.layout.column(align=True)
         for text, first_icon in [(message, icon)] + [(warning, 'ERROR') for warning in warnings]:
             for index, line in enumerate(textwrap.wrap(text, width)):

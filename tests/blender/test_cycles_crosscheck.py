@@ -1,7 +1,7 @@
 """Accuracy case 12 (docs/ACCURACY.md), Cycles cross-check: a converged bake of the Cornell room
 (blend_fixtures/cornell.blend) against Cycles baked at the same corners by tools/cycles_bake.py
-(path tracing, 32 diffuse bounces, adaptive sampling and clamping off, materials rewired to
-libanimrad's Lambertian one-sided model), at interior corners: those no surface outside their own
+(path tracing, 32 diffuse bounces, adaptive sampling and clamping off, Principled BSDFs rewired to
+a Lambertian Diffuse BSDF, both sides of every surface as Cycles has them), at interior corners: those no surface outside their own
 face's plane comes within INTERIOR_MARGIN of (half a face of the fixture: room edges, box contacts
 and the ceiling next to the lamp are left out, where Cycles shades exactly at the vertex and
 libanimrad inside the face).
@@ -24,7 +24,7 @@ OBJECTS = ("Room", "ShortBox", "TallBox")
 ATTRIBUTE = "radiosity_0001"
 INTERIOR_MARGIN = 0.05  # make_cornell.py: faces of 0.1
 OURS = ("--tolerance", "1e-3", "--no-viewing")  # 16 visibility samples (the default)
-CYCLES_SAMPLES = 1024
+CYCLES_SAMPLES = 2048  # Cycles with both sides: the lamp's back lights a 2 cm gap, a noisy path
 SEEDS = (0, 1)
 RMS_BAR, BIAS_BAR = 0.05, 0.03
 NOISE_BAR = 0.02  # the reference must be well below the RMS bar for the comparison to mean anything
