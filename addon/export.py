@@ -66,15 +66,13 @@ def _is_open(mesh) -> bool:
 
 def back_side(front: MeshData) -> MeshData:
     """The back of an open surface as a mesh of its own: the same faces wound the other way with the
-    normals reversed, so it receives and reflects on the other side (Cycles shades both). It blocks
-    no light: the front already does, in the same place. It emits nothing yet: an emitter's back
-    under a ceiling lights ceiling faces that straddle its outline, and each such face shoots its
-    average from its whole area, leaking the light Cycles keeps in the gap (docs/ALGORITHM.md §2a)."""
+    normals reversed, so it receives, reflects and emits on the other side (Cycles shades both). It
+    blocks no light: the front already does, in the same place."""
     reverse = [0, 2, 1]  # vertices and corners together: each corner keeps its vertex
     return MeshData(name=front.name + " (back)", triangle_vertices=front.triangle_vertices[:, reverse].copy(),
                     triangle_corners=front.triangle_corners[:, reverse].copy(), triangle_faces=front.triangle_faces,
                     positions=front.positions, corner_normals=-front.corner_normals,
-                    reflectance=front.reflectance, emission=None, presence=front.presence,
+                    reflectance=front.reflectance, emission=front.emission, presence=front.presence,
                     write_back=False, casts_shadows=False, back_of=front.name)
 
 

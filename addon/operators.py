@@ -208,33 +208,30 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
         _redraw_panels(context)
 
 
-class RADIOSITY_OT_bake_stop(bpy.types.Operator):
-    """Stop the running bake and keep its result so far"""
-    bl_idname = "radiosity.bake_stop"
-    bl_label = "Stop"
+class RADIOSITY_OT_bake_control(bpy.types.Operator):
+    """Stop the running bake and keep its result so far, or cancel it"""
+    bl_idname = "radiosity.bake_control"
+    bl_label = "Stop or Cancel the Bake"
     bl_options = {'INTERNAL'}
+
+    action: bpy.props.EnumProperty(items=[
+        ('STOP', "Stop", "Stop the bake and keep its result so far"),
+        ('CANCEL', "Cancel", "Cancel the bake: nothing is changed")])
 
     @classmethod
-    def poll(cls, _context):
-        return _running is not None and _running.solving
-
-    def execute(self, _context):
-        _running.stop()
-        return {'FINISHED'}
-
-
-class RADIOSITY_OT_bake_cancel(bpy.types.Operator):
-    """Cancel the running bake: nothing is changed"""
-    bl_idname = "radiosity.bake_cancel"
-    bl_label = "Cancel"
-    bl_options = {'INTERNAL'}
+    def description(cls, _context, properties):
+        return next(item.description for item in cls.bl_rna.properties["action"].enum_items
+                    if item.identifier == properties.action)
 
     @classmethod
     def poll(cls, _context):
         return _running is not None
 
     def execute(self, _context):
-        _running.cancel_bake()
+        if self.action == 'STOP':
+            _running.stop()  # while the frames are read there is nothing to keep: no effect
+        else:
+            _running.cancel_bake()
         return {'FINISHED'}
 
 
@@ -266,4 +263,4 @@ class RADIOSITY_OT_remove_bake(bpy.types.Operator):
         return {'FINISHED'}
 
 
-classes = (RADIOSITY_OT_bake, RADIOSITY_OT_bake_stop, RADIOSITY_OT_bake_cancel, RADIOSITY_OT_remove_bake)
+classes = (RADIOSITY_OT_bake, RADIOSITY_OT_bake_control, RADIOSITY_OT_remove_bake)

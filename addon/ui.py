@@ -37,9 +37,10 @@ class RADIOSITY_OT_preset_add(AddPresetBase, bpy.types.Operator):
     bl_idname = "radiosity.preset_add"
     bl_label = "Add Bake Preset"
     preset_menu = "RADIOSITY_PT_presets"
-    preset_defines = ["settings = bpy.context.scene.animrad"]
-    preset_values = ["settings.tolerance", "settings.max_shots", "settings.samples", "settings.mode",
-                     "settings.ambient"]
+    # Full paths, no preset_defines: under Python 3.13 (Blender 4.3 on Debian 13) names that
+    # AddPresetBase exec()s are not seen by its eval() of the values.
+    preset_values = ["bpy.context.scene.animrad." + name for name in ("tolerance", "max_shots", "samples", "mode",
+                                                                      "ambient")]
     preset_subdir = PRESET_SUBDIR
 
 
@@ -58,8 +59,10 @@ def _draw_running(layout, bake) -> None:
     for line in bake.status_lines():  # one fact per line: the sidebar is narrow
         column.label(text=line)
     row = layout.row(align=True)
-    row.operator("radiosity.bake_stop", text="Stop", icon='PAUSE')
-    row.operator("radiosity.bake_cancel", text="Cancel", icon='CANCEL')
+    stop = row.row(align=True)
+    stop.enabled = bake.solving  # while the frames are read there is nothing to keep yet
+    stop.operator("radiosity.bake_control", text="Stop", icon='PAUSE').action = 'STOP'
+    row.operator("radiosity.bake_control", text="Cancel", icon='CANCEL').action = 'CANCEL'
 
 
 class RADIOSITY_PT_bake(RadiositySidebarPanel, bpy.types.Panel):

@@ -51,6 +51,17 @@ def _enabled(sockets, name: str, socket_type: str):
     return next(s for s in sockets if s.name == name and s.type == socket_type and s.enabled)
 
 
+def _node_maker(nodes):
+    """node(kind, x, y=0, **settings): a new node of the tree at (x, y) with those attributes set."""
+    def node(kind, x, y=0, **settings):
+        new = nodes.new(kind)
+        new.location = (x, y)
+        for key, value in settings.items():
+            setattr(new, key, value)
+        return new
+    return node
+
+
 def _build_display_group():
     """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute -> Store
     Named Attribute "radiosity" (corner color); with "Two Sided" on, the same again for
@@ -66,13 +77,7 @@ def _build_display_group():
     _new_group_socket(group, 'OUTPUT', 'NodeSocketGeometry', "Geometry")
     nodes, links = group.nodes, group.links
 
-    def node(kind, x, y=0, **settings):
-        new = nodes.new(kind)
-        new.location = (x, y)
-        for key, value in settings.items():
-            setattr(new, key, value)
-        return new
-
+    node = _node_maker(nodes)
     group_in = node('NodeGroupInput', -1400)
     time = node('GeometryNodeInputSceneTime', -1400, -200)
     clamp = node('ShaderNodeClamp', -1200)
@@ -166,13 +171,7 @@ def _build_light_group():
     _new_group_socket(group, 'OUTPUT', 'NodeSocketShader', "Shader")
     nodes, links = group.nodes, group.links
 
-    def node(kind, x, y=0, **settings):
-        new = nodes.new(kind)
-        new.location = (x, y)
-        for key, value in settings.items():
-            setattr(new, key, value)
-        return new
-
+    node = _node_maker(nodes)
     group_in = node('NodeGroupInput', -600, 100)
     flag = node('ShaderNodeAttribute', -600, 300, attribute_type='GEOMETRY', attribute_name=BAKED_FLAG_ATTRIBUTE)
     switch = node('ShaderNodeValue', -600, 500, name=LIGHT_SWITCH_NODE, label=LIGHT_SWITCH_NODE)

@@ -36,7 +36,8 @@ not Lambertian (Disney diffuse, a specular layer). Every Principled BSDF becomes
 (roughness 0) + Emission fed by the Principled's own Base Color / Emission / Emission Strength
 (links kept, keyframed values copied at every frame). Surfaces keep both sides, as Cycles has them
 and as libanimrad bakes open surfaces. Objects without a material, or with use_nodes off, are left
-as Cycles has them.
+as Cycles has them. In a baked file the add-on's "Radiosity Light" group is switched off for the
+bake, so Cycles sees the materials as they were.
 
 Each frame: scene.frame_set(frame), then one bake of all the objects together (each into a
 temporary FLOAT_COLOR corner attribute, removed afterwards). Cost: about corners x samples paths
@@ -44,10 +45,18 @@ per frame and pass.
 """
 
 import argparse
+import importlib.util
+import os
 import sys
 from contextlib import contextmanager
 
 import numpy as np
+
+# The names a bake leaves in a file (pure data): a baked file shows its bake in its materials.
+_spec = importlib.util.spec_from_file_location(
+    "animrad_display_names", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "addon", "display_names.py"))
+display_names = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(display_names)
 
 ATTRIBUTE = "cycles_bake_reference"
 DEFAULT_BOUNCES = 32
@@ -84,6 +93,24 @@ def _scene_settings(scene, settings):
     finally:
         for path, value in saved.items():
             setattr(*_resolve(scene, path), value)
+
+
+@contextmanager
+def _materials_as_authored():
+    """In a baked file each material shows the bake through the add-on's light group; Cycles must see
+    the materials as they were, so the group's switch is 0 for the reference bake."""
+    import bpy
+    group = bpy.data.node_groups.get(display_names.LIGHT_GROUP_NAME)
+    switch = group.nodes.get(display_names.LIGHT_SWITCH_NODE) if group is not None else None
+    if switch is None:
+        yield
+        return
+    saved = switch.outputs[0].default_value
+    switch.outputs[0].default_value = 0.0
+    try:
+        yield
+    finally:
+        switch.outputs[0].default_value = saved
 
 
 class _ReferenceMaterials:
@@ -207,7 +234,8 @@ def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emis
     materials = _ReferenceMaterials(bpy.data.materials, lambertian)
     result = {obj.name: np.zeros((len(frames), len(obj.data.loops), 3), dtype=np.float32) for obj in objects}
     try:
-        with _scene_settings(scene, bake_settings(samples, seed, bounces)), _selected(objects):
+        with _scene_settings(scene, bake_settings(samples, seed, bounces)), _selected(objects), \
+                _materials_as_authored():
             for index, frame in enumerate(frames):
                 scene.frame_set(frame)
                 materials.sync()

@@ -7,6 +7,7 @@ tells the add-on which libanimrad to load (otherwise it finds build/libanimrad.s
 Inspection scripts print one line `RESULT {json}` that run_script() parses.
 """
 
+import functools
 import hashlib
 import json
 import os
@@ -26,6 +27,15 @@ RESULT_PREFIX = "RESULT "
 # moving emitter, whose mirror-symmetry check needs a closer answer.
 DRAFT = ("--tolerance", "0.05", "--samples", "8")
 MOVING_EMITTER = ("--tolerance", "0.01", "--samples", "8")
+
+
+@functools.lru_cache(maxsize=None)
+def blender_version():
+    """(major, minor) of the Blender the tests run."""
+    output = subprocess.run([BLENDER, "-b", "--factory-startup", "--version"], capture_output=True, text=True,
+                            timeout=TIMEOUT_SECONDS).stdout
+    major, minor = output.split("Blender ", 1)[1].split()[0].split(".")[:2]
+    return int(major), int(minor)
 
 
 def blender(*arguments, blend=None, timeout=TIMEOUT_SECONDS, env=None, factory_startup=True, gl=False):

@@ -1,8 +1,7 @@
-"""Open surfaces have two sides, as in Cycles: a single plane receives and reflects on its back
-(tests/blender/scripts/two_sided_planes.py). Lit only through its back, with nothing else in view,
-each corner reads exactly albedo x emission x the point-to-square form factor. Closed meshes keep
-one side: their inside never sees light. An emissive plane emits from its front only, for now
-(docs/ALGORITHM.md §2a): the ceiling above the panel reads what the panel's front sends up, nothing."""
+"""Open surfaces have two sides, as in Cycles: a single plane receives and reflects on its back, and
+an emissive plane emits from both sides (tests/blender/scripts/two_sided_planes.py). Lit only
+through those backs, with nothing else in view, each corner reads exactly albedo x emission x the
+point-to-square form factor. Closed meshes keep one side: their inside never sees light."""
 
 import math
 
@@ -42,9 +41,10 @@ def test_a_plane_reflects_the_light_that_reaches_its_back(planes):
     assert np.array(leaf["front"]).max() < 1e-3 * back.mean()
 
 
-def test_an_emissive_plane_does_not_emit_from_its_back_yet(planes):
+def test_an_emissive_plane_emits_from_its_back(planes):
     ceiling = planes["Ceiling"]
-    assert np.array(ceiling["front"]).max() < 1e-3 * expected(planes, "Ceiling").mean()
+    front = np.array(ceiling["front"]).mean(axis=1)
+    assert front == pytest.approx(expected(planes, "Ceiling"), rel=0.01)
 
 
 def test_closed_meshes_keep_one_side(planes):

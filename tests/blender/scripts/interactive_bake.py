@@ -181,7 +181,7 @@ class Session:
         bake = self.addon.operators.running_bake()
         during.update(rotated=rotated, frame_after=bpy.context.scene.frame_current,
                       solve_running=bake is not None and bake._thread.is_alive())
-        self.result["stop"] = sorted(bpy.ops.radiosity.bake_stop())
+        self.result["stop"] = sorted(bpy.ops.radiosity.bake_control(action='STOP'))
         return True
 
     def poll(self):
