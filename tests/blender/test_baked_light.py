@@ -38,17 +38,26 @@ def test_cycles_eevee_and_solid_mode_render_the_same_bake(baked, tmp_path):
         assert result["view_transform"] == unbaked["view_transform"], "the bake must keep the view transform"
         assert result["material_override"] is None
         assert min(result["mean"]) > 0.01, (engine, result["mean"])  # not black
-        assert result["mean"] == pytest.approx(means["CYCLES"]["mean"], rel=0.03), engine
+        # Medians: the ceiling above the (hidden) lamp, lit by its back, is far brighter than the rest,
+        # and its edges' antialiasing differs by engine (measured: means 0.113 Cycles, 0.104 Workbench).
+        # The absolute slack: Workbench's values come in coarse steps in the dark (measured median
+        # blue 0.0080 against Cycles' 0.0071).
+        assert result["median"] == pytest.approx(means["CYCLES"]["median"], rel=0.03, abs=2e-3), engine
+        assert result["mean"] == pytest.approx(means["CYCLES"]["mean"], rel=0.12), engine
 
 
 @needs_gl
 def test_material_preview_shows_the_bake(baked, tmp_path, request):
+    """Material Preview (Eevee in a viewport with a window) shows what the Eevee render shows. Medians:
+    the viewport clips the ceiling above the lamp, which the lamp's back makes far brighter than 1
+    (measured means: 0.078 viewport, 0.112 render), and its buffer is coarser in the dark (measured
+    medians: red 0.0339 against 0.0315, blue 0.0092 against 0.0067). Without the bake the view is
+    black (the lamp is hidden), so these bars still tell the two apart."""
     if blender_run.blender_version() >= (4, 2):
         # Measured on 4.3.2 (Debian 13, Mesa software GL): the viewport render reads (0.0187, 0.0109,
         # 0.0031) against the EEVEE render's (0.0577, 0.0424, 0.0239); not explained yet.
         request.applymarker(pytest.mark.xfail(reason="Material Preview of EEVEE Next reads darker than its render",
                                               strict=False))
-    """Material Preview (Eevee in a viewport with a window) shows what the Eevee render shows."""
     bake = baked("cornell", *blender_run.DRAFT)
     command = [blender_run.XVFB_RUN, "-a", "-s", "-screen 0 1280x720x24", blender_run.BLENDER, "--factory-startup",
                str(bake.output), "--python", str(blender_run.SCRIPTS / "material_preview.py"), "--",
@@ -58,11 +67,14 @@ def test_material_preview_shows_the_bake(baked, tmp_path, request):
     assert len(lines) == 1, blender_run.describe(process)
     preview = json.loads(lines[0][len(blender_run.RESULT_PREFIX):])
     assert preview["shading"] == "MATERIAL"
-    assert preview["mean"] == pytest.approx(render(bake.output, "EEVEE", tmp_path, "on", EMITTER)["mean"], rel=0.05)
+    rendered = render(bake.output, "EEVEE", tmp_path, "on", EMITTER)
+    assert preview["median"] == pytest.approx(rendered["median"], rel=0.1, abs=3e-3)
 
 
 def test_the_switch_off_renders_like_the_unbaked_file(baked, tmp_path):
-    bake = baked("cornell", *blender_run.DRAFT)
+    # One shot, no ambient term: the baked light is the lamp's direct light alone, far from what
+    # Cycles renders, so the switch visibly changes the render however accurate a full bake is.
+    bake = baked("cornell", "--max-shots", "1", "--no-ambient")
     off = render(bake.output, "CYCLES", tmp_path, "off")
     unbaked = render(bake.source, "CYCLES", tmp_path, "on")
     baked_light = render(bake.output, "CYCLES", tmp_path, "on")

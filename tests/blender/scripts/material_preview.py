@@ -5,6 +5,7 @@ hidden. Arguments: SIZE OUT [HIDE ...]."""
 
 import math
 import os
+import statistics
 import sys
 import traceback
 from array import array
@@ -40,7 +41,8 @@ def render():
     image = bpy.data.images.load(out_path)
     pixels = array("f", bytes(4 * len(image.pixels)))
     image.pixels.foreach_get(pixels)
-    util.emit({"shading": shading.type, "mean": [math.fsum(pixels[c::4]) / (len(pixels) // 4) for c in range(3)]})
+    util.emit({"shading": shading.type, "mean": [math.fsum(pixels[c::4]) / (len(pixels) // 4) for c in range(3)],
+               "median": [statistics.median(pixels[c::4]) for c in range(3)]})
 
 
 def run():

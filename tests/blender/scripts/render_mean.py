@@ -8,6 +8,7 @@ Arguments: ENGINE SIZE SWITCH(on|off) OUT [HIDE ...]."""
 
 import math
 import os
+import statistics
 import sys
 from array import array
 
@@ -55,6 +56,13 @@ def mean(columns):
     return [math.fsum(pixels[4 * i + c] for i in chosen) / len(chosen) for c in range(3)]
 
 
+def median():
+    """Median RGB over all pixels: what most of the image shows, whatever a few very bright edges
+    (a lamp, the ceiling its back lights) do under each engine's own antialiasing."""
+    return [statistics.median(pixels[c::4]) for c in range(3)]
+
+
 state["mean"] = mean(range(width))
+state["median"] = median()
 state["left"], state["right"] = mean(range(width // 2)), mean(range(width // 2, width))
 util.emit(state)
