@@ -21,6 +21,14 @@ def load_addon(before_register=None):
     return bake.load_addon(before_register)
 
 
+def quit_blender():
+    """Quits a windowed Blender without saving its preferences: a factory-startup session would
+    otherwise write them into the machine's own config folder (Blender 3.4)."""
+    import bpy
+    bpy.context.preferences.use_preferences_save = False
+    bpy.ops.wm.quit_blender()
+
+
 def arguments():
     return sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
 

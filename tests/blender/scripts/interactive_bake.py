@@ -216,7 +216,7 @@ class Session:
             self.result["error"] = error
         with open(self.result_path, "w", encoding="utf-8") as result_file:
             json.dump(self.result, result_file)
-        bpy.ops.wm.quit_blender()
+        util.quit_blender()
 
 
 def main():

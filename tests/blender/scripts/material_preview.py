@@ -50,7 +50,7 @@ def run():
         render()
     except Exception:  # noqa: BLE001 - the test fails on the missing RESULT line and shows this
         traceback.print_exc()
-    bpy.ops.wm.quit_blender()
+    util.quit_blender()
 
 
 bpy.app.timers.register(run, first_interval=WINDOW_READY_SECONDS)
