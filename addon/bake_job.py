@@ -12,6 +12,7 @@ import bpy
 import numpy as np
 
 from . import export, native, preferences, progress, viewing, writeback
+from .display_names import LAST_FRAME
 from .scene_data import BakeError, SceneData
 
 # What solve() raises when cancel() ended it, named here so callers need not import the binding.
@@ -34,6 +35,16 @@ class BakeSettings:
     material_override: bool  # the view layer renders the bake alone
     export_scene_path: Optional[str] = None  # also write the library's scene file
     export_only: bool = False                # stop after writing it
+
+
+def frame_range_problem(start: int, end: int) -> Optional[str]:
+    """What makes frames start..end unbakeable, or None (also the headless entry's check of --frames)."""
+    if end < start:
+        return "the frame range %d..%d is empty" % (start, end)
+    if start < 0 or end > LAST_FRAME:
+        return ("the frame range must lie within 0..%d (attribute names have four digits), not %d..%d"
+                % (LAST_FRAME, start, end))
+    return None
 
 
 def _machine_threads() -> int:
@@ -106,10 +117,11 @@ class BakeJob:
     def export_steps(self) -> Generator[float, None, None]:
         """export() a frame at a time, for the modal bake: yields the fraction of frames read. Closing
         it early restores the current frame and leaves no native scene."""
-        if self.settings.frame_end < self.settings.frame_start:
-            raise BakeError("the frame range %d..%d is empty" % (self.settings.frame_start, self.settings.frame_end))
+        problem = frame_range_problem(self.settings.frame_start, self.settings.frame_end)
+        if problem is not None:
+            raise BakeError(problem)
         frames = self.frames
-        steps = export.gather_steps(self.context, frames, check_memory=self._check_memory)
+        steps = export.gather(self.context, frames, check_memory=self._check_memory)
         busy = 0.0  # the time spent reading, not the time the modal bake waits between steps
         try:
             while True:

@@ -10,7 +10,7 @@ from typing import Dict, Generator, List, Optional
 import numpy as np
 
 from . import geometry, lights
-from .display_names import DISPLAY_MODIFIER_NAME, LAST_FRAME
+from .display_names import DISPLAY_MODIFIER_NAME
 from .materials import FALLBACK_REFLECTANCE, MaterialReader, has_animation, is_animated
 from .scene_data import BakeError, MeshData, SceneData, collapse_constant
 
@@ -261,28 +261,30 @@ def _first_frame_positions(mesh: MeshData) -> np.ndarray:
     return mesh.positions.reshape(-1, mesh.positions.shape[-2], 3)[0].astype(np.float64)
 
 
-def _light_sources(scene_data: SceneData, besides: MeshData) -> np.ndarray:
-    """(K, 3) points that give light, in the first frame: point and spot lights, and the vertices of
-    emitting meshes (area lights included) other than besides."""
+def _light_sources(scene_data: SceneData):
+    """The points that give light, in the first frame, (K, 3), and the index of the mesh each is a
+    vertex of (-1 for point and spot lights): the lights and every emitting mesh's vertices."""
     points = [light.position.reshape(-1, 3)[0] for light in scene_data.lights if light.type != 'SUN']
-    points += [p for m in scene_data.meshes if m.emission is not None and m is not besides
-               for p in _first_frame_positions(m)]
-    return np.array(points, dtype=np.float64).reshape(-1, 3)
+    owners = [-1] * len(points)
+    for index, mesh in enumerate(scene_data.meshes):
+        if mesh.emission is not None:
+            vertices = _first_frame_positions(mesh)
+            points.extend(vertices)
+            owners.extend([index] * len(vertices))
+    return np.array(points, dtype=np.float64).reshape(-1, 3), np.array(owners, dtype=np.int64)
 
 
 def _warn_about_inside_out(scene_data: SceneData) -> None:
     """A closed mesh with its faces pointing out (a scaled default cube used as a room) that holds
     the light bakes black inside: only a face's front takes light here, where Cycles lights both."""
-    for mesh in scene_data.meshes:
-        sources = _light_sources(scene_data, mesh)
-        if not mesh.write_back or not len(sources):
-            continue
+    points, owners = _light_sources(scene_data)
+    open_meshes = {mesh.back_of for mesh in scene_data.meshes if mesh.back_of is not None}  # _is_open's verdict
+    for index, mesh in enumerate(scene_data.meshes):
+        sources = points[owners != index]  # an emitter is not inside itself
+        if not mesh.write_back or mesh.name in open_meshes or not len(sources) or not len(mesh.triangle_vertices):
+            continue  # an open surface has no inside to speak of
         positions = _first_frame_positions(mesh)
         triangles = mesh.triangle_vertices.reshape(-1, 3)
-        edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
-        _unique, uses = np.unique(edges, axis=0, return_counts=True)
-        if not len(triangles) or (uses != 2).any():
-            continue  # open or non-manifold: no inside to speak of
         a, b, c = (positions[triangles[:, k]] for k in range(3))
         if np.einsum("ij,ij->", a, np.cross(b, c)) <= 0.0:
             continue  # faces point inwards (a room) or the volume is empty
@@ -320,26 +322,15 @@ def held_bytes(counts: dict, frame_count: int) -> int:
     return 2 * 12 * (counts["vertex_count"] + counts["corner_count"]) * frame_count
 
 
-def gather(context, frames: List[int], check_memory=None) -> SceneData:
-    """Evaluates every frame (restoring the current frame afterwards) and returns the scene data.
+def gather(context, frames: List[int], check_memory=None) -> Generator[int, None, SceneData]:
+    """Evaluates the frames (bake_job.frame_range_problem has checked them) one at a time, so a caller
+    can keep Blender responsive in between (the modal bake): yields the number of frames read after
+    each one and returns the scene data. Closing the generator early, like finishing it, restores the
+    current frame.
 
     check_memory({object name: counts}, light count), when given, runs before any frame is read and
     raises BakeError when the bake would not fit in memory."""
-    steps = gather_steps(context, frames, check_memory)
-    while True:
-        try:
-            next(steps)
-        except StopIteration as finished:
-            return finished.value
-
-
-def gather_steps(context, frames: List[int], check_memory=None) -> Generator[int, None, SceneData]:
-    """gather() one frame at a time, for a caller that keeps Blender responsive in between (the modal
-    bake): yields the number of frames read after each one and returns the scene data. Closing the
-    generator early restores the current frame."""
     scene, view_layer = context.scene, context.view_layer
-    if not frames or frames[0] < 0 or frames[-1] > LAST_FRAME:
-        raise BakeError("the frame range must lie within 0..%d (attribute names have four digits)" % LAST_FRAME)
     scene_data = SceneData(frames=list(frames))
     surfaces = _SurfaceCache(MaterialReader(scene_data.warn), scene_data)
     view_layer.update()  # objects linked since the last update are not listed before it

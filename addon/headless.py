@@ -91,8 +91,6 @@ def _frame_range(text):
         start, end = (int(part) for part in text.split(":"))
     except ValueError:
         raise argparse.ArgumentTypeError("takes A:B (two integers), not %r" % text) from None
-    if end < start:
-        raise argparse.ArgumentTypeError("the frame range %d..%d is empty (A:B needs A <= B)" % (start, end))
     return start, end
 
 
@@ -138,10 +136,9 @@ def check_against_library(arguments, addon):
                                ("--samples", arguments.samples, "max_samples")):
         if value is not None and value > limits[key]:
             raise UsageError("argument %s: at most %d, not %d" % (option, limits[key], value))
-    last_frame = addon.display_names.LAST_FRAME
-    if arguments.frames and (arguments.frames[0] < 0 or arguments.frames[1] > last_frame):
-        raise UsageError("argument --frames: the frame range must lie within 0..%d (attribute names have four "
-                         "digits), not %d..%d" % ((last_frame,) + arguments.frames))
+    problem = arguments.frames and addon.bake_job.frame_range_problem(*arguments.frames)
+    if problem:
+        raise UsageError("argument --frames: " + problem)
 
 
 def check_destination(option, path):

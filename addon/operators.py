@@ -15,6 +15,7 @@ from . import bake_job, viewing, writeback
 from .scene_data import BakeError
 
 TIMER_SECONDS = 0.1
+_CANCELLED = "Bake cancelled; nothing was changed"
 EXPORT_STEP_SECONDS = 0.05  # read frames for about this long per timer step: Esc and redraws stay prompt
 
 _running = None  # the modal bake in progress (one at a time), for the panel and the Stop/Cancel buttons
@@ -58,11 +59,14 @@ def _message(error: Exception) -> str:
 
 
 def _redraw_panels(context) -> None:
-    """The panels show the progress: properties editors and 3D viewport sidebars."""
+    """The sidebar panels show the progress: redraw the 3D viewports' sidebars, not the views (this
+    runs at every timer step, and a view may be heavy to draw)."""
     for window in context.window_manager.windows:
         for area in window.screen.areas:
-            if area.type in {'PROPERTIES', 'VIEW_3D'}:
-                area.tag_redraw()
+            if area.type == 'VIEW_3D':
+                for region in area.regions:
+                    if region.type == 'UI':
+                        region.tag_redraw()
 
 
 class RADIOSITY_OT_bake(bpy.types.Operator):
@@ -147,7 +151,7 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
 
     def _step_export(self, context):
         if self._job.cancelled:
-            return self._end(context, {'WARNING'}, "Bake cancelled; nothing was changed")
+            return self._end(context, {'WARNING'}, _CANCELLED)
         started = time.perf_counter()
         try:
             while time.perf_counter() - started < EXPORT_STEP_SECONDS:
@@ -174,10 +178,10 @@ class RADIOSITY_OT_bake(bpy.types.Operator):
 
     def _finish(self, context):
         if isinstance(self._error, bake_job.BakeCancelled):
-            return self._end(context, {'WARNING'}, "Bake cancelled; nothing was changed")
+            return self._end(context, {'WARNING'}, _CANCELLED)
+        if self._error is not None:
+            return self._end(context, {'ERROR'}, _message(self._error))
         try:
-            if self._error is not None:
-                raise self._error
             self._job.write_back(context)  # this context: an undo during the solve replaces the scene's data
         except Exception as error:  # noqa: BLE001
             return self._end(context, {'ERROR'}, _message(error))
