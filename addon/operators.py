@@ -252,7 +252,7 @@ class RADIOSITY_OT_remove_bake(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.mode == 'OBJECT' and any(writeback.is_baked(obj) for obj in bpy.data.objects)
+        return context.mode == 'OBJECT' and writeback.file_has_bake()
 
     def execute(self, context):
         objects = context.selected_objects if self.selected_only else bpy.data.objects
@@ -260,7 +260,7 @@ class RADIOSITY_OT_remove_bake(bpy.types.Operator):
         if removed == 0:
             self.report({'WARNING'}, "No selected object holds a bake")
             return {'CANCELLED'}
-        if not any(writeback.is_baked(obj) for obj in bpy.data.objects):
+        if not writeback.file_has_bake():
             viewing.remove_material_override([layer for scene in bpy.data.scenes for layer in scene.view_layers])
             viewing.restore_solid()
         self.report({'INFO'}, "Removed the bake from %d objects" % removed)

@@ -17,10 +17,6 @@ _RECORD = "animrad_solid_before"  # on a scene or screen: {shading key: "LIGHT C
 _showing = False  # whether the file held a bake when last looked at
 
 
-def _file_has_bake() -> bool:
-    return any(writeback.is_baked(obj) for obj in bpy.data.objects)
-
-
 def _shadings(owner):
     """(key, shading): a scene's Workbench render shading, or the 3D viewports of a screen."""
     if isinstance(owner, bpy.types.Scene):
@@ -63,7 +59,7 @@ def _sync(*_arguments) -> None:
     """After an undo or redo: switched shadings show the bake while the file holds one and their own
     shading otherwise. The records stay, for the next redo."""
     global _showing
-    showing = _file_has_bake()
+    showing = writeback.file_has_bake()
     if showing != _showing:
         _showing = showing
         _apply(showing)
@@ -95,7 +91,7 @@ def remove_material_override(view_layers) -> None:
 @persistent
 def _on_load(*_arguments) -> None:
     global _showing
-    _showing = _file_has_bake()
+    _showing = writeback.file_has_bake()
 
 
 _HANDLERS = ((bpy.app.handlers.undo_post, _sync), (bpy.app.handlers.redo_post, _sync),

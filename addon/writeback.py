@@ -532,6 +532,10 @@ def is_baked(obj) -> bool:
     return obj.type == 'MESH' and obj.data.attributes.get(DISPLAY_ATTRIBUTE) is not None
 
 
+def file_has_bake() -> bool:
+    return any(is_baked(obj) for obj in bpy.data.objects)
+
+
 def remove_bake(objects) -> int:
     """Removes the bake from the objects: their radiosity attributes, display modifier, the material
     made for them, and the light group from their materials that no other baked object uses (each
