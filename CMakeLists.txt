@@ -34,6 +34,12 @@ target_link_libraries(animrad PRIVATE animrad_embree OpenMP::OpenMP_C m)
 set_target_properties(animrad PROPERTIES C_VISIBILITY_PRESET hidden)
 # Before 1.0 every minor version may break the ABI, so the SONAME carries major and minor.
 set_target_properties(animrad PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+# The packaged add-on carries Embree, TBB and the OpenMP runtime beside the library
+# (cmake/animrad_bundle.cmake). An old-style DT_RPATH, unlike DT_RUNPATH, is searched for the
+# dependencies of dependencies too (Embree's TBB), so $ORIGIN finds them all without patching the
+# copies; where nothing sits beside the library (build/), the system's are found as before.
+set_target_properties(animrad PROPERTIES BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
+target_link_options(animrad PRIVATE "LINKER:--disable-new-dtags")
 
 add_executable(animrad_cli csrc/cli/animrad_main.c)
 set_target_properties(animrad_cli PROPERTIES OUTPUT_NAME animrad)
@@ -49,8 +55,10 @@ if(ANIMRAD_TESTS)
 endif()
 
 # The installable Blender add-on: build/animated_radiosity.zip holds animated_radiosity/ (the
-# addon/ files, headless.py the headless entry among them, and its presets/) with the library in
-# animated_radiosity/lib/.
+# addon/ files, headless.py the headless entry among them, and its presets/) with the library and
+# the shared libraries it needs in animated_radiosity/lib/. It is built for the platform it is
+# built on (Linux x86-64 here, the manifest's platforms); another platform builds its own package
+# on a machine of that platform with the same target.
 file(GLOB ANIMRAD_ADDON_FILES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.py ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.toml
   ${CMAKE_CURRENT_SOURCE_DIR}/addon/*.md)
@@ -64,9 +72,11 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${ANIMRAD_ADDON_STAGE}/animated_radiosity/presets
   COMMAND ${CMAKE_COMMAND} -E copy ${ANIMRAD_ADDON_PRESETS} ${ANIMRAD_ADDON_STAGE}/animated_radiosity/presets
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:animrad> ${ANIMRAD_ADDON_STAGE}/animated_radiosity/lib/libanimrad.so
+  COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:animrad> -DDESTINATION=${ANIMRAD_ADDON_STAGE}/animated_radiosity/lib
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/animrad_bundle.cmake
   COMMAND ${CMAKE_COMMAND} -E chdir ${ANIMRAD_ADDON_STAGE}
           ${CMAKE_COMMAND} -E tar cf ${CMAKE_BINARY_DIR}/animated_radiosity.zip --format=zip animated_radiosity
-  DEPENDS animrad ${ANIMRAD_ADDON_FILES} ${ANIMRAD_ADDON_PRESETS}
+  DEPENDS animrad ${ANIMRAD_ADDON_FILES} ${ANIMRAD_ADDON_PRESETS} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/animrad_bundle.cmake
   COMMENT "Packing the Blender add-on into animated_radiosity.zip"
   VERBATIM)
 add_custom_target(addon_zip DEPENDS ${CMAKE_BINARY_DIR}/animated_radiosity.zip)

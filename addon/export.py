@@ -10,6 +10,7 @@ from typing import Dict, Generator, List, Optional
 import numpy as np
 
 from . import geometry, lights
+from .blender_versions import uses_nodes
 from .display_names import DISPLAY_MODIFIER_NAME
 from .materials import FALLBACK_REFLECTANCE, MaterialReader, has_animation, is_animated
 from .scene_data import BakeError, MeshData, SceneData, collapse_constant
@@ -248,7 +249,7 @@ class _SurfaceCache:
 
 def _warn_about_world(scene, scene_data: SceneData) -> None:
     world = scene.world
-    if world is None or not world.use_nodes or world.node_tree is None:
+    if world is None or not uses_nodes(world) or world.node_tree is None:
         return
     for node in world.node_tree.nodes:
         if node.bl_idname == 'ShaderNodeBackground' and node.inputs["Strength"].default_value > 0 \

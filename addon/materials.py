@@ -11,6 +11,7 @@ from typing import Callable, Dict, Tuple
 
 import numpy as np
 
+from .blender_versions import uses_nodes
 from .display_names import LIGHT_GROUP_MARKER
 
 FALLBACK_REFLECTANCE = 0.8
@@ -46,7 +47,7 @@ class MaterialReader:
         """The (reflectance, emission) of an evaluated material, or the fallback for None."""
         if material is None:
             return _GRAY, _BLACK
-        if not material.use_nodes or material.node_tree is None:
+        if not uses_nodes(material) or material.node_tree is None:
             return np.array(material.diffuse_color[:3], dtype=np.float32), _BLACK
         output = material.node_tree.get_output_node('CYCLES')
         if output is None:

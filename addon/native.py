@@ -13,6 +13,11 @@ from .scene_data import BakeError
 
 _ADDON_DIR = os.path.dirname(os.path.abspath(__file__))
 _LIBRARY_NAME = "libanimrad.so"
+# The package carries its own Embree (cmake/animrad_bundle.cmake), which may be another major
+# version than the one Blender links (Debian's Blender 4.3 links Embree 4, whose functions have the
+# same names as Embree 3's): deep binding makes the library and what it carries find their own
+# symbols before those Blender has loaded.
+_LOAD_MODE = ctypes.RTLD_LOCAL | getattr(os, "RTLD_DEEPBIND", 0)
 
 # The library version these mirrors follow (major, minor): before 1.0 every minor may change the ABI.
 EXPECTED_VERSION = (0, 3)
@@ -239,7 +244,7 @@ def load_library():
                              "'cmake -S . -B build && cmake --build build' or set ANIMRAD_LIBRARY"
                              % ", ".join(candidates))
     try:
-        library = ctypes.CDLL(path)
+        library = ctypes.CDLL(path, mode=_LOAD_MODE)
         for name, (restype, argtypes) in _SIGNATURES.items():
             function = getattr(library, name)
             function.restype = restype

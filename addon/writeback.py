@@ -16,6 +16,7 @@ from .display_names import (ATTRIBUTE_PREFIX, BACK_ATTRIBUTE_PREFIX, BACK_DISPLA
                             BAKED_MATERIAL_NAME, DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME,
                             DISPLAY_MODIFIER_NAME, FRAME_DIGITS, LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME,
                             LIGHT_SWITCH_NODE, attribute_name, back_attribute_name, is_bake_attribute)
+from .blender_versions import set_uses_nodes, uses_nodes
 from .scene_data import BakeError
 
 _GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
@@ -262,7 +263,7 @@ def _enable_nodes(transaction, material) -> None:
     """Gives a material without nodes the trees each engine renders it with, so the group has a
     shader to take and the material keeps its look: Cycles a Diffuse BSDF of its viewport color,
     Eevee a Principled BSDF of its color, metallic, roughness and specular."""
-    material.use_nodes = True
+    set_uses_nodes(material, True)
     transaction.enabled_nodes.append(material)
     material[_NODES_MARKER] = True
     nodes, links = material.node_tree.nodes, material.node_tree.links
@@ -283,8 +284,10 @@ def _enable_nodes(transaction, material) -> None:
 
 
 def _disable_nodes(material) -> None:
-    material.node_tree.nodes.clear()
-    material.use_nodes = False
+    # Where materials always use nodes (5.0+), the trees made from the material's colors stay: they
+    # render it as it looked without nodes.
+    if set_uses_nodes(material, False):
+        material.node_tree.nodes.clear()
     del material[_NODES_MARKER]
 
 
@@ -297,7 +300,7 @@ def _baked_material(transaction):
     material = bpy.data.materials.new(BAKED_MATERIAL_NAME)
     material[_CREATED_MARKER] = True
     transaction.created_materials.append(material)
-    material.use_nodes = True
+    set_uses_nodes(material, True)
     nodes = material.node_tree.nodes
     nodes.clear()
     shader = nodes.new('ShaderNodeBsdfDiffuse')
@@ -344,7 +347,7 @@ def _editable(material, warnings: List[str]) -> bool:
                         "light (Solid mode or the material override show it)"
                         % (material.name, material.library.filepath))
         return False
-    if not material.use_nodes and material.node_tree is not None and len(material.node_tree.nodes) > 0:
+    if not uses_nodes(material) and material.node_tree is not None and len(material.node_tree.nodes) > 0:
         warnings.append("material '%s' does not use nodes but keeps an unused node tree; left as it is, so it "
                         "renders without the baked light" % material.name)
         return False
@@ -360,7 +363,7 @@ def _show_light_in_materials(transaction, objects, warnings: List[str]) -> None:
         return
     group = _light_group(transaction)
     for material in materials:
-        if not material.use_nodes:
+        if not uses_nodes(material):
             _enable_nodes(transaction, material)
         _insert_light(transaction, material, group)
 
@@ -575,7 +578,7 @@ def display_material():
     if material is not None:
         return material
     material = bpy.data.materials.new(DISPLAY_MATERIAL_NAME)
-    material.use_nodes = True
+    set_uses_nodes(material, True)
     nodes, links = material.node_tree.nodes, material.node_tree.links
     nodes.clear()
     output = nodes.new('ShaderNodeOutputMaterial')

@@ -3,8 +3,10 @@
 # build-trixie/, next to the host's Debian 12 (Blender 3.4, Embree 3). Builds the chroot on first
 # use (debootstrap and apt from the Debian mirror, about 3 minutes) and reuses it after; copies the
 # working tree in, builds it there and runs the C tests and the Blender tests. The sanitizer build,
-# fuzzers and valgrind stay on the host lane (tests/run.sh). Last, the host's and the chroot's
-# animrad solve one scene file and the results must agree to float rounding.
+# fuzzers and valgrind stay on the host lane (tests/run.sh). Then the host's add-on package (Embree 3
+# inside) bakes in the chroot's Blender, on a system without Embree 3, as on the host (tests/package).
+# Last, the host's and the chroot's animrad solve one scene file and the results must agree to float
+# rounding.
 # Run as root after tools/setup.sh. Exits non-zero on a failure.
 #   BUILD          the host's release build, for the comparison [build]
 #   TRIXIE_MIRROR  the Debian mirror [http://deb.debian.org/debian]
@@ -72,6 +74,18 @@ in_chroot sh -ec '
     ctest --test-dir build --output-on-failure
     echo "== Blender tests (trixie)"
     ANIMRAD_LIBRARY=/animrad/build/libanimrad.so python3 -m pytest -q -p no:cacheprovider tests/blender
+'
+
+echo "== The host's add-on package in Blender 4.3 on Debian 13, a system without Embree 3"
+foreign="$src/foreign"
+mkdir -p "$foreign"
+cmake --build "$build" --target addon_zip >/dev/null
+cp "$build/animated_radiosity.zip" "$foreign/"
+/usr/bin/python3 tests/package/package_bake.py "$foreign/animated_radiosity.zip" "$foreign/host.npz"
+in_chroot sh -ec '
+    cd /animrad
+    ANIMRAD_FOREIGN_PACKAGE=/animrad/foreign/animated_radiosity.zip ANIMRAD_FOREIGN_VALUES=/animrad/foreign/host.npz \
+        python3 -m pytest -q -p no:cacheprovider tests/package
 '
 
 echo "== Embree 3 (host) and Embree 4 (trixie) solve the same scene"

@@ -5,7 +5,9 @@ empty user folders, enable, and bake the Cornell fixture with the library they c
 The packages are built in the build tree that holds $ANIMRAD_LIBRARY (else build/)."""
 
 import os
+import re
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -75,6 +77,47 @@ def test_headless_bake_beside_the_installed_zip(tmp_path):
     assert output.exists(), blender_run.describe(process)
     assert "baked 1 frames" in process.stdout, blender_run.describe(process)
     assert f"using the add-on in {blender_run.REPO / 'addon'}" in process.stdout.splitlines()
+
+
+# What every Linux Blender runs with (glibc's libraries, the loader, the C++ runtime): the package
+# relies on the system's, a second copy in one process would break it.
+RUNTIME = re.compile(r"^(ld-linux[-\w.]*|lib(c|m|dl|pthread|rt|stdc\+\+|gcc_s))\.so")
+LOAD_AND_LIST = """
+import ctypes, os, sys
+library = ctypes.CDLL(sys.argv[1], mode=os.RTLD_LOCAL | os.RTLD_DEEPBIND)  # as addon/native.py
+print(library.animrad_version())
+print(*sorted({line.split()[-1] for line in open("/proc/self/maps") if ".so" in line.rsplit("/", 1)[-1]}))
+"""
+
+
+def dynamic_entries(path, tag):
+    process = subprocess.run(["readelf", "-d", str(path)], capture_output=True, text=True, check=True)
+    return re.findall(r"\(%s\)\s+[^\[]*\[([^\]]*)\]" % tag, process.stdout)
+
+
+def test_package_carries_every_library_it_needs(tmp_path):
+    with zipfile.ZipFile(build_package("legacy")) as archive:
+        archive.extractall(tmp_path)
+    carried_folder = tmp_path / "animated_radiosity" / "lib"
+    carried = {path.name: path for path in carried_folder.iterdir()}
+    assert {"libanimrad.so", "libtbb.so.12", "libgomp.so.1"} <= set(carried), sorted(carried)
+    assert any(name.startswith("libembree") for name in carried), sorted(carried)
+    for name, path in carried.items():
+        missing = [needed for needed in dynamic_entries(path, "NEEDED")
+                   if needed not in carried and not RUNTIME.match(needed)]
+        assert not missing, f"{name} needs {missing}, which the package does not carry"
+    assert dynamic_entries(carried["libanimrad.so"], "RPATH") == ["$ORIGIN"]
+
+    # In a process that has none of them loaded (Blender on this machine links the system's Embree,
+    # TBB and OpenMP runtime, which then serve the add-on too), the library loads the carried ones.
+    process = subprocess.run([sys.executable, "-c", LOAD_AND_LIST, str(carried["libanimrad.so"])],
+                             capture_output=True, text=True, timeout=60)
+    assert process.returncode == 0, process.stderr
+    version, mapped = process.stdout.splitlines()
+    assert int(version) // 100 == 3  # 0.3.x
+    mapped = mapped.split()
+    for name in carried:
+        assert [path for path in mapped if os.path.basename(path) == name] == [str(carried[name])], name
 
 
 def test_zip_holds_the_headless_entry():
