@@ -93,6 +93,7 @@ class _MeshTrack:
         self.two_sided = False
         self.slots = []
         self.empty = False
+        self.problem: Optional[str] = None  # why it cannot be baked; it is then read no further
 
     def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
         """Reads the evaluated object in a frame it renders in."""
@@ -298,21 +299,31 @@ def _warn_about_inside_out(scene_data: SceneData) -> None:
                             % mesh.name)
 
 
-def _check_write_targets(tracks: List[_MeshTrack], meshes: List[MeshData]) -> None:
+def _write_target_problems(tracks: List[_MeshTrack], meshes: List[MeshData]) -> List[str]:
     """Results are stored in the mesh data: each baked mesh needs its own, editable data."""
     exported = {m.name for m in meshes if m.write_back}
+    problems = []
     users: Dict[str, List[str]] = {}
     for track in tracks:
         if track.name in exported:
             if track.obj.data.library is not None:
-                raise BakeError("object '%s': its mesh '%s' is linked from a library and cannot store the bake; "
+                problems.append("object '%s': its mesh '%s' is linked from a library and cannot store the bake; "
                                 "make it local (Object > Relations > Make Local)" % (track.name, track.obj.data.name))
             users.setdefault(track.obj.data.name_full, []).append(track.name)
     for mesh_name, objects in users.items():
         if len(objects) > 1:
-            raise BakeError("objects %s share the mesh '%s', but the bake differs per object and is stored in "
+            problems.append("objects %s share the mesh '%s', but the bake differs per object and is stored in "
                             "the mesh; give each its own (Object > Relations > Make Single User > Object & Data)"
                             % (", ".join("'%s'" % o for o in sorted(objects)), mesh_name))
+    return problems
+
+
+def _refuse(problems: List[str]) -> None:
+    """One error for every problem found, so the user fixes them all before baking again."""
+    if len(problems) == 1:
+        raise BakeError(problems[0])
+    if problems:
+        raise BakeError("%d problems stop the bake:\n%s" % (len(problems), "\n".join("- " + p for p in problems)))
 
 
 def held_bytes(counts: dict, frame_count: int) -> int:
@@ -352,20 +363,30 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
             depsgraph = context.evaluated_depsgraph_get()
             surfaces.depsgraph = depsgraph
             for track in tracks:
-                if not renders(track.obj):
+                if track.problem is not None or not renders(track.obj):
                     continue
                 evaluated = track.obj.evaluated_get(depsgraph)
                 if not evaluated.is_evaluated:
                     scene_data.warn("object '%s' renders but is disabled in viewports, so it is left out of "
                                     "the bake in those frames; enable it in viewports" % track.name)
                     continue
-                track.sample(evaluated, frame_index, frame, surfaces)
+                try:
+                    track.sample(evaluated, frame_index, frame, surfaces)
+                except BakeError as error:
+                    track.problem = str(error)
             for track in light_tracks:
-                track.sample(track.obj.evaluated_get(depsgraph), renders(track.obj))
+                if track.problem is None:
+                    try:
+                        track.sample(track.obj.evaluated_get(depsgraph), renders(track.obj))
+                    except BakeError as error:
+                        track.problem = str(error)
             yield frame_index + 1
     finally:
         scene.frame_set(saved_frame, subframe=saved_subframe)
+    problems = [track.problem for track in tracks + light_tracks if track.problem is not None]
     for track in tracks:
+        if track.problem is not None:
+            continue
         mesh = track.finish()
         if mesh is not None:
             scene_data.meshes.append(mesh)
@@ -376,7 +397,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
                                 "(convert it to a mesh to keep its result)" % (track.name, track.obj.type.lower()))
         elif track.empty:
             scene_data.warn("object '%s' has no faces and is left out of the bake" % track.name)
-    _check_write_targets(tracks, scene_data.meshes)
+    _refuse(problems + _write_target_problems(tracks, scene_data.meshes))
     for track in light_tracks:
         light = track.finish()
         if isinstance(light, MeshData):

@@ -372,7 +372,9 @@ def bake(arguments, addon, ctrl_c):
 
 
 def _fail(status, message):
-    print("error: " + " ".join(str(message).split()), file=sys.stderr, flush=True)
+    """One "error:" line; a message listing several problems continues with one indented line each."""
+    first, *more = [" ".join(line.split()) for line in str(message).splitlines()] or [""]
+    print("\n  ".join(["error: " + first] + more), file=sys.stderr, flush=True)
     return status
 
 

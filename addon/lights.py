@@ -8,6 +8,7 @@ Units match Cycles (checked against Cycles renders of a diffuse plane):
     facing the light's -Z (Blender 4.0+; P / (4 A) in 3.x).
 """
 import math
+from typing import Optional
 
 import bpy
 import numpy as np
@@ -45,6 +46,7 @@ class LightTrack:
         self._outlines = []
         self._shape = None
         self.spot_angle, self.spot_blend = 0.0, 0.0
+        self.problem: Optional[str] = None  # why it cannot be baked; it is then read no further
 
     def sample(self, evaluated_obj, present: bool) -> None:
         light = evaluated_obj.data

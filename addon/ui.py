@@ -144,7 +144,9 @@ class RADIOSITY_PT_last_bake(RadiositySidebarPanel, bpy.types.Panel):
         width = max(20, int(context.region.width / (8 * context.preferences.view.ui_scale)) - 4)
         column = self.layout.column(align=True)
         for text, first_icon in [(message, icon)] + [(warning, 'ERROR') for warning in warnings]:
-            for index, line in enumerate(textwrap.wrap(text, width)):
+            # A message listing several problems has one line each: each starts a paragraph.
+            lines = [line for paragraph in text.splitlines() for line in textwrap.wrap(paragraph, width)]
+            for index, line in enumerate(lines):
                 column.label(text=line, icon=first_icon if index == 0 else 'BLANK1')
 
 

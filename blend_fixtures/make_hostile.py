@@ -150,9 +150,9 @@ def no_material():
     _square("Bare", 0.5, 0.2, None)
 
 
-def shared_mesh():
+def shared_mesh(white=None):
     """"Left" and "Right" use the same mesh data "SharedQuad"."""
-    white = _lit_floor()
+    white = white or _lit_floor()
     left = _square("Left", 0.5, 0.1, white)
     left.data.name = "SharedQuad"
     left.location.x = -0.5
@@ -161,9 +161,9 @@ def shared_mesh():
     bpy.context.scene.collection.objects.link(right)
 
 
-def topology_build():
+def topology_build(white=None):
     """"Growing": a 4 x 4 grid under a Build modifier, no faces in frame 1, all 16 by frame 5."""
-    white = _lit_floor(frame_end=6)
+    white = white or _lit_floor(frame_end=6)
     builder = fx.MeshBuilder()
     builder.plane(2, 0.5, 1, fx.subdivide(-0.3, 0.3, 0.15), fx.subdivide(-0.3, 0.3, 0.15))
     growing = builder.to_object("Growing", [white])
@@ -171,14 +171,21 @@ def topology_build():
     build.frame_start, build.frame_duration = 1, 4
 
 
-def topology_array():
+def topology_array(white=None):
     """"Arrayed": a quad under an Array modifier whose count is keyed 1 in frame 1 and 3 in frame 4."""
-    white = _lit_floor(frame_end=4)
+    white = white or _lit_floor(frame_end=4)
     arrayed = _square("Arrayed", 0.5, 0.1, white)
     array = arrayed.modifiers.new("Array", 'ARRAY')
     for frame, count in ((1, 1), (4, 3)):
         array.count = count
         array.keyframe_insert("count", frame=frame)
+
+
+def several_problems():
+    """The objects of shared_mesh, topology_build and topology_array in one scene: three problems."""
+    white = _lit_floor(frame_end=6)
+    for add in (shared_mesh, topology_build, topology_array):
+        add(white)
 
 
 def huge_frames():
@@ -197,7 +204,7 @@ def huge_frames():
 KINDS = {function.__name__: function for function in (
     nan_vertex, inf_vertex, degenerate, concave, concave_reference, edges_only, empty_scene, no_emitters,
     powerless_light, sun_only, light_from_zero, bright_base_color, no_material, shared_mesh, topology_build,
-    topology_array, huge_frames)}
+    topology_array, several_problems, huge_frames)}
 
 
 def main(argv):

@@ -72,6 +72,18 @@ def test_refused_naming_the_object(hostile_scenes, tmp_path, kind, names):
     assert process.returncode == 1, blender_run.describe(process)
 
 
+def test_every_problem_is_reported_at_once(hostile_scenes, tmp_path):
+    process, source, digest = bake_copy(hostile_scenes, tmp_path, "several_problems")
+    assert_refused(process, source, digest, "3 problems stop the bake")
+    lines = process.stdout.splitlines() + process.stderr.splitlines()
+    problems = lines[lines.index(blender_run.error_lines(process)[0]) + 1:][:4]
+    assert problems[0].startswith("  - object 'Growing': its topology changes"), problems
+    assert problems[1].startswith("  - object 'Arrayed': its topology changes"), problems
+    assert problems[2].startswith("  - objects 'Left', 'Right' share the mesh 'SharedQuad'"), problems
+    assert problems[3:] == [] or not problems[3].startswith("  "), problems
+    assert process.returncode == 1, blender_run.describe(process)
+
+
 def test_a_light_dark_in_the_baked_frames_is_refused(hostile_scenes, tmp_path):
     """"Rising" has power only from frame 2: frame 1 alone has nothing to light it."""
     assert_refused(*bake_copy(hostile_scenes, tmp_path, "light_from_zero", "--frames", "1:1"),
