@@ -238,6 +238,8 @@ class BakeJob:
         started = time.perf_counter()
         frames = self._scene_data.frames
         results, back_results = {}, {}
+        surfaces = {mesh.name: mesh.evaluated_surface for mesh in self._scene_data.meshes
+                    if mesh.evaluated_surface is not None}
         for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
             if mesh.write_back or mesh.back_of is not None:
                 radiance = np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
@@ -245,7 +247,7 @@ class BakeJob:
                     back_results[mesh.back_of] = radiance
                 else:
                     results[mesh.name] = radiance
-        self.report.warnings += writeback.write_results(context.scene, frames, results, back_results)
+        self.report.warnings += writeback.write_results(context.scene, frames, results, back_results, surfaces)
         if self.settings.setup_viewing:
             viewing.show_in_solid(context.scene, context.screen)
         if self.settings.material_override:

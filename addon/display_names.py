@@ -14,6 +14,8 @@ LIGHT_GROUP_NAME = "Radiosity Light"          # the shader group inserted before
 LIGHT_GROUP_MARKER = "animrad_light_version"  # identifies it (and its nodes in materials)
 LIGHT_SWITCH_NODE = "Baked Light"             # the group's Value node: 1 baked light, 0 the material as it was
 BAKED_MATERIAL_NAME = "Radiosity Surface"     # made for baked objects without a material
+CARRIER_SUFFIX = " Radiosity"                 # the carrier of an object's bake (carriers.py): "Name Radiosity"
+CARRIER_MARKER = "animrad_carrier_of"         # on a carrier: the name of the object it was made for
 
 ATTRIBUTE_PREFIX = DISPLAY_ATTRIBUTE + "_"
 BACK_ATTRIBUTE_PREFIX = BACK_DISPLAY_ATTRIBUTE + "_"

@@ -13,7 +13,7 @@ from . import geometry, lights
 from .blender_versions import uses_nodes
 from .display_names import DISPLAY_MODIFIER_NAME
 from .materials import FALLBACK_REFLECTANCE, MaterialReader, has_animation, is_animated
-from .scene_data import BakeError, MeshData, SceneData, collapse_constant
+from .scene_data import BakeError, EvaluatedSurface, MeshData, SceneData, collapse_constant
 
 GEOMETRY_TYPES = ('MESH', 'CURVE', 'SURFACE', 'FONT', 'META')
 
@@ -94,6 +94,7 @@ class _MeshTrack:
         self.slots = []
         self.empty = False
         self.problem: Optional[str] = None  # why it cannot be baked; it is then read no further
+        self.evaluated_surface: Optional[EvaluatedSurface] = None
 
     def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
         """Reads the evaluated object in a frame it renders in."""
@@ -154,10 +155,9 @@ class _MeshTrack:
         }
         self.corner_count = len(mesh.loops)
         if self.obj.type == 'MESH' and len(self.obj.data.loops) != self.corner_count:
-            raise BakeError("object '%s': its modifiers change the number of face corners (%d in the mesh, %d "
-                            "evaluated); the bake is stored per face corner of the mesh, so apply those "
-                            "modifiers first (Object > Apply)" % (self.name, len(self.obj.data.loops),
-                                                                 self.corner_count))
+            self.evaluated_surface = EvaluatedSurface(
+                positions=_floats(mesh.vertices, "co", len(mesh.vertices) * 3).reshape(-1, 3),
+                corner_vertices=loop_vertices, face_sizes=_ints(mesh.polygons, "loop_total", len(mesh.polygons)))
 
     def counts(self, depsgraph) -> dict:
         """Sizes for the memory estimate (animrad_mesh_counts), from the object as evaluated in the
@@ -202,7 +202,7 @@ class _MeshTrack:
                         positions=positions, corner_normals=normals, reflectance=reflectance,
                         emission=emission if emission.any() else None,
                         presence=None if self.present.all() else self.present.copy(),
-                        write_back=self.obj.type == 'MESH',
+                        write_back=self.obj.type == 'MESH', evaluated_surface=self.evaluated_surface,
                         casts_shadows=getattr(self.obj, "visible_shadow", True))  # Cycles' Shadow ray visibility
 
     def _filled(self, per_frame: List[Optional[np.ndarray]]) -> np.ndarray:
@@ -212,6 +212,37 @@ class _MeshTrack:
         source = np.maximum.accumulate(np.where(self.present.astype(bool), np.arange(len(self.present)), -1))
         source[source < 0] = present_frames[0]
         return np.stack([per_frame[i] for i in source])
+
+
+class _RenderEvaluation:
+    """While the frames are read, the objects' modifiers evaluate as they render: each one shown where
+    it renders, subdivision at its render levels (a bake is of what renders, and the depsgraph
+    Python can read is the viewport's). restore() puts every setting back."""
+
+    _LEVELS = ('SUBSURF', 'MULTIRES')
+
+    def __init__(self, objects):
+        self._saved = []
+        for obj in objects:
+            if obj.library is not None:
+                continue  # linked: its modifiers cannot be changed (and render as they are shown)
+            for modifier in obj.modifiers:
+                if modifier.name == DISPLAY_MODIFIER_NAME:
+                    continue
+                levels = modifier.levels if modifier.type in self._LEVELS else None
+                self._saved.append((modifier, modifier.show_viewport, levels))
+                if modifier.show_viewport != modifier.show_render:
+                    modifier.show_viewport = modifier.show_render
+                if levels is not None and levels != modifier.render_levels:
+                    modifier.levels = modifier.render_levels
+
+    def restore(self) -> None:
+        for modifier, shown, levels in reversed(self._saved):
+            if modifier.show_viewport != shown:
+                modifier.show_viewport = shown
+            if levels is not None and modifier.levels != levels:
+                modifier.levels = levels
+        self._saved = []
 
 
 class _SurfaceCache:
@@ -349,15 +380,16 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
     objects = list(view_layer.objects)
     tracks = [_MeshTrack(o, len(frames)) for o in objects if o.type in GEOMETRY_TYPES]
     light_tracks = [lights.LightTrack(o) for o in objects if lights.is_exported_light(o)]
-    if check_memory is not None:
-        depsgraph = context.evaluated_depsgraph_get()
-        check_memory({t.name: t.counts(depsgraph) for t in tracks if renders(t.obj)}, len(light_tracks))
     for obj in objects:
         if obj.is_instancer:
             scene_data.warn("object '%s' instances other objects; instances are not part of the bake "
                             "(Object > Apply > Make Instances Real)" % obj.name)
     saved_frame, saved_subframe = scene.frame_current, scene.frame_subframe
+    render_evaluation = _RenderEvaluation([track.obj for track in tracks])
     try:
+        if check_memory is not None:
+            depsgraph = context.evaluated_depsgraph_get()
+            check_memory({t.name: t.counts(depsgraph) for t in tracks if renders(t.obj)}, len(light_tracks))
         for frame_index, frame in enumerate(frames):
             scene.frame_set(frame)
             depsgraph = context.evaluated_depsgraph_get()
@@ -382,6 +414,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
                         track.problem = str(error)
             yield frame_index + 1
     finally:
+        render_evaluation.restore()
         scene.frame_set(saved_frame, subframe=saved_subframe)
     problems = [track.problem for track in tracks + light_tracks if track.problem is not None]
     for track in tracks:

@@ -14,6 +14,16 @@ class BakeError(Exception):
 
 
 @dataclass
+class EvaluatedSurface:
+    """The faces an object's modifiers give it where their corners are not its mesh's (Subdivision
+    Surface, Mirror, Array, ...): the bake is stored per corner of these, apart from the mesh
+    (carriers.py)."""
+    positions: np.ndarray              # (V, 3) float32, object space, in the first frame read
+    corner_vertices: np.ndarray        # (C,) int32
+    face_sizes: np.ndarray             # (P,) int32, corners per face, in corner order
+
+
+@dataclass
 class MeshData:
     name: str                          # the Blender object's name (shown in library messages)
     triangle_vertices: np.ndarray      # (T, 3) uint32
@@ -27,6 +37,7 @@ class MeshData:
     write_back: bool = True            # False for area lights and non-mesh objects
     casts_shadows: bool = True         # False for area lights and objects whose shadow visibility is off
     back_of: Optional[str] = None      # the back side of an open surface: the front's name
+    evaluated_surface: Optional[EvaluatedSurface] = None  # set when the results are stored apart
 
     @property
     def corner_count(self) -> int:

@@ -3,7 +3,8 @@
 Per baked mesh object: one FLOAT_COLOR CORNER attribute per frame, radiosity_NNNN, plus a
 "radiosity" attribute that a Geometry Nodes modifier ("Radiosity Display") overwrites with the
 current frame's values at evaluation time, so playback and renders follow the frame without the
-add-on installed. Each of the object's materials gets a "Radiosity Light" shader group before its
+add-on installed. Where the object's modifiers give it other corners than its mesh, the per-frame
+attributes are in a carrier instead (carriers.py), which the display modifier reads. Each of the object's materials gets a "Radiosity Light" shader group before its
 Material Output that shows the baked light on baked objects and the material as it was on others.
 If anything fails midway every change is undone.
 """
@@ -16,11 +17,12 @@ from .display_names import (ATTRIBUTE_PREFIX, BACK_ATTRIBUTE_PREFIX, BACK_DISPLA
                             BAKED_MATERIAL_NAME, DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME,
                             DISPLAY_MODIFIER_NAME, FRAME_DIGITS, LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME,
                             LIGHT_SWITCH_NODE, attribute_name, back_attribute_name, is_bake_attribute)
+from . import carriers
 from .blender_versions import set_uses_nodes, uses_nodes
-from .scene_data import BakeError
+from .scene_data import BakeError, EvaluatedSurface
 
 _GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
-_GROUP_VERSION = 3  # 2: the baked flag; 3: the back of open surfaces
+_GROUP_VERSION = 4  # 2: the baked flag; 3: the back of open surfaces; 4: carriers
 _LIGHT_GROUP_VERSION = 2                   # the same for the shader group (LIGHT_GROUP_MARKER); 2: backs
 _CREATED_MARKER = "animrad_created"        # on a material the bake made for objects without one
 _NODES_MARKER = "animrad_enabled_nodes"    # on a material whose nodes the bake switched on
@@ -64,9 +66,11 @@ def _node_maker(nodes):
 
 
 def _build_display_group():
-    """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute -> Store
-    Named Attribute "radiosity" (corner color); with "Two Sided" on, the same again for
-    "radiosity_back_NNNN" -> "radiosity_back"; and "radiosity_baked" = 1 on the points."""
+    """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute (of the
+    Carrier's mesh when there is one: by corner index where the object has the carrier's corners,
+    else at the nearest surface point) -> Store Named Attribute "radiosity" (corner color); with "Two
+    Sided" on, the same again for "radiosity_back_NNNN" -> "radiosity_back"; and "radiosity_baked" = 1
+    on the points."""
     group = bpy.data.node_groups.new(DISPLAY_GROUP_NAME, 'GeometryNodeTree')
     group[_GROUP_MARKER] = _GROUP_VERSION
     if hasattr(group, "is_modifier"):
@@ -75,6 +79,7 @@ def _build_display_group():
     _new_group_socket(group, 'INPUT', 'NodeSocketInt', "First Frame")
     _new_group_socket(group, 'INPUT', 'NodeSocketInt', "Last Frame")
     _new_group_socket(group, 'INPUT', 'NodeSocketBool', "Two Sided")
+    _new_group_socket(group, 'INPUT', 'NodeSocketObject', "Carrier")
     _new_group_socket(group, 'OUTPUT', 'NodeSocketGeometry', "Geometry")
     nodes, links = group.nodes, group.links
 
@@ -98,22 +103,56 @@ def _build_display_group():
     digits.inputs["Position"].default_value = 1
     digits.inputs["Length"].default_value = FRAME_DIGITS
 
+    # Where the values are: the object's own corners (no carrier: 0 corners), the carrier's by index
+    # (the same corner count), or the carrier's nearest surface point (other corners).
+    carrier = node('GeometryNodeObjectInfo', -1400, -500)
+    links.new(group_in.outputs["Carrier"], carrier.inputs["Object"])
+    carrier_size = node('GeometryNodeAttributeDomainSize', -1200, -500)
+    own_size = node('GeometryNodeAttributeDomainSize', -1200, -700)
+    links.new(carrier.outputs["Geometry"], carrier_size.inputs["Geometry"])
+    links.new(group_in.outputs["Geometry"], own_size.inputs["Geometry"])
+    apart = node('FunctionNodeCompare', -1000, -500, data_type='INT', operation='GREATER_THAN')
+    links.new(carrier_size.outputs["Face Corner Count"], _enabled(apart.inputs, "A", 'INT'))
+    _enabled(apart.inputs, "B", 'INT').default_value = 0
+    same_corners = node('FunctionNodeCompare', -1000, -700, data_type='INT', operation='EQUAL')
+    links.new(carrier_size.outputs["Face Corner Count"], _enabled(same_corners.inputs, "A", 'INT'))
+    links.new(own_size.outputs["Face Corner Count"], _enabled(same_corners.inputs, "B", 'INT'))
+    corner_index = node('GeometryNodeInputIndex', -1000, -900)
+
+    def switch(condition, if_false, if_true, x, y):
+        chosen = node('GeometryNodeSwitch', x, y, input_type='RGBA')
+        links.new(condition, _enabled(chosen.inputs, "Switch", 'BOOLEAN'))
+        links.new(if_false, _enabled(chosen.inputs, "False", 'RGBA'))
+        links.new(if_true, _enabled(chosen.inputs, "True", 'RGBA'))
+        return _enabled(chosen.outputs, "Output", 'RGBA')
+
     def store(geometry_socket, prefix, display_name, y):
-        """prefix + the frame's digits -> Named Attribute -> Store Named Attribute display_name."""
-        name = node('FunctionNodeReplaceString', -200, y)  # not Join Strings: its input order varies by version
-        named = node('GeometryNodeInputNamedAttribute', 0, y, data_type='FLOAT_COLOR')
+        """prefix + the frame's digits -> Named Attribute (own or the carrier's) -> Store Named
+        Attribute display_name."""
+        name = node('FunctionNodeReplaceString', -600, y - 100)  # not Join Strings: its input order varies by version
+        named = node('GeometryNodeInputNamedAttribute', -400, y - 100, data_type='FLOAT_COLOR')
+        by_index = node('GeometryNodeSampleIndex', -200, y, data_type='FLOAT_COLOR', domain='CORNER')
+        nearest = node('GeometryNodeSampleNearestSurface', -200, y - 250, data_type='FLOAT_COLOR')
         stored = node('GeometryNodeStoreNamedAttribute', 200, y, data_type='FLOAT_COLOR', domain='CORNER')
         name.inputs["String"].default_value = prefix + "#" * FRAME_DIGITS
         name.inputs["Find"].default_value = "#" * FRAME_DIGITS
         links.new(digits.outputs["String"], name.inputs["Replace"])
         links.new(name.outputs["String"], named.inputs["Name"])
+        value = _enabled(named.outputs, "Attribute", 'RGBA')
+        links.new(carrier.outputs["Geometry"], by_index.inputs["Geometry"])
+        links.new(value, _enabled(by_index.inputs, "Value", 'RGBA'))
+        links.new(corner_index.outputs["Index"], by_index.inputs["Index"])
+        links.new(carrier.outputs["Geometry"], nearest.inputs["Mesh"])
+        links.new(value, _enabled(nearest.inputs, "Value", 'RGBA'))
+        sampled = switch(same_corners.outputs["Result"], _enabled(nearest.outputs, "Value", 'RGBA'),
+                         _enabled(by_index.outputs, "Value", 'RGBA'), 0, y)
         links.new(geometry_socket, stored.inputs["Geometry"])
         stored.inputs["Name"].default_value = display_name
-        links.new(_enabled(named.outputs, "Attribute", 'RGBA'), _enabled(stored.inputs, "Value", 'RGBA'))
+        links.new(switch(apart.outputs["Result"], value, sampled, 100, y - 100), _enabled(stored.inputs, "Value", 'RGBA'))
         return stored
 
     front = store(group_in.outputs["Geometry"], ATTRIBUTE_PREFIX, DISPLAY_ATTRIBUTE, 0)
-    back = store(front.outputs["Geometry"], BACK_ATTRIBUTE_PREFIX, BACK_DISPLAY_ATTRIBUTE, -300)
+    back = store(front.outputs["Geometry"], BACK_ATTRIBUTE_PREFIX, BACK_DISPLAY_ATTRIBUTE, -500)
     sides = node('GeometryNodeSwitch', 400, input_type='GEOMETRY')  # one-sided objects store no back
     links.new(group_in.outputs["Two Sided"], _enabled(sides.inputs, "Switch", 'BOOLEAN'))
     links.new(front.outputs["Geometry"], _enabled(sides.inputs, "False", 'GEOMETRY'))
@@ -385,6 +424,8 @@ class _Transaction:
         self.created_materials = []
         self.filled_slots = []     # (object, slot index)
         self.added_slots = []      # objects given their only slot
+        self.created_carriers = []
+        self.replaced_carriers = []  # carriers of an earlier bake, removed on commit
 
     def rollback(self) -> None:
         for material, name, previous in reversed(self.retargeted):
@@ -409,6 +450,8 @@ class _Transaction:
                 modifier.node_group = previous["group"]
                 for key, value in previous["values"].items():
                     modifier[key] = value
+        for carrier in self.created_carriers:
+            carriers.remove(carrier)
         for group, _name in self.created_groups:
             bpy.data.node_groups.remove(group)
         for mesh, name in reversed(self.added):
@@ -423,6 +466,10 @@ class _Transaction:
     def commit(self) -> None:
         for mesh, temporary, _original in self.set_aside:
             mesh.attributes.remove(mesh.attributes[temporary])
+        for carrier in self.replaced_carriers:
+            carriers.remove(carrier)
+        for carrier in self.created_carriers:
+            carriers.take_name(carrier)
         for group, name in self.created_groups:  # an outdated group nothing uses any more gives way
             outdated = bpy.data.node_groups.get(name)
             if outdated is not None and outdated != group and outdated.users == 0:
@@ -444,8 +491,11 @@ def _rgba(radiance: np.ndarray) -> np.ndarray:
     return rgba
 
 
-def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np.ndarray,
-                back: Optional[np.ndarray], shown_frame: int) -> None:
+def _write_mesh(transaction: _Transaction, obj, frames: List[int], radiance: np.ndarray,
+                back: Optional[np.ndarray], shown_frame: int, surface: Optional[EvaluatedSurface]):
+    """Writes the attributes; returns the carrier made for them where the object's modifiers give it
+    other corners than its mesh (the mesh then holds only the display attributes), else None."""
+    mesh = obj.data
     colors = mesh.color_attributes
     active = colors.active_color.name if colors.active_color is not None else None
     transaction.active_colors.append((mesh, active, colors.render_color_index))
@@ -454,14 +504,25 @@ def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np
         mesh.attributes[name].name = temporary
         transaction.set_aside.append((mesh, temporary, name))
     shown = frames.index(shown_frame)
-    rgba = _rgba(radiance)
-    names = [attribute_name(f) for f in frames] + [DISPLAY_ATTRIBUTE]
-    values = list(rgba) + [rgba[shown]]
+    per_frame = dict(zip([attribute_name(f) for f in frames], _rgba(radiance)))
     if back is not None:
-        back_rgba = _rgba(back)
-        names += [back_attribute_name(f) for f in frames] + [BACK_DISPLAY_ATTRIBUTE]
-        values += list(back_rgba) + [back_rgba[shown]]
-    for name, value in zip(names, values):
+        per_frame.update(zip([back_attribute_name(f) for f in frames], _rgba(back)))
+    carrier = None
+    if surface is not None:
+        carrier = carriers.new_carrier(obj, surface, per_frame)
+        transaction.created_carriers.append(carrier)
+        # The display modifier gives the evaluated corners their values; the mesh's own corners
+        # have none (black where the modifier is switched off).
+        shown_values = np.zeros((len(mesh.loops), 4), dtype=np.float32)
+        displayed = {DISPLAY_ATTRIBUTE: shown_values}
+        if back is not None:
+            displayed[BACK_DISPLAY_ATTRIBUTE] = shown_values
+    else:
+        displayed = dict(per_frame)
+        displayed[DISPLAY_ATTRIBUTE] = per_frame[attribute_name(frames[shown])]
+        if back is not None:
+            displayed[BACK_DISPLAY_ATTRIBUTE] = per_frame[back_attribute_name(frames[shown])]
+    for name, value in displayed.items():
         attribute = mesh.attributes.new(name, 'FLOAT_COLOR', 'CORNER')
         transaction.added.append((mesh, attribute.name))
         if attribute.name != name:
@@ -471,33 +532,41 @@ def _write_mesh(transaction: _Transaction, mesh, frames: List[int], radiance: np
             after_attribute_written(mesh.name, name)
     # The display attribute is the one the viewport's attribute shading and renders show.
     _set_active_color(mesh, DISPLAY_ATTRIBUTE, list(colors.keys()).index(DISPLAY_ATTRIBUTE))
+    return carrier
 
 
-def _attach_display(transaction: _Transaction, obj, group, frames: List[int], two_sided: bool) -> None:
+def _attach_display(transaction: _Transaction, obj, group, frames: List[int], two_sided: bool, carrier) -> None:
     modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
     if modifier is not None and modifier.type != 'NODES':
         raise BakeError("object '%s': a modifier named '%s' exists and is not ours; rename it"
                         % (obj.name, DISPLAY_MODIFIER_NAME))
-    first, last, sides = (_group_input_identifier(group, name) for name in ("First Frame", "Last Frame", "Two Sided"))
+    keys = [_group_input_identifier(group, name) for name in ("First Frame", "Last Frame", "Two Sided", "Carrier")]
     if modifier is None:
         modifier = obj.modifiers.new(DISPLAY_MODIFIER_NAME, 'NODES')
         transaction.modifiers.append((obj, modifier.name, None))
     else:
-        previous = {"group": modifier.node_group,
-                    "values": {k: modifier[k] for k in (first, last, sides) if k in modifier.keys()}}
+        previous = {"group": modifier.node_group, "values": {k: modifier[k] for k in keys if k in modifier.keys()}}
         transaction.modifiers.append((obj, modifier.name, previous))
+        replaced = carriers.carrier_in(modifier, keys[3])
+        if replaced is not None:
+            transaction.replaced_carriers.append(replaced)
     modifier.node_group = group
+    first, last, sides, carried_by = keys
     modifier[first] = int(frames[0])
     modifier[last] = int(frames[-1])
     modifier[sides] = two_sided
+    modifier[carried_by] = carrier
     obj.update_tag()
 
 
 def write_results(scene, frames: List[int], results: Dict[str, np.ndarray],
-                  back_results: Optional[Dict[str, np.ndarray]] = None) -> List[str]:
+                  back_results: Optional[Dict[str, np.ndarray]] = None,
+                  surfaces: Optional[Dict[str, EvaluatedSurface]] = None) -> List[str]:
     """results maps object name -> (F, C, 3) radiance, back_results the same for the backs of open
-    surfaces (a subset of the names). All-or-nothing; returns warnings."""
+    surfaces (a subset of the names); surfaces the evaluated surfaces whose corners (C) the results
+    are of, where they are not the mesh's. All-or-nothing; returns warnings."""
     back_results = back_results or {}
+    surfaces = surfaces or {}
     targets = []
     for name, radiance in results.items():
         obj = scene.objects.get(name)
@@ -505,20 +574,22 @@ def write_results(scene, frames: List[int], results: Dict[str, np.ndarray],
             raise BakeError("object '%s' disappeared or changed type during the bake" % name)
         if obj.mode == 'EDIT':
             raise BakeError("object '%s' is in Edit Mode; leave it and bake again" % name)
-        if len(obj.data.loops) != radiance.shape[1]:
+        corners = len(surfaces[name].corner_vertices) if name in surfaces else len(obj.data.loops)
+        if corners != radiance.shape[1]:
             raise BakeError("object '%s' changed during the bake (%d face corners, %d baked)"
-                            % (name, len(obj.data.loops), radiance.shape[1]))
+                            % (name, corners, radiance.shape[1]))
         targets.append((obj, radiance))
     shown_frame = min(max(scene.frame_current, frames[0]), frames[-1])
     transaction = _Transaction()
     warnings = []
     try:
         _show_light_in_materials(transaction, [obj for obj, _radiance in targets], warnings)
-        for obj, radiance in targets:
-            _write_mesh(transaction, obj.data, frames, radiance, back_results.get(obj.name), shown_frame)
+        carried = {obj.name: _write_mesh(transaction, obj, frames, radiance, back_results.get(obj.name),
+                                         shown_frame, surfaces.get(obj.name))
+                   for obj, radiance in targets}
         group = _display_group(transaction)
         for obj, _radiance in targets:
-            _attach_display(transaction, obj, group, frames, obj.name in back_results)
+            _attach_display(transaction, obj, group, frames, obj.name in back_results, carried[obj.name])
     except BaseException:
         transaction.rollback()
         raise
@@ -550,7 +621,10 @@ def remove_bake(objects) -> int:
             obj.data.attributes.remove(obj.data.attributes[name])
         modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
         if modifier is not None and modifier.type == 'NODES':
+            carrier = next((value for value in modifier.values() if carriers.is_carrier(value)), None)
             obj.modifiers.remove(modifier)
+            if carrier is not None:
+                carriers.remove(carrier)
         _unfill_slots(obj)
     still_baked = {slot.material for obj in bpy.data.objects if is_baked(obj) for slot in obj.material_slots}
     materials = {slot.material for obj in objects for slot in obj.material_slots} - still_baked - {None}

@@ -48,6 +48,15 @@ def test_write_back_failing_midway_rolls_back_exactly(baked):
     assert result["rebaked_frames"] > 0
 
 
+def test_write_back_failing_midway_keeps_the_earlier_carriers(baked):
+    """Objects whose bake is in carriers (blend_fixtures/modifiers.blend): the earlier carriers and
+    the modifiers' settings come back as they were, and no new carrier stays."""
+    result = blender_run.run_script("faulty_bake", "writeback", blend=baked("modifiers", *blender_run.DRAFT).output)
+    assert result["raised"], result
+    assert "Smooth Radiosity" in result["before"]["objects"], "needs an earlier bake"
+    assert result["after"] == result["before"]
+
+
 def test_write_back_failing_midway_restores_the_materials(shared_material_scene):
     """A file never baked, whose materials the bake changes: a shared one, an empty slot, no slot,
     a material without nodes."""

@@ -106,8 +106,11 @@ def snapshot():
         "material_trees": {m.name: material_state(m) for m in bpy.data.materials if m.library is None},
         "objects": {},
     }
-    for obj in scene.objects:
-        entry = {"modifiers": [(m.name, m.type, m.node_group.name if getattr(m, "node_group", None) else None)
+    carriers = [o for o in bpy.data.objects if o.get("animrad_carrier_of") is not None]  # in no scene
+    for obj in list(scene.objects) + carriers:
+        entry = {"modifiers": [(m.name, m.type, m.node_group.name if getattr(m, "node_group", None) else None,
+                                m.show_viewport, getattr(m, "levels", None),
+                                sorted((k, repr(getattr(v, "name", v))) for k, v in m.items()) if m.type == 'NODES' else [])
                                for m in obj.modifiers],
                  "materials": [slot.material.name if slot.material else None for slot in obj.material_slots]}
         if obj.type == "MESH":
