@@ -77,13 +77,28 @@ def back_side(front: MeshData) -> MeshData:
                     write_back=False, casts_shadows=False, back_of=front.name)
 
 
-class _MeshTrack:
-    """One geometry object's data over the frame range."""
+def _mesh_counts(mesh, moving: bool, animated: bool) -> dict:
+    """Sizes for the memory estimate (animrad_mesh_counts) of an evaluated mesh (None: no mesh)."""
+    face_triangles = np.maximum(_ints(mesh.polygons, "loop_total", len(mesh.polygons)) - 2, 0) \
+        if mesh is not None else np.zeros(0, dtype=np.int32)
+    vertex_count, corner_count = (len(mesh.vertices), len(mesh.loops)) if mesh is not None else (0, 0)
+    sides = 2 if mesh is not None and _is_open(mesh) else 1  # the back is a mesh of its own
+    return {"vertex_count": sides * vertex_count, "triangle_count": sides * int(face_triangles.sum()),
+            "corner_count": sides * corner_count, "face_count": sides * len(face_triangles),
+            "largest_face_triangles": int(face_triangles.max(initial=0)), "positions_per_frame": moving,
+            "reflectance_per_frame": animated, "has_emission": True, "emission_per_frame": animated,
+            "has_presence": moving}
 
-    def __init__(self, obj, frame_count: int):
+
+class _MeshTrack:
+    """One geometry object's data over the frame range: an object of the scene, or one instance of
+    an object (instancer set: a collection, Geometry Nodes or particle instance)."""
+
+    def __init__(self, obj, frame_count: int, name: Optional[str] = None, instancer=None):
         self.obj = obj
-        self.name = obj.name
-        self.static = certainly_static(obj)
+        self.name = name or obj.name
+        self.instancer = instancer
+        self.static = certainly_static(obj) and (instancer is None or certainly_static(instancer))
         self.present = np.zeros(frame_count, dtype=np.uint8)
         self.positions: List[Optional[np.ndarray]] = [None] * frame_count
         self.normals: List[Optional[np.ndarray]] = [None] * frame_count
@@ -96,15 +111,16 @@ class _MeshTrack:
         self.problem: Optional[str] = None  # why it cannot be baked; it is then read no further
         self.evaluated_surface: Optional[EvaluatedSurface] = None
 
-    def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
-        """Reads the evaluated object in a frame it renders in."""
+    def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces, matrix=None) -> None:
+        """Reads the evaluated object in a frame it renders in (matrix: an instance's own)."""
         self.present[frame_index] = 1
         if self.topology is not None and self.static:
             self._sample_surfaces(frame_index, frame, surfaces)
             return
         mesh = evaluated_obj.to_mesh()
         try:
-            self._read(mesh, evaluated_obj, frame_index, frame, surfaces)
+            self._read(mesh, evaluated_obj, frame_index, frame, surfaces,
+                       np.array(matrix if matrix is not None else evaluated_obj.matrix_world, dtype=np.float64))
         finally:
             evaluated_obj.to_mesh_clear()
 
@@ -112,8 +128,7 @@ class _MeshTrack:
         if not self.empty:
             self.slot_surfaces[frame_index] = surfaces(self.name, self.slots, frame)
 
-    def _read(self, mesh, evaluated_obj, frame_index: int, frame: int, surfaces) -> None:
-        matrix = np.array(evaluated_obj.matrix_world, dtype=np.float64)
+    def _read(self, mesh, evaluated_obj, frame_index: int, frame: int, surfaces, matrix: np.ndarray) -> None:
         loop_vertices = _ints(mesh.loops, "vertex_index", len(mesh.loops))
         if self.topology is None:
             self._read_topology(mesh, evaluated_obj, matrix, loop_vertices)
@@ -154,10 +169,15 @@ class _MeshTrack:
             "face_slot": np.clip(face_material, 0, max(len(self.slots) - 1, 0)),
         }
         self.corner_count = len(mesh.loops)
-        if self.obj.type == 'MESH' and len(self.obj.data.loops) != self.corner_count:
+        if self.writes_back and len(self.obj.data.loops) != self.corner_count:
             self.evaluated_surface = EvaluatedSurface(
                 positions=_floats(mesh.vertices, "co", len(mesh.vertices) * 3).reshape(-1, 3),
                 corner_vertices=loop_vertices, face_sizes=_ints(mesh.polygons, "loop_total", len(mesh.polygons)))
+
+    @property
+    def writes_back(self) -> bool:
+        """Whether the results are stored: a mesh object's own; an instance's data is shared."""
+        return self.obj.type == 'MESH' and self.instancer is None
 
     def counts(self, depsgraph) -> dict:
         """Sizes for the memory estimate (animrad_mesh_counts), from the object as evaluated in the
@@ -165,19 +185,9 @@ class _MeshTrack:
         evaluated = self.obj.evaluated_get(depsgraph)
         mesh = evaluated.to_mesh()  # None when the object cannot give a mesh (nothing to bake then)
         try:
-            face_triangles = np.maximum(_ints(mesh.polygons, "loop_total", len(mesh.polygons)) - 2, 0) \
-                if mesh is not None else np.zeros(0, dtype=np.int32)
-            vertex_count, corner_count = (len(mesh.vertices), len(mesh.loops)) if mesh is not None else (0, 0)
-            sides = 2 if mesh is not None and _is_open(mesh) else 1  # the back is a mesh of its own
+            return _mesh_counts(mesh, not self.static, _animated_slots(self.obj))
         finally:
             evaluated.to_mesh_clear()
-        moving = not self.static
-        animated = any(slot.material is not None and is_animated(slot.material) for slot in self.obj.material_slots)
-        return {"vertex_count": sides * vertex_count, "triangle_count": sides * int(face_triangles.sum()),
-                "corner_count": sides * corner_count, "face_count": sides * len(face_triangles),
-                "largest_face_triangles": int(face_triangles.max(initial=0)), "positions_per_frame": moving,
-                "reflectance_per_frame": animated, "has_emission": True, "emission_per_frame": animated,
-                "has_presence": moving}
 
     def finish(self) -> Optional[MeshData]:
         if not self.present.any() or self.empty or self.topology is None:
@@ -202,7 +212,7 @@ class _MeshTrack:
                         positions=positions, corner_normals=normals, reflectance=reflectance,
                         emission=emission if emission.any() else None,
                         presence=None if self.present.all() else self.present.copy(),
-                        write_back=self.obj.type == 'MESH', evaluated_surface=self.evaluated_surface,
+                        write_back=self.writes_back, evaluated_surface=self.evaluated_surface,
                         casts_shadows=getattr(self.obj, "visible_shadow", True))  # Cycles' Shadow ray visibility
 
     def _filled(self, per_frame: List[Optional[np.ndarray]]) -> np.ndarray:
@@ -212,6 +222,48 @@ class _MeshTrack:
         source = np.maximum.accumulate(np.where(self.present.astype(bool), np.arange(len(self.present)), -1))
         source[source < 0] = present_frames[0]
         return np.stack([per_frame[i] for i in source])
+
+
+def _animated_slots(obj) -> bool:
+    return any(slot.material is not None and is_animated(slot.material) for slot in obj.material_slots)
+
+
+def _instances(depsgraph):
+    """(key, instancer, instance) for each geometry instance that renders in this evaluation; the key
+    follows an instance from frame to frame. instance is only valid until the next one."""
+    for instance in depsgraph.object_instances:
+        if not instance.is_instance or instance.object.type not in GEOMETRY_TYPES:
+            continue
+        instancer = instance.parent.original
+        if renders(instancer):
+            yield (instancer.name, instance.object.original.name, tuple(instance.persistent_id)), instancer, instance
+
+
+def _instance_counts(depsgraph) -> Dict[str, dict]:
+    """_mesh_counts of every instance in the current frame, for the memory estimate."""
+    counts = {}
+    for key, _instancer, instance in _instances(depsgraph):
+        mesh = instance.object.to_mesh()
+        try:
+            counts[repr(key)] = _mesh_counts(mesh, True, _animated_slots(instance.object))
+        finally:
+            instance.object.to_mesh_clear()
+    return counts
+
+
+def _sample_instances(depsgraph, tracks: Dict[tuple, _MeshTrack], frame_count: int, frame_index: int, frame: int,
+                      surfaces) -> None:
+    for key, instancer, instance in _instances(depsgraph):
+        track = tracks.get(key)
+        if track is None:
+            number = 1 + sum(1 for other in tracks.values() if other.instancer == instancer)
+            name = "%s: instance %d (%s)" % (instancer.name, number, instance.object.original.name)
+            track = tracks[key] = _MeshTrack(instance.object.original, frame_count, name=name, instancer=instancer)
+        if track.problem is None:
+            try:
+                track.sample(instance.object, frame_index, frame, surfaces, matrix=instance.matrix_world)
+            except BakeError as error:
+                track.problem = str(error)
 
 
 class _RenderEvaluation:
@@ -277,6 +329,15 @@ class _SurfaceCache:
         fallback = np.stack(self._reader.surface(None))
         return np.stack([self._surface(m, frame) if m is not None else fallback
                          for m in slots or [None]]).astype(np.float32)
+
+
+def _warn_about_instances(tracks, scene_data: SceneData) -> None:
+    per_instancer: Dict[str, int] = {}
+    for track in tracks:
+        per_instancer[track.instancer.name] = per_instancer.get(track.instancer.name, 0) + 1
+    for name, count in per_instancer.items():
+        scene_data.warn("object '%s': its instances (%d) light and shadow the scene but keep no baked light of "
+                        "their own (Object > Apply > Make Instances Real bakes them)" % (name, count))
 
 
 def _warn_about_world(scene, scene_data: SceneData) -> None:
@@ -380,16 +441,15 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
     objects = list(view_layer.objects)
     tracks = [_MeshTrack(o, len(frames)) for o in objects if o.type in GEOMETRY_TYPES]
     light_tracks = [lights.LightTrack(o) for o in objects if lights.is_exported_light(o)]
-    for obj in objects:
-        if obj.is_instancer:
-            scene_data.warn("object '%s' instances other objects; instances are not part of the bake "
-                            "(Object > Apply > Make Instances Real)" % obj.name)
+    instance_tracks: Dict[tuple, _MeshTrack] = {}
     saved_frame, saved_subframe = scene.frame_current, scene.frame_subframe
     render_evaluation = _RenderEvaluation([track.obj for track in tracks])
     try:
         if check_memory is not None:
             depsgraph = context.evaluated_depsgraph_get()
-            check_memory({t.name: t.counts(depsgraph) for t in tracks if renders(t.obj)}, len(light_tracks))
+            counts = {t.name: t.counts(depsgraph) for t in tracks if renders(t.obj)}
+            counts.update(_instance_counts(depsgraph))
+            check_memory(counts, len(light_tracks))
         for frame_index, frame in enumerate(frames):
             scene.frame_set(frame)
             depsgraph = context.evaluated_depsgraph_get()
@@ -406,6 +466,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
                     track.sample(evaluated, frame_index, frame, surfaces)
                 except BakeError as error:
                     track.problem = str(error)
+            _sample_instances(depsgraph, instance_tracks, len(frames), frame_index, frame, surfaces)
             for track in light_tracks:
                 if track.problem is None:
                     try:
@@ -416,6 +477,8 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
     finally:
         render_evaluation.restore()
         scene.frame_set(saved_frame, subframe=saved_subframe)
+    _warn_about_instances(instance_tracks.values(), scene_data)
+    tracks += list(instance_tracks.values())
     problems = [track.problem for track in tracks + light_tracks if track.problem is not None]
     for track in tracks:
         if track.problem is not None:
@@ -425,10 +488,10 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
             scene_data.meshes.append(mesh)
             if track.two_sided:
                 scene_data.meshes.append(back_side(mesh))
-            if not mesh.write_back:
+            if not mesh.write_back and track.instancer is None:
                 scene_data.warn("object '%s' is a %s: it takes part in the bake but gets no attributes "
                                 "(convert it to a mesh to keep its result)" % (track.name, track.obj.type.lower()))
-        elif track.empty:
+        elif track.empty and not any(other.instancer == track.obj for other in instance_tracks.values()):
             scene_data.warn("object '%s' has no faces and is left out of the bake" % track.name)
     _refuse(problems + _write_target_problems(tracks, scene_data.meshes))
     for track in light_tracks:

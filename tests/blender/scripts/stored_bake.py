@@ -69,7 +69,7 @@ for obj in scene.objects:
         "modifiers": {m.name: {"show_viewport": m.show_viewport, "levels": getattr(m, "levels", None)}
                       for m in obj.modifiers},
         "frames": []}
-    for frame in (scene.frame_start, scene.frame_end):
+    for frame in sorted(int(name[-4:]) for name in util.radiosity_attributes(stored_in)):  # the baked frames
         scene.frame_set(frame)
         stored = colors(stored_in, "radiosity_%04d" % frame)
         report["frames"].append({"stored_mean": stored.mean(axis=0).tolist(),
