@@ -462,6 +462,9 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
                     scene_data.warn("object '%s' renders but is disabled in viewports, so it is left out of "
                                     "the bake in those frames; enable it in viewports" % track.name)
                     continue
+                if not getattr(track.obj, "visible_diffuse", True):  # Cycles' Diffuse ray visibility
+                    scene_data.warn("object '%s' is invisible to diffuse rays in Cycles, but the bake lets it reflect "
+                                    "and block light" % track.name)
                 try:
                     track.sample(evaluated, frame_index, frame, surfaces)
                 except BakeError as error:

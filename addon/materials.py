@@ -79,6 +79,10 @@ class MaterialReader:
         if kind == 'ShaderNodeGroup' and node.node_tree is not None and LIGHT_GROUP_MARKER in node.node_tree:
             return self._shader(material, node.inputs[0])  # an earlier bake's light: the material as it was
         if kind == 'ShaderNodeBsdfPrincipled':
+            alpha = node.inputs["Alpha"]
+            if alpha.is_linked or alpha.default_value < 1.0:
+                self._warn("material '%s': the Alpha of '%s' (transparency) is not part of the bake: the surface "
+                           "reflects and blocks light as if opaque" % (material.name, node.name))
             emission_input = node.inputs.get("Emission Color") or node.inputs["Emission"]  # 4.0 renamed it
             emission = self._color(material, emission_input) * self._value(material, node.inputs["Emission Strength"], 1.0)
             return self._color(material, node.inputs["Base Color"]), emission

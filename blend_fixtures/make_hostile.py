@@ -144,6 +144,20 @@ def bright_base_color():
     _square("Bright", 0.5, 0.2, fx.principled("TooBright", (4.0, 4.0, 4.0)), facing_up=False)
 
 
+def transparent():
+    """"Glass": a quad whose Principled BSDF has Alpha 0.3."""
+    _lit_floor()
+    glass = fx.principled("SeeThrough", fx.WHITE)
+    fx.principled_bsdf(glass).inputs["Alpha"].default_value = 0.3
+    _square("Glass", 0.5, 0.2, glass, facing_up=False)
+
+
+def diffuse_invisible():
+    """"Ghost": a quad that Cycles' diffuse rays do not see (Object > Visibility > Ray Visibility)."""
+    white = _lit_floor()
+    _square("Ghost", 0.5, 0.2, white, facing_up=False).visible_diffuse = False
+
+
 def no_material():
     """"Bare": a quad without any material slot."""
     _lit_floor()
@@ -203,7 +217,8 @@ def huge_frames():
 
 KINDS = {function.__name__: function for function in (
     nan_vertex, inf_vertex, degenerate, concave, concave_reference, edges_only, empty_scene, no_emitters,
-    powerless_light, sun_only, light_from_zero, bright_base_color, no_material, shared_mesh, topology_build,
+    powerless_light, sun_only, light_from_zero, bright_base_color, transparent, diffuse_invisible, no_material,
+    shared_mesh, topology_build,
     topology_array, several_problems, huge_frames)}
 
 

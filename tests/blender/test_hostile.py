@@ -104,6 +104,8 @@ def test_a_scene_lit_in_some_frame_is_baked(hostile_scenes, tmp_path, kind, lit_
     ("edges_only", ["'Wire'", "no faces"]),
     ("bright_base_color", ["'Bright'", "clamped"]),
     ("no_material", ["'Bare'", "no material"]),
+    ("transparent", ["'SeeThrough'", "Alpha", "opaque"]),
+    ("diffuse_invisible", ["'Ghost'", "diffuse rays"]),
 ])
 def test_baked_with_a_warning_naming_the_object(hostile_scenes, tmp_path, kind, names):
     summary = assert_baked_with_warning(*bake_copy(hostile_scenes, tmp_path, kind), *names)
