@@ -47,17 +47,13 @@ def test_cycles_eevee_and_solid_mode_render_the_same_bake(baked, tmp_path):
 
 
 @needs_gl
-def test_material_preview_shows_the_bake(baked, tmp_path, request):
-    """Material Preview (Eevee in a viewport with a window) shows what the Eevee render shows. Medians:
-    the viewport clips the ceiling above the lamp, which the lamp's back makes far brighter than 1
-    (measured means: 0.078 viewport, 0.112 render), and its buffer is coarser in the dark (measured
-    medians: red 0.0339 against 0.0315, blue 0.0092 against 0.0067). Without the bake the view is
-    black (the lamp is hidden), so these bars still tell the two apart."""
-    if blender_run.blender_version() >= (4, 2):
-        # Measured on 4.3.2 (Debian 13, Mesa software GL): the viewport render reads (0.0187, 0.0109,
-        # 0.0031) against the EEVEE render's (0.0577, 0.0424, 0.0239); not explained yet.
-        request.applymarker(pytest.mark.xfail(reason="Material Preview of EEVEE Next reads darker than its render",
-                                              strict=False))
+def test_material_preview_shows_the_bake(baked, tmp_path):
+    """Material Preview (Eevee in a viewport with a window) shows what the Eevee render shows. The
+    viewport renders without overlays: with them its image clips and is coarse in the dark (measured
+    on 3.4: means 0.078 against the render's 0.112, medians red 0.0339 against 0.0315, blue 0.0092
+    against 0.0067; without, 0.113 and 0.0318, 0.0067). Medians, as the engines' antialiasing of the
+    ceiling above the lamp differs. Without the bake the view is black (the lamp is hidden), so these
+    bars still tell the two apart."""
     bake = baked("cornell", *blender_run.DRAFT)
     command = [blender_run.XVFB_RUN, "-a", "-s", "-screen 0 1280x720x24", blender_run.BLENDER, "--factory-startup",
                str(bake.output), "--python", str(blender_run.SCRIPTS / "material_preview.py"), "--",
