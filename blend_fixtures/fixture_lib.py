@@ -231,6 +231,24 @@ def lit_room(step=0.2, omit=()):
     return white
 
 
+def cornell_room():
+    """The Cornell fixtures' 2 x 2 x 2 m room "Room", open at the front (-y): white, with a red left
+    and a green right wall as per-face material slots. Returns the white material."""
+    white, red, green = principled("White", WHITE), principled("Red", RED), principled("Green", GREEN)
+    room = MeshBuilder()
+    room.box((-1.0, -1.0, 0.0), (1.0, 1.0, 2.0), 0.1, inward=True,
+             materials={(0, -1): 1, (0, 1): 2}, omit=[(1, -1)])
+    room.to_object("Room", [white, red, green])
+    return white
+
+
+def cornell_light():
+    """The Cornell room's ceiling panel "Light" (Emission of radiance (1, 0.85, 0.65) x 12) and the
+    camera looking in, added after the room's contents as the fixtures have them."""
+    ceiling_panel("Light", (0.0, 0.0, 1.98), 0.5, 0.25, emission("LightEmission", (1.0, 0.85, 0.65), 12.0))
+    add_camera((0.0, -3.6, 1.0), (0.0, 0.0, 1.0), lens=35.0)
+
+
 def static_lamp():
     """A fixed emissive ceiling panel "Lamp" for rooms whose light does not change."""
     lamp = emission("LampEmission", (1.0, 1.0, 1.0), 10.0)

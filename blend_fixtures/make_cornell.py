@@ -12,14 +12,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fixture_lib as fx  # noqa: E402
 
 fx.new_scene(1, 1)
-white = fx.principled("White", fx.WHITE)
-red = fx.principled("Red", fx.RED)
-green = fx.principled("Green", fx.GREEN)
-
-room = fx.MeshBuilder()
-room.box((-1.0, -1.0, 0.0), (1.0, 1.0, 2.0), 0.1, inward=True,
-         materials={(0, -1): 1, (0, 1): 2}, omit=[(1, -1)])
-room.to_object("Room", [white, red, green])
+white = fx.cornell_room()
 
 short_box = fx.box_object("ShortBox", (-0.3, -0.3, 0.0), (0.3, 0.3, 0.6), 0.1, white)
 short_box.location = (0.35, -0.3, 0.0)
@@ -28,6 +21,5 @@ tall_box = fx.box_object("TallBox", (-0.3, -0.3, 0.0), (0.3, 0.3, 1.2), 0.1, whi
 tall_box.location = (-0.35, 0.35, 0.0)
 tall_box.rotation_euler = (0.0, 0.0, math.radians(17.0))
 
-fx.ceiling_panel("Light", (0.0, 0.0, 1.98), 0.5, 0.25, fx.emission("LightEmission", (1.0, 0.85, 0.65), 12.0))
-fx.add_camera((0.0, -3.6, 1.0), (0.0, 0.0, 1.0), lens=35.0)
+fx.cornell_light()
 fx.save(fx.output_path())

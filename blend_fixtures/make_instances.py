@@ -1,4 +1,4 @@
-"""instances.blend: the Cornell room (make_cornell.py's, without its boxes) holding instances, which
+"""instances.blend: the Cornell room (fixture_lib.cornell_room) holding instances, which
 light and shadow the room but keep no results of their own:
 
 "Crate" (a box in the collection "Props", which the view layer excludes, as set dressing kept
@@ -16,14 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fixture_lib as fx  # noqa: E402
 
 fx.new_scene(1, 2)
-white = fx.principled("White", fx.WHITE)
-red = fx.principled("Red", fx.RED)
-green = fx.principled("Green", fx.GREEN)
-
-room = fx.MeshBuilder()
-room.box((-1.0, -1.0, 0.0), (1.0, 1.0, 2.0), 0.1, inward=True,
-         materials={(0, -1): 1, (0, 1): 2}, omit=[(1, -1)])
-room.to_object("Room", [white, red, green])
+white = fx.cornell_room()
 
 scene = bpy.context.scene
 props = bpy.data.collections.new("Props")
@@ -65,6 +58,5 @@ tree.links.new(material.outputs["Geometry"], place.inputs["Instance"])
 tree.links.new(place.outputs["Instances"], group_out.inputs[0])
 studs.modifiers.new("Studs", 'NODES').node_group = tree
 
-fx.ceiling_panel("Light", (0.0, 0.0, 1.98), 0.5, 0.25, fx.emission("LightEmission", (1.0, 0.85, 0.65), 12.0))
-fx.add_camera((0.0, -3.6, 1.0), (0.0, 0.0, 1.0), lens=35.0)
+fx.cornell_light()
 fx.save(fx.output_path())

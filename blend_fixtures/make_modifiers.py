@@ -1,4 +1,4 @@
-"""modifiers.blend: the Cornell room (make_cornell.py's, without its boxes) holding objects whose
+"""modifiers.blend: the Cornell room (fixture_lib.cornell_room) holding objects whose
 modifiers give them other corners than their meshes, as users keep them unapplied:
 
 "Smooth" a box under Subdivision Surface (viewport level 1, render level 2), "Mirrored" a box
@@ -16,14 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fixture_lib as fx  # noqa: E402
 
 fx.new_scene(1, 2)
-white = fx.principled("White", fx.WHITE)
-red = fx.principled("Red", fx.RED)
-green = fx.principled("Green", fx.GREEN)
-
-room = fx.MeshBuilder()
-room.box((-1.0, -1.0, 0.0), (1.0, 1.0, 2.0), 0.1, inward=True,
-         materials={(0, -1): 1, (0, 1): 2}, omit=[(1, -1)])
-room.to_object("Room", [white, red, green])
+white = fx.cornell_room()
 
 smooth = fx.box_object("Smooth", (-0.25, -0.25, 0.0), (0.25, 0.25, 0.5), 0.5, white)
 smooth.location = (0.4, 0.3, 0.0)
@@ -61,6 +54,5 @@ awning = awning.to_object("Awning", [white], location=(0.0, -0.2, 1.5))
 awning.rotation_euler.y = math.radians(15.0)
 awning.modifiers.new("Mirror", 'MIRROR')
 
-fx.ceiling_panel("Light", (0.0, 0.0, 1.98), 0.5, 0.25, fx.emission("LightEmission", (1.0, 0.85, 0.65), 12.0))
-fx.add_camera((0.0, -3.6, 1.0), (0.0, 0.0, 1.0), lens=35.0)
+fx.cornell_light()
 fx.save(fx.output_path())
