@@ -63,8 +63,12 @@ def test_the_display_shows_the_stored_bake(baked, tmp_path):
     assert report["objects"]["Rounded"]["modifiers"]["Bevel"]["show_viewport"] is False
 
 
-def test_cycles_renders_the_bake_as_the_applied_scene(baked, applied, tmp_path):
-    means = [blender_run.run_script("render_mean", "CYCLES", 48, "on", tmp_path / f"{index}.exr", blend=blend)
+@pytest.mark.parametrize("engine", ["CYCLES", pytest.param("EEVEE", marks=pytest.mark.skipif(
+    blender_run.XVFB_RUN is None, reason="xvfb-run is not installed (Debian package xvfb): Eevee needs a display"))])
+def test_renders_show_the_bake_as_of_the_applied_scene(baked, applied, tmp_path, engine):
+    """Renders evaluate the modifiers at render levels: the carrier's values by corner index."""
+    means = [blender_run.run_script("render_mean", engine, 48, "on", tmp_path / f"{index}.exr", blend=blend,
+                                    gl=engine != "CYCLES")
              for index, blend in enumerate((baked("modifiers", *blender_run.DRAFT).output, applied))]
     assert means[0]["mean"] == pytest.approx(means[1]["mean"], rel=1e-3)
     assert min(means[0]["mean"]) > 0.01

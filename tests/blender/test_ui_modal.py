@@ -38,9 +38,9 @@ def stop_process_group(process):
         return process.communicate()
 
 
-def run_interactive(mode, folder):
-    """Runs the script in a windowed Blender on a copy of cornell.blend; returns its result json."""
-    blend = blender_run.copy_fixture("cornell", folder)
+def run_interactive(mode, folder, fixture="cornell"):
+    """Runs the script in a windowed Blender on a copy of a fixture; returns its result json."""
+    blend = blender_run.copy_fixture(fixture, folder)
     result_path = folder / f"{mode}.json"
     command = [XVFB_RUN, "-a", "-s", "-screen 0 1280x720x24",
                blender_run.BLENDER, "--factory-startup", "--enable-event-simulate", "--python-exit-code", "1",
@@ -99,6 +99,26 @@ def test_interactive_bake_writes_the_results_and_undo_removes_them(tmp_path):
     assert result["after_remove"] == before, "Remove Bake must give back the file and the viewports"
     assert result["after_remove_undo"]["objects"] == after["objects"]
     assert result["after_remove_undo"]["viewport_shading"] == after["viewport_shading"]
+
+
+def test_interactive_bake_of_modifiers_keeps_them_and_undoes_exactly(tmp_path):
+    """blend_fixtures/modifiers.blend: the frames are read with the modifiers set as they render,
+    in the modal timer, and set back; the carriers come and go with the bake, its undo, redo, Remove
+    Bake and that one's undo."""
+    result = run_interactive("finish", tmp_path, fixture="modifiers")
+    assert result["observed"]["outcome"] == ["FINISHED"]
+    before, after = result["before"], result["after"]
+    carriers = sorted(name + " Radiosity" for name in ("Awning", "Mirrored", "Rounded", "Row", "Slab", "Smooth"))
+    assert sorted(set(after["data_objects"]) - set(before["data_objects"])) == carriers
+    display = ["Radiosity Display", True, None]
+    assert before["objects"]["Smooth"]["modifiers"] == [["Subdivision", True, 1]]
+    assert before["objects"]["Rounded"]["modifiers"] == [["Bevel", False, None]]
+    for name in ("Smooth", "Rounded"):
+        assert after["objects"][name]["modifiers"] == before["objects"][name]["modifiers"] + [display], name
+    assert result["after_undo"] == before
+    assert result["after_redo"]["data_objects"] == after["data_objects"]
+    assert result["after_remove"] == before
+    assert result["after_remove_undo"]["data_objects"] == after["data_objects"]
 
 
 def test_stop_keeps_the_result_while_the_user_works_in_the_viewport(tmp_path):

@@ -67,7 +67,8 @@ def scene_state():
     scene, view_layer = bpy.context.scene, bpy.context.view_layer
     objects = {}
     for obj in scene.objects:
-        entry = {"modifiers": [modifier.name for modifier in obj.modifiers]}
+        entry = {"modifiers": [[modifier.name, modifier.show_viewport, getattr(modifier, "levels", None)]
+                               for modifier in obj.modifiers]}
         if obj.type == 'MESH':
             mesh = obj.data
             entry["attributes"] = sorted(attribute.name for attribute in mesh.attributes)
@@ -83,6 +84,8 @@ def scene_state():
         "material_override": view_layer.material_override.name if view_layer.material_override else None,
         "node_groups": sorted(group.name for group in bpy.data.node_groups),
         "materials": sorted(material.name for material in bpy.data.materials),
+        "data_objects": sorted(obj.name for obj in bpy.data.objects),  # carriers are in no scene
+        "meshes": sorted(mesh.name for mesh in bpy.data.meshes),
         "viewport_shading": shadings,
         "screen": bpy.context.window_manager.windows[0].screen.name,
         "objects": objects,
