@@ -106,11 +106,17 @@ def copy_fixture(name, folder):
     return Path(shutil.copy(FIXTURES / f"{name}.blend", folder / f"{name}.blend"))
 
 
+def user_folders(folder):
+    """The variables that put Blender's user folders (preferences, recent files, scripts,
+    extensions) in folder: a windowed session writes there, not into the machine's config."""
+    return {f"BLENDER_USER_{kind}": str(Path(folder) / kind.lower())
+            for kind in ("CONFIG", "SCRIPTS", "EXTENSIONS", "DATAFILES")}
+
+
 def isolated_user_folders(folder):
-    """The environment with Blender's user folders (preferences, scripts, extensions) in an empty
-    folder, so installing an add-on touches neither the machine's Blender nor other tests, and
-    without ANIMRAD_LIBRARY, so an installed add-on loads the library it carries."""
+    """The environment with Blender's user folders in an empty folder, so installing an add-on
+    touches neither the machine's Blender nor other tests, and without ANIMRAD_LIBRARY, so an
+    installed add-on loads the library it carries."""
     env = {key: value for key, value in os.environ.items() if key != "ANIMRAD_LIBRARY"}
-    for kind in ("CONFIG", "SCRIPTS", "EXTENSIONS", "DATAFILES"):
-        env[f"BLENDER_USER_{kind}"] = str(Path(folder) / kind.lower())
+    env.update(user_folders(folder))
     return env

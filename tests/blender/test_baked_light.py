@@ -5,6 +5,7 @@ gives back the materials as they were; re-baking never stacks groups; Remove Bak
 file. Renders are small EXR images (linear) compared by their pixel means."""
 
 import json
+import os
 import subprocess
 
 import pytest
@@ -58,7 +59,8 @@ def test_material_preview_shows_the_bake(baked, tmp_path):
     command = [blender_run.XVFB_RUN, "-a", "-s", "-screen 0 1280x720x24", blender_run.BLENDER, "--factory-startup",
                str(bake.output), "--python", str(blender_run.SCRIPTS / "material_preview.py"), "--",
                str(SIZE), str(tmp_path / "preview.exr"), EMITTER]
-    process = subprocess.run(command, capture_output=True, text=True, timeout=180)
+    process = subprocess.run(command, capture_output=True, text=True, timeout=180,
+                             env=dict(os.environ, **blender_run.user_folders(tmp_path / "user")))
     lines = [line for line in process.stdout.splitlines() if line.startswith(blender_run.RESULT_PREFIX)]
     assert len(lines) == 1, blender_run.describe(process)
     preview = json.loads(lines[0][len(blender_run.RESULT_PREFIX):])
