@@ -447,6 +447,7 @@ class _Transaction:
             if previous is None:
                 obj.modifiers.remove(modifier)
             else:
+                _move_modifier(obj, name, previous["index"])
                 modifier.node_group = previous["group"]
                 for key, value in previous["values"].items():
                     modifier[key] = value
@@ -535,6 +536,19 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], radiance: np.
     return carrier
 
 
+def _move_modifier(obj, name: str, index: int) -> None:
+    """Moves a modifier to index in the stack (ObjectModifiers.move came in 3.5)."""
+    modifiers = obj.modifiers
+    current = modifiers.find(name)
+    if current == index:
+        return
+    if hasattr(modifiers, "move"):
+        modifiers.move(current, index)
+    else:
+        with bpy.context.temp_override(object=obj):
+            bpy.ops.object.modifier_move_to_index(modifier=name, index=index)
+
+
 def _attach_display(transaction: _Transaction, obj, group, frames: List[int], two_sided: bool, carrier) -> None:
     modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
     if modifier is not None and modifier.type != 'NODES':
@@ -545,11 +559,15 @@ def _attach_display(transaction: _Transaction, obj, group, frames: List[int], tw
         modifier = obj.modifiers.new(DISPLAY_MODIFIER_NAME, 'NODES')
         transaction.modifiers.append((obj, modifier.name, None))
     else:
-        previous = {"group": modifier.node_group, "values": {k: modifier[k] for k in keys if k in modifier.keys()}}
+        previous = {"group": modifier.node_group, "values": {k: modifier[k] for k in keys if k in modifier.keys()},
+                    "index": obj.modifiers.find(modifier.name)}
         transaction.modifiers.append((obj, modifier.name, previous))
         replaced = carriers.carrier_in(modifier, keys[3])
         if replaced is not None:
             transaction.replaced_carriers.append(replaced)
+        # Last, after any modifier added since the last bake: the bake is of the whole stack, and a
+        # carrier is read by the corners the stack ends with.
+        _move_modifier(obj, modifier.name, len(obj.modifiers) - 1)
     modifier.node_group = group
     first, last, sides, carried_by = keys
     modifier[first] = int(frames[0])

@@ -81,4 +81,7 @@ def test_a_new_bake_replaces_the_carriers_and_remove_bake_takes_them(baked, tmp_
     names = sorted(name + " Radiosity" for name in CARRIED)
     assert result["after_rebake"] == {"carriers": names, "meshes": names}
     assert result["after_remove"] == {"carriers": [], "meshes": []}
-    assert result["modifiers"]["Smooth"] == ["Subdivision"]
+    assert result["modifiers"]["Smooth"] == ["Subdivision", "Triangulate"]
+    # A modifier added after the display one: the new bake puts the display last again.
+    assert result["smooth_modifiers"] == ["Subdivision", "Triangulate", "Radiosity Display"]
+    assert result["carrier_corners"] == result["smooth_corners"]

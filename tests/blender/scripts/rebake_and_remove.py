@@ -1,5 +1,7 @@
-"""With the add-on: bakes the open (baked) file again, then removes the bake from every object, and
-reports after each which carriers and carrier meshes the file holds. Arguments: none."""
+"""With the add-on: gives "Smooth" a Triangulate modifier after its display modifier, bakes the open
+(baked) file again, then removes the bake from every object, and reports after each which carriers
+and carrier meshes the file holds, and after the new bake Smooth's modifiers and whether its
+carrier has the corners Smooth renders with. Arguments: none."""
 
 import os
 import sys
@@ -20,7 +22,16 @@ def holdings():
 util.load_addon()
 scene = bpy.context.scene
 scene.animrad.tolerance = 0.05
-result = {"rebake": sorted(bpy.ops.radiosity.bake()), "after_rebake": holdings()}
+smooth = scene.objects["Smooth"]
+smooth.modifiers.new("Triangulate", 'TRIANGULATE')
+result = {"rebake": sorted(bpy.ops.radiosity.bake()), "after_rebake": holdings(),
+          "smooth_modifiers": [m.name for m in smooth.modifiers]}
+subdivision = smooth.modifiers["Subdivision"]
+subdivision.levels = subdivision.render_levels
+evaluated = smooth.evaluated_get(bpy.context.evaluated_depsgraph_get())
+result["smooth_corners"] = len(evaluated.to_mesh().loops)
+evaluated.to_mesh_clear()
+result["carrier_corners"] = len(bpy.data.objects["Smooth Radiosity"].data.loops)
 result["remove"] = sorted(bpy.ops.radiosity.remove_bake(selected_only=False))
 result["after_remove"] = holdings()
 result["modifiers"] = {o.name: [m.name for m in o.modifiers] for o in scene.objects if o.type == 'MESH'}
