@@ -48,14 +48,10 @@ def take_name(carrier) -> None:
     carrier.name = carrier.data.name = name
 
 
-def is_carrier(value) -> bool:
-    return isinstance(value, bpy.types.Object) and value.get(CARRIER_MARKER) is not None
-
-
-def carrier_in(modifier, key: str) -> Optional[bpy.types.Object]:
-    """The carrier a display modifier's Carrier input holds, if any."""
-    value = modifier.get(key)
-    return value if is_carrier(value) else None
+def carrier_in(modifier) -> Optional[bpy.types.Object]:
+    """The carrier a display modifier holds (in its Carrier input, whatever the group's version), if any."""
+    return next((value for value in modifier.values()
+                 if isinstance(value, bpy.types.Object) and value.get(CARRIER_MARKER) is not None), None)
 
 
 def remove(carrier) -> None:

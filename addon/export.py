@@ -251,19 +251,38 @@ def _instance_counts(depsgraph) -> Dict[str, dict]:
     return counts
 
 
-def _sample_instances(depsgraph, tracks: Dict[tuple, _MeshTrack], frame_count: int, frame_index: int, frame: int,
-                      surfaces) -> None:
-    for key, instancer, instance in _instances(depsgraph):
-        track = tracks.get(key)
-        if track is None:
-            number = 1 + sum(1 for other in tracks.values() if other.instancer == instancer)
-            name = "%s: instance %d (%s)" % (instancer.name, number, instance.object.original.name)
-            track = tracks[key] = _MeshTrack(instance.object.original, frame_count, name=name, instancer=instancer)
-        if track.problem is None:
-            try:
-                track.sample(instance.object, frame_index, frame, surfaces, matrix=instance.matrix_world)
-            except BakeError as error:
-                track.problem = str(error)
+def _read_or_note(track, read, *arguments) -> None:
+    """read(*arguments) for a track still without a problem; a BakeError becomes its problem, and the
+    track is read no further (every problem of the scene is reported at the end)."""
+    if track.problem is None:
+        try:
+            read(*arguments)
+        except BakeError as error:
+            track.problem = str(error)
+
+
+class _InstanceTracks:
+    """A track per instance, found again in each frame by its key, and how many each instancer has."""
+
+    def __init__(self, frame_count: int):
+        self._frame_count = frame_count
+        self.tracks: Dict[tuple, _MeshTrack] = {}
+        self.per_instancer: Dict[str, int] = {}
+
+    def sample(self, depsgraph, frame_index: int, frame: int, surfaces) -> None:
+        for key, instancer, instance in _instances(depsgraph):
+            track = self.tracks.get(key)
+            if track is None:
+                number = self.per_instancer[instancer.name] = self.per_instancer.get(instancer.name, 0) + 1
+                name = "%s: instance %d (%s)" % (instancer.name, number, instance.object.original.name)
+                track = self.tracks[key] = _MeshTrack(instance.object.original, self._frame_count, name=name,
+                                                      instancer=instancer)
+            _read_or_note(track, track.sample, instance.object, frame_index, frame, surfaces, instance.matrix_world)
+
+    def warn(self, scene_data: SceneData) -> None:
+        for name, count in self.per_instancer.items():
+            scene_data.warn("object '%s': its instances (%d) light and shadow the scene but keep no baked light of "
+                            "their own (Object > Apply > Make Instances Real bakes them)" % (name, count))
 
 
 class _RenderEvaluation:
@@ -329,15 +348,6 @@ class _SurfaceCache:
         fallback = np.stack(self._reader.surface(None))
         return np.stack([self._surface(m, frame) if m is not None else fallback
                          for m in slots or [None]]).astype(np.float32)
-
-
-def _warn_about_instances(tracks, scene_data: SceneData) -> None:
-    per_instancer: Dict[str, int] = {}
-    for track in tracks:
-        per_instancer[track.instancer.name] = per_instancer.get(track.instancer.name, 0) + 1
-    for name, count in per_instancer.items():
-        scene_data.warn("object '%s': its instances (%d) light and shadow the scene but keep no baked light of "
-                        "their own (Object > Apply > Make Instances Real bakes them)" % (name, count))
 
 
 def _warn_about_world(scene, scene_data: SceneData) -> None:
@@ -441,7 +451,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
     objects = list(view_layer.objects)
     tracks = [_MeshTrack(o, len(frames)) for o in objects if o.type in GEOMETRY_TYPES]
     light_tracks = [lights.LightTrack(o) for o in objects if lights.is_exported_light(o)]
-    instance_tracks: Dict[tuple, _MeshTrack] = {}
+    instances = _InstanceTracks(len(frames))
     saved_frame, saved_subframe = scene.frame_current, scene.frame_subframe
     render_evaluation = _RenderEvaluation([track.obj for track in tracks])
     try:
@@ -462,26 +472,16 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
                     scene_data.warn("object '%s' renders but is disabled in viewports, so it is left out of "
                                     "the bake in those frames; enable it in viewports" % track.name)
                     continue
-                if not getattr(track.obj, "visible_diffuse", True):  # Cycles' Diffuse ray visibility
-                    scene_data.warn("object '%s' is invisible to diffuse rays in Cycles, but the bake lets it reflect "
-                                    "and block light" % track.name)
-                try:
-                    track.sample(evaluated, frame_index, frame, surfaces)
-                except BakeError as error:
-                    track.problem = str(error)
-            _sample_instances(depsgraph, instance_tracks, len(frames), frame_index, frame, surfaces)
+                _read_or_note(track, track.sample, evaluated, frame_index, frame, surfaces)
+            instances.sample(depsgraph, frame_index, frame, surfaces)
             for track in light_tracks:
-                if track.problem is None:
-                    try:
-                        track.sample(track.obj.evaluated_get(depsgraph), renders(track.obj))
-                    except BakeError as error:
-                        track.problem = str(error)
+                _read_or_note(track, track.sample, track.obj.evaluated_get(depsgraph), renders(track.obj))
             yield frame_index + 1
     finally:
         render_evaluation.restore()
         scene.frame_set(saved_frame, subframe=saved_subframe)
-    _warn_about_instances(instance_tracks.values(), scene_data)
-    tracks += list(instance_tracks.values())
+    instances.warn(scene_data)
+    tracks += list(instances.tracks.values())
     problems = [track.problem for track in tracks + light_tracks if track.problem is not None]
     for track in tracks:
         if track.problem is not None:
@@ -489,12 +489,15 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
         mesh = track.finish()
         if mesh is not None:
             scene_data.meshes.append(mesh)
+            if track.instancer is None and not getattr(track.obj, "visible_diffuse", True):  # Cycles' Diffuse rays
+                scene_data.warn("object '%s' is invisible to diffuse rays in Cycles, but the bake lets it reflect "
+                                "and block light" % track.name)
             if track.two_sided:
                 scene_data.meshes.append(back_side(mesh))
             if not mesh.write_back and track.instancer is None:
                 scene_data.warn("object '%s' is a %s: it takes part in the bake but gets no attributes "
                                 "(convert it to a mesh to keep its result)" % (track.name, track.obj.type.lower()))
-        elif track.empty and not any(other.instancer == track.obj for other in instance_tracks.values()):
+        elif track.empty and track.name not in instances.per_instancer:
             scene_data.warn("object '%s' has no faces and is left out of the bake" % track.name)
     _refuse(problems + _write_target_problems(tracks, scene_data.meshes))
     for track in light_tracks:

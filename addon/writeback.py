@@ -4,9 +4,10 @@ Per baked mesh object: one FLOAT_COLOR CORNER attribute per frame, radiosity_NNN
 "radiosity" attribute that a Geometry Nodes modifier ("Radiosity Display") overwrites with the
 current frame's values at evaluation time, so playback and renders follow the frame without the
 add-on installed. Where the object's modifiers give it other corners than its mesh, the per-frame
-attributes are in a carrier instead (carriers.py), which the display modifier reads. Each of the object's materials gets a "Radiosity Light" shader group before its
-Material Output that shows the baked light on baked objects and the material as it was on others.
-If anything fails midway every change is undone.
+attributes are in a carrier instead (carriers.py), which the display modifier reads. Each of the
+object's materials gets a "Radiosity Light" shader group before its Material Output that shows
+the baked light on baked objects and the material as it was on others. If anything fails midway
+every change is undone.
 """
 from typing import Dict, List, Optional
 
@@ -148,7 +149,8 @@ def _build_display_group():
                          _enabled(by_index.outputs, "Value", 'RGBA'), 0, y)
         links.new(geometry_socket, stored.inputs["Geometry"])
         stored.inputs["Name"].default_value = display_name
-        links.new(switch(apart.outputs["Result"], value, sampled, 100, y - 100), _enabled(stored.inputs, "Value", 'RGBA'))
+        links.new(switch(apart.outputs["Result"], value, sampled, 100, y - 100),
+                  _enabled(stored.inputs, "Value", 'RGBA'))
         return stored
 
     front = store(group_in.outputs["Geometry"], ATTRIBUTE_PREFIX, DISPLAY_ATTRIBUTE, 0)
@@ -562,7 +564,7 @@ def _attach_display(transaction: _Transaction, obj, group, frames: List[int], tw
         previous = {"group": modifier.node_group, "values": {k: modifier[k] for k in keys if k in modifier.keys()},
                     "index": obj.modifiers.find(modifier.name)}
         transaction.modifiers.append((obj, modifier.name, previous))
-        replaced = carriers.carrier_in(modifier, keys[3])
+        replaced = carriers.carrier_in(modifier)
         if replaced is not None:
             transaction.replaced_carriers.append(replaced)
         # Last, after any modifier added since the last bake: the bake is of the whole stack, and a
@@ -639,7 +641,7 @@ def remove_bake(objects) -> int:
             obj.data.attributes.remove(obj.data.attributes[name])
         modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
         if modifier is not None and modifier.type == 'NODES':
-            carrier = next((value for value in modifier.values() if carriers.is_carrier(value)), None)
+            carrier = carriers.carrier_in(modifier)
             obj.modifiers.remove(modifier)
             if carrier is not None:
                 carriers.remove(carrier)

@@ -6,15 +6,14 @@ import numpy as np
 import pytest
 
 import blender_run
+from test_modifiers import stored
 
 WARNED = ["CrateLeft", "CrateRight", "Studs"]
 
 
 def room_values(blend, folder):
-    values = folder / f"{blend.stem}.npz"
-    blender_run.run_script("stored_bake", values, blend=blend)
-    with np.load(values) as arrays:
-        return {name: arrays[name] for name in arrays.files if name.startswith("Room/")}
+    _report, values = stored(blend, folder)
+    return {name: value for name, value in values.items() if name.startswith("Room/")}
 
 
 def test_instances_take_part_and_are_named(baked):
@@ -24,7 +23,8 @@ def test_instances_take_part_and_are_named(baked):
     assert instances == ["CrateLeft: instance 1 (Crate)", "CrateRight: instance 1 (Crate)"] + \
         ["Studs: instance %d (Studs)" % n for n in range(1, 5)]
     assert [objects[name]["faces"] for name in instances] == [66, 66, 6, 6, 6, 6]
-    assert objects["CrateRight: instance 1 (Crate)"]["dynamic"] and not objects["CrateLeft: instance 1 (Crate)"]["dynamic"]
+    assert objects["CrateRight: instance 1 (Crate)"]["dynamic"]
+    assert not objects["CrateLeft: instance 1 (Crate)"]["dynamic"]
     for name in WARNED:
         assert any(f"object '{name}': its instances" in warning for warning in bake.stats["warnings"]), name
     assert not any("no faces" in warning for warning in bake.stats["warnings"]), bake.stats["warnings"]

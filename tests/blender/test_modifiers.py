@@ -1,6 +1,6 @@
 """Objects whose modifiers give them other corners than their meshes (blend_fixtures/modifiers.blend:
-Subdivision Surface, Mirror, Array, Bevel, Solidify; an open mirrored plane, two-sided) bake as they render, with the modifiers kept:
-exactly as the same scene with those modifiers applied, and shown by the display modifier exactly
+Subdivision Surface, Mirror, Array, Bevel, Solidify; an open mirrored plane, two-sided) bake as they
+render, with the modifiers kept: exactly as the same scene with those modifiers applied, and shown by the display modifier exactly
 wherever the object evaluates to the baked corners."""
 
 import numpy as np
@@ -25,6 +25,7 @@ def applied(tmp_path_factory):
 
 
 def stored(blend, folder):
+    """scripts/stored_bake.py's report of a baked file, and the values it stores {OBJECT/ATTRIBUTE: (C, 3)}."""
     values = folder / f"{blend.stem}.npz"
     report = blender_run.run_script("stored_bake", values, blend=blend)
     with np.load(values) as arrays:
