@@ -7,7 +7,8 @@ Arguments: finish|stop|cancel|reload RESULT.json
   finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes and redoes it,
           removes the bake (Remove Bake, all objects) and undoes that;
   stop    bakes frames 1..3 towards tolerance 1e-6 and, once the first shot is reported, orbits the
-          3D view and steps the frame (simulated keys), then presses Stop (keep the result so far);
+          3D view and steps the frame (simulated keys, sent again should a loaded machine drop one),
+          then presses Stop (keep the result so far);
   cancel  the same bake, starting on frame 2, and presses Esc (simulated) once the first shot is in;
   reload  the same bake, and loads the startup file once the first shot is in: Blender ends the
           operator, which must stop its solve and free everything.
@@ -20,6 +21,7 @@ beyond any bake here), it writes {"error": ...} instead, so the test never waits
 import json
 import os
 import sys
+import time
 import traceback
 
 import bpy
@@ -32,6 +34,8 @@ WINDOW_READY_SECONDS = 1.0   # let the first redraw happen before invoking
 POLL_SECONDS = 0.2
 WATCHDOG_SECONDS = 480.0     # below the test's hard timeout, so a hang still produces a result file
 LONG_BAKE_SHOTS = 20000      # bounds the stop/cancel bakes (tolerance 1e-6) should the key never arrive
+KEY_RETRY_SECONDS = 3.0      # a loaded machine's Xvfb can drop a simulated key: send it again after this
+KEY_ATTEMPTS = 4
 
 
 def observe_modal(operator_class, observed):
@@ -118,7 +122,8 @@ class Session:
         self.observed = {"timer_events": 0, "esc": None, "outcome": None, "shots": None, "stopped": None}
         self.result = {"mode": mode, "background": bpy.app.background}
         self.addon = None
-        self.acted = False  # the keys of stop/cancel are sent once
+        self.acted = False  # act() runs once, after the first shot
+        self.keys_sent_at = None
         self.done = False
 
     def step(self, action):
@@ -138,7 +143,7 @@ class Session:
             scene.animrad.tolerance, scene.animrad.samples = 0.05, 8  # blender_run.DRAFT: fast
         else:
             scene.frame_start, scene.frame_end, scene.frame_current = 1, 3, 2
-            scene.animrad.tolerance, scene.animrad.samples = 1e-6, 16
+            scene.animrad.tolerance, scene.animrad.samples = 1e-6, 64  # minutes to converge: Stop comes first
             scene.animrad.max_shots = LONG_BAKE_SHOTS
         self.result["before"] = scene_state()
         window, area, region = main_window_region()
@@ -166,20 +171,30 @@ class Session:
             window.event_simulate(type='ESC', value='PRESS')
             window.event_simulate(type='ESC', value='RELEASE')
             return
-        self.result["during"] = {"rotation_before": view_rotation(area), "frame_before": bpy.context.scene.frame_current}
+        self.result["during"] = {"rotation_before": view_rotation(area), "frame_before": bpy.context.scene.frame_current,
+                                 "key_attempts": 0}
+        self.send_keys(('NUMPAD_4', 'RIGHT_ARROW'))  # orbit the view; next frame
+
+    def send_keys(self, keys):
+        window, _area, region = main_window_region()
         centre = (region.x + region.width // 2, region.y + region.height // 2)
         window.event_simulate(type='MOUSEMOVE', value='NOTHING', x=centre[0], y=centre[1])
-        for key in ('NUMPAD_4', 'RIGHT_ARROW'):  # orbit the view; next frame
+        for key in keys:
             window.event_simulate(type=key, value='PRESS', x=centre[0], y=centre[1])
             window.event_simulate(type=key, value='RELEASE', x=centre[0], y=centre[1])
+        self.result["during"]["key_attempts"] += 1
+        self.keys_sent_at = time.monotonic()
 
     def worked_during_the_bake(self):
-        """After the simulated keys were handled: record what the user saw, then press Stop."""
+        """After the simulated keys were handled: record what the user saw, then press Stop.
+        A key without effect after KEY_RETRY_SECONDS is sent again (counted in key_attempts)."""
         _window, area, _region = main_window_region()
         during = self.result["during"]
         rotated = view_rotation(area) != during["rotation_before"]
         stepped = bpy.context.scene.frame_current != during["frame_before"]
         if not (rotated and stepped):
+            if time.monotonic() - self.keys_sent_at > KEY_RETRY_SECONDS and during["key_attempts"] < KEY_ATTEMPTS:
+                self.send_keys([key for key, done in (('NUMPAD_4', rotated), ('RIGHT_ARROW', stepped)) if not done])
             return False
         bake = self.addon.operators.running_bake()
         during.update(rotated=rotated, frame_after=bpy.context.scene.frame_current,
@@ -195,6 +210,11 @@ class Session:
             elif self.mode == "stop" and self.acted and "stop" not in self.result:
                 self.worked_during_the_bake()
             return POLL_SECONDS
+        if self.mode == "stop" and "stop" not in self.result:
+            during = self.result.get("during")
+            self.finish(error="the bake ended (%r) before the simulated keys reached the viewport and the timeline "
+                              "(%r)" % (self.observed, during))
+            return None
         self.result["after"] = scene_state()
         self.result["values"] = baked_values()
         self.result["registered_operators"] = [op.bl_idname for op in bpy.context.window_manager.operators]
