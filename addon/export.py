@@ -9,8 +9,7 @@ from typing import Dict, Generator, List, Optional
 
 import numpy as np
 
-from . import geometry, lights
-from .blender_versions import uses_nodes
+from . import geometry, lights, world
 from .display_names import DISPLAY_MODIFIER_NAME
 from .materials import FALLBACK_REFLECTANCE, MaterialReader, has_animation, is_animated
 from .scene_data import BakeError, EvaluatedSurface, MeshData, SceneData, collapse_constant
@@ -350,17 +349,6 @@ class _SurfaceCache:
                          for m in slots or [None]]).astype(np.float32)
 
 
-def _warn_about_world(scene, scene_data: SceneData) -> None:
-    world = scene.world
-    if world is None or not uses_nodes(world) or world.node_tree is None:
-        return
-    for node in world.node_tree.nodes:
-        if node.bl_idname == 'ShaderNodeBackground' and node.inputs["Strength"].default_value > 0 \
-                and (node.inputs["Color"].is_linked or any(node.inputs["Color"].default_value[:3])):
-            scene_data.warn("the world's light is not part of the bake (only meshes and lights are)")
-            return
-
-
 def _first_frame_positions(mesh: MeshData) -> np.ndarray:
     return mesh.positions.reshape(-1, mesh.positions.shape[-2], 3)[0].astype(np.float64)
 
@@ -451,6 +439,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
     objects = list(view_layer.objects)
     tracks = [_MeshTrack(o, len(frames)) for o in objects if o.type in GEOMETRY_TYPES]
     light_tracks = [lights.LightTrack(o) for o in objects if lights.is_exported_light(o)]
+    world_track = world.WorldTrack(scene, scene_data.warn)
     instances = _InstanceTracks(len(frames))
     saved_frame, saved_subframe = scene.frame_current, scene.frame_subframe
     render_evaluation = _RenderEvaluation([track.obj for track in tracks])
@@ -459,7 +448,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
             depsgraph = context.evaluated_depsgraph_get()
             counts = {t.name: t.counts(depsgraph) for t in tracks if renders(t.obj)}
             counts.update(_instance_counts(depsgraph))
-            check_memory(counts, len(light_tracks))
+            check_memory(counts, len(light_tracks) + world_track.light_count)
         for frame_index, frame in enumerate(frames):
             scene.frame_set(frame)
             depsgraph = context.evaluated_depsgraph_get()
@@ -476,6 +465,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
             instances.sample(depsgraph, frame_index, frame, surfaces)
             for track in light_tracks:
                 _read_or_note(track, track.sample, track.obj.evaluated_get(depsgraph), renders(track.obj))
+            world_track.sample(depsgraph)
             yield frame_index + 1
     finally:
         render_evaluation.restore()
@@ -506,7 +496,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
             scene_data.meshes.append(light)
         elif light is not None:
             scene_data.lights.append(light)
-    _warn_about_world(scene, scene_data)
+    scene_data.lights.extend(world_track.finish())
     _warn_about_inside_out(scene_data)
     if not any(m.write_back for m in scene_data.meshes):
         raise BakeError("nothing to bake: no mesh object renders in frames %d..%d" % (frames[0], frames[-1]))

@@ -11,6 +11,7 @@ from typing import Callable, Dict, Tuple
 
 import numpy as np
 
+from . import images
 from .blender_versions import uses_nodes
 from .display_names import LIGHT_GROUP_MARKER
 
@@ -32,8 +33,17 @@ def is_animated(material) -> bool:
     return has_animation(material) or has_animation(material.node_tree)
 
 
-def _srgb_to_linear(values: np.ndarray) -> np.ndarray:
-    return np.where(values <= 0.04045, values / 12.92, ((values + 0.055) / 1.055) ** 2.4)
+def linked_node(socket):
+    """The node feeding an input socket through reroutes, or None when unlinked (or muted)."""
+    while socket.is_linked:
+        link = socket.links[0]
+        if link.is_muted or not link.is_valid:
+            return None
+        node = link.from_node
+        if node.bl_idname != 'NodeReroute':
+            return node
+        socket = node.inputs[0]
+    return None
 
 
 class MaterialReader:
@@ -55,24 +65,12 @@ class MaterialReader:
             return _BLACK, _BLACK
         return self._shader(material, output.inputs["Surface"])
 
-    def _linked_node(self, socket):
-        """The node feeding an input socket through reroutes, or None when unlinked."""
-        while socket.is_linked:
-            link = socket.links[0]
-            if link.is_muted or not link.is_valid:
-                return None
-            node = link.from_node
-            if node.bl_idname != 'NodeReroute':
-                return node
-            socket = node.inputs[0]
-        return None
-
     def _unsupported(self, material, node, what: str):
         self._warn("material '%s': %s '%s' (%s) is not supported; using the fallback"
                    % (material.name, what, node.name, node.bl_idname))
 
     def _shader(self, material, socket) -> Surface:
-        node = self._linked_node(socket)
+        node = linked_node(socket)
         if node is None:
             return _BLACK, _BLACK  # an unlinked shader renders black in Cycles
         kind = node.bl_idname
@@ -101,7 +99,7 @@ class MaterialReader:
         return _GRAY, _BLACK
 
     def _value(self, material, socket, fallback: float) -> float:
-        node = self._linked_node(socket)
+        node = linked_node(socket)
         if node is None:
             return float(socket.default_value)
         if node.bl_idname == 'ShaderNodeValue':
@@ -110,7 +108,7 @@ class MaterialReader:
         return fallback
 
     def _color(self, material, socket) -> np.ndarray:
-        node = self._linked_node(socket)
+        node = linked_node(socket)
         if node is None:
             return np.array(socket.default_value[:3], dtype=np.float32)
         if node.bl_idname == 'ShaderNodeRGB':
@@ -127,14 +125,8 @@ class MaterialReader:
     def _image_average(self, image):
         key = image.name_full
         if key not in self._image_averages:
-            count = len(image.pixels)  # loads the image; 0 when its file is missing
-            if count == 0 or image.channels == 0:
+            rgb = images.linear_rgb(image)
+            if rgb is None:
                 return None
-            pixels = np.empty(count, dtype=np.float32)
-            image.pixels.foreach_get(pixels)
-            rgb = pixels.reshape(-1, image.channels)[:, :3] if image.channels >= 3 \
-                else np.repeat(pixels.reshape(-1, image.channels)[:, :1], 3, axis=1)
-            if not image.is_float and image.colorspace_settings.name == 'sRGB':
-                rgb = _srgb_to_linear(rgb)
-            self._image_averages[key] = rgb.mean(axis=0).astype(np.float32)
+            self._image_averages[key] = rgb.reshape(-1, 3).mean(axis=0).astype(np.float32)
         return self._image_averages[key]

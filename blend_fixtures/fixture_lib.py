@@ -83,6 +83,19 @@ def emission(name, color, strength):
     return material
 
 
+def diffuse(name, color):
+    """A Diffuse BSDF material: Lambertian in Cycles too, so a comparison needs no rewiring."""
+    material = bpy.data.materials.new(name)
+    material.use_nodes = True
+    nodes = material.node_tree.nodes
+    nodes.remove(nodes["Principled BSDF"])
+    shader = nodes.new("ShaderNodeBsdfDiffuse")
+    shader.inputs["Color"].default_value = (*color, 1.0)
+    material.node_tree.links.new(shader.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
+    material.diffuse_color = (*color, 1.0)
+    return material
+
+
 def principled_bsdf(material):
     return material.node_tree.nodes["Principled BSDF"]
 

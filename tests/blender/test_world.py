@@ -1,0 +1,94 @@
+"""The world lights the bake as it lights Cycles (addon/world.py): accuracy cases 16 and 17
+(docs/ACCURACY.md).
+
+- Exact: an open plane, tilted, under a uniform world of radiance L reads albedo x L on both sides,
+  within the direction set's quadrature error (0.02 %), in every frame of an animated strength.
+- Against Cycles as the user has it (tools/cycles_bake.py, Diffuse BSDF fixtures, nothing
+  rewired): blend_fixtures/sky_room.blend (a room lit by a uniform sky through a window, and the
+  ground outside) and blend_fixtures/environment.blend (an open scene under a rotated environment
+  image), at interior corners, converged bakes.
+- A world the bake cannot read is left out with a warning naming it; one whose Diffuse ray
+  visibility is off gives no light, as in Cycles; a scene lit by its world alone bakes.
+"""
+
+import sys
+
+import numpy as np
+import pytest
+
+import blender_run
+from test_cycles_crosscheck import crosscheck_figures
+
+sys.path.insert(0, str(blender_run.REPO / "tools"))
+import cycles_bake  # noqa: E402  (load() needs numpy only)
+
+QUADRATURE = 3e-4  # addon/world.py: 2048 directions sum to pi within 0.02 % over any hemisphere
+OURS = ("--tolerance", "1e-4", "--no-viewing")
+INTERIOR_MARGIN = 0.1
+# Measured (docs/ACCURACY.md): the bars sit just above, so any further error fails. The room, lit
+# through its window, needs the most samples for Cycles' noise to stay below 1 %.
+CASES = {
+    "sky_room": {"objects": ("Room", "Block", "Ground"), "frames": (1, 2), "samples": 4096,
+                 "rms": 0.02, "bias": 0.016},
+    "environment": {"objects": ("Ground", "Cube"), "frames": (1,), "samples": 1024, "rms": 0.005, "bias": 0.002},
+}
+NOISE_BAR = 0.012
+
+
+def test_a_uniform_world_gives_an_open_plane_albedo_times_its_radiance_on_both_sides():
+    result = blender_run.run_script("world_light", "uniform")
+    for frame, strength in enumerate(result["strengths"]):
+        expected = result["albedo"] * strength * np.array(result["color"])
+        for side in ("front", "back"):
+            values = np.array(result[side][frame])
+            assert values == pytest.approx(np.broadcast_to(expected, values.shape), rel=QUADRATURE), (side, frame)
+
+
+def test_a_world_the_bake_cannot_read_is_left_out_with_a_warning():
+    cases = blender_run.run_script("world_light", "left-out")
+    for name in ("sky texture", "linked strength", "mix shader"):
+        warnings = [w for w in cases[name]["warnings"] if "world 'Sky'" in w]
+        assert len(warnings) == 1 and "left out of the bake" in warnings[0], (name, cases[name]["warnings"])
+    off = cases["diffuse rays off"]
+    assert not [w for w in off["warnings"] if "world" in w], off["warnings"]
+    # Left out means the lamp alone: every case reads the same.
+    means = {name: case["mean"] for name, case in cases.items()}
+    assert max(means.values()) == pytest.approx(min(means.values()), rel=1e-6), means
+
+
+def test_a_scene_lit_by_its_world_alone_bakes():
+    result = blender_run.run_script("world_light", "world-only")
+    assert result["mean"] > 0.0 and not result["warnings"], result
+
+
+@pytest.mark.parametrize("fixture", sorted(CASES))
+def test_world_light_matches_cycles_at_interior_corners(tmp_path, fixture):
+    case = CASES[fixture]
+    baked = tmp_path / f"{fixture}_baked.blend"
+    blender_run.check(blender_run.bake(blender_run.copy_fixture(fixture, tmp_path), "--output", baked, *OURS))
+    attributes = ["radiosity_%04d" % frame for frame in case["frames"]]
+    runs = []
+    for seed in (0, 1):
+        output = tmp_path / f"cycles_{seed}.npz"
+        blender_run.check(blender_run.blender(
+            "-P", blender_run.REPO / "tools" / "cycles_bake.py", "--", "--objects", ",".join(case["objects"]),
+            "--frames", "%d:%d" % (case["frames"][0], case["frames"][-1]), "--samples", case["samples"],
+            "--seed", seed, "--keep-principled", "--interior-margin", INTERIOR_MARGIN,
+            "--attributes", ",".join(attributes), "--output", output, blend=baked))
+        runs.append(cycles_bake.load(output))
+    extras = runs[0][2]
+    for index, attribute in enumerate(attributes):
+        ours = np.concatenate([extras[(name, attribute)][extras[(name, "interior")]] for name in case["objects"]])
+        references = [np.concatenate([values[name][index][extras[(name, "interior")]] for name in case["objects"]])
+                      for values, _, _ in runs]
+        relative_rms, bias, noise = crosscheck_figures(ours, references)
+        print(f"{fixture} frame {case['frames'][index]}: {len(ours)} interior corners, relative RMS "
+              f"{100 * relative_rms:.2f} %, bias {100 * bias:+.2f} %, Cycles noise {100 * noise:.2f} %")
+        assert noise <= NOISE_BAR, f"the Cycles reference is too noisy: {100 * noise:.2f} %"
+        assert relative_rms <= case["rms"], f"relative RMS {100 * relative_rms:.2f} %, bias {100 * bias:+.2f} %"
+        assert abs(bias) <= case["bias"], f"bias {100 * bias:+.2f} %, relative RMS {100 * relative_rms:.2f} %"
+    if len(attributes) == 2:  # the sky's strength doubles: so does every value
+        first, second = (extras[(name, attributes[0])] for name in case["objects"]), \
+                        (extras[(name, attributes[1])] for name in case["objects"])
+        for a, b in zip(first, second):
+            assert b == pytest.approx(2.0 * a, rel=1e-5)
