@@ -146,6 +146,8 @@ class BakeJob:
         for light in data.lights:
             scene.add_light(light.name, light.type, light.position, light.direction, light.intensity,
                             light.spot_angle, light.spot_blend, light.spot_falloff)
+        for distant in data.distant_sets:
+            scene.add_distant_set(distant.name, distant.directions, distant.intensity)
         if self.settings.export_scene_path:
             scene.write_file(self.settings.export_scene_path)
         self._scene_data = data

@@ -496,12 +496,14 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
             scene_data.meshes.append(light)
         elif light is not None:
             scene_data.lights.append(light)
-    scene_data.lights.extend(world_track.finish())
+    world_light = world_track.finish()
+    if world_light is not None:
+        scene_data.distant_sets.append(world_light)
     _warn_about_inside_out(scene_data)
     if not any(m.write_back for m in scene_data.meshes):
         raise BakeError("nothing to bake: no mesh object renders in frames %d..%d" % (frames[0], frames[-1]))
     emitting = (any(m.emission is not None for m in scene_data.meshes)
-                or any(light.intensity.any() for light in scene_data.lights))
+                or any(light.intensity.any() for light in scene_data.lights + scene_data.distant_sets))
     if not emitting:  # the bake would be black: refuse rather than write it
         raise BakeError("nothing emits light in frames %d..%d, so the bake of %s would be black: add a light with "
                         "power, or a material with an Emission strength above 0, that renders in those frames"

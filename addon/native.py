@@ -20,14 +20,14 @@ _LIBRARY_NAME = "libanimrad.so"
 _LOAD_MODE = ctypes.RTLD_LOCAL | getattr(os, "RTLD_DEEPBIND", 0)
 
 # The library version these mirrors follow (major, minor): before 1.0 every minor may change the ABI.
-EXPECTED_VERSION = (0, 3)
+EXPECTED_VERSION = (0, 4)
 
 OK = 0
 ERROR_LIMIT = 3
 ERROR_CANCELLED = 6
 
 MODES = {'SIMULTANEOUS': 0, 'PER_FRAME': 1}
-LIGHT_TYPES = {'POINT': 0, 'SPOT': 1, 'SUN': 2}
+LIGHT_TYPES = {'POINT': 0, 'SPOT': 1, 'SUN': 2, 'DISTANT_SET': 3}
 SPOT_FALLOFFS = {'NONE': 0, 'COSINE': 1}
 
 _u8p = ctypes.POINTER(ctypes.c_uint8)
@@ -91,6 +91,7 @@ class _LightDesc(ctypes.Structure):
         ("spot_angle", ctypes.c_float),
         ("spot_blend", ctypes.c_float),
         ("spot_falloff", ctypes.c_int),
+        ("direction_count", ctypes.c_uint32),
     ]
 
 
@@ -436,6 +437,25 @@ class Scene:
                           transform_per_frame=self._per_frame(position, 1),
                           intensity=_pointer(intensity, _floatp), intensity_per_frame=self._per_frame(intensity, 1),
                           spot_angle=spot_angle, spot_blend=spot_blend, spot_falloff=SPOT_FALLOFFS[spot_falloff])
+        return self._add_light(desc)
+
+    def add_distant_set(self, name: str, directions, intensity) -> int:
+        """Adds directions (D, 3), the ways their light travels, as one light of intensity (D, 3)
+        or (F, D, 3) per direction: a world's light as D suns shot at once."""
+        directions = _array(directions, np.float32, "directions")
+        intensity = _array(intensity, np.float32, "intensity")
+        owner = "light '%s'" % name
+        self._check_rgb_like(owner, "directions", directions, 2)
+        self._check_rgb_like(owner, "intensity", intensity, 2)
+        if directions.ndim != 2 or intensity.shape[-2] != len(directions):
+            raise RadiosityError("%s: directions %s and intensity %s do not match" % (owner, directions.shape,
+                                                                                      intensity.shape), 1)
+        desc = _LightDesc(name=name.encode("utf-8"), type=LIGHT_TYPES['DISTANT_SET'],
+                          direction=_pointer(directions, _floatp), intensity=_pointer(intensity, _floatp),
+                          intensity_per_frame=self._per_frame(intensity, 2), direction_count=len(directions))
+        return self._add_light(desc)
+
+    def _add_light(self, desc: "_LightDesc") -> int:
         index = ctypes.c_uint32()
         self._check(self._lib.animrad_scene_add_light(self._handle, ctypes.byref(desc), ctypes.byref(index)))
         return index.value

@@ -65,10 +65,19 @@ class LightData:
 
 
 @dataclass
+class DistantLightSet:
+    """Distant lights shot at once (a world split into directions, addon/world.py)."""
+    name: str
+    directions: np.ndarray             # (D, 3) float32, the way each direction's light travels
+    intensity: np.ndarray              # (D, 3) or (F, D, 3) float32, irradiance at normal incidence
+
+
+@dataclass
 class SceneData:
     frames: List[int]                  # Blender frame numbers; library frame i is frames[i]
     meshes: List[MeshData] = field(default_factory=list)
     lights: List[LightData] = field(default_factory=list)
+    distant_sets: List[DistantLightSet] = field(default_factory=list)
     warnings: List[str] = field(default_factory=list)
 
     def warn(self, message: str) -> None:

@@ -1,9 +1,9 @@
 """The world's light (touches bpy): sampled once per frame by the exporter.
 
 Cycles lights every surface with the world background, from every direction. The bake takes it as
-DIRECTIONS distant lights (suns), one per cell of an equal-area partition of the sphere: the cells
-of a spherical Fibonacci point set (Gonzalez 2010), each pixel of the world going to the cell of
-its nearest point. A cell's light sends the power the world sends through the cell, so the world's
+DIRECTIONS distant lights (suns, shot at once as the library's distant set), one per cell of an
+equal-area partition of the sphere: the cells of a spherical Fibonacci point set (Gonzalez 2010),
+each pixel of the world going to the cell of its nearest point. A cell's light sends the power the world sends through the cell, so the world's
 total is kept exactly; for a uniform world of radiance L each has irradiance L 4 pi / DIRECTIONS,
 and their sum over any receiver's hemisphere is pi L within 0.02 % (docs/ACCURACY.md). Each light
 casts a hard shadow, so a window throws DIRECTIONS overlapping images of itself: a soft patch.
@@ -21,7 +21,7 @@ import numpy as np
 from . import images
 from .blender_versions import uses_nodes
 from .materials import linked_node
-from .scene_data import LightData, collapse_constant
+from .scene_data import DistantLightSet, collapse_constant
 
 DIRECTIONS = 2048
 _MAX_IMAGE_WIDTH = 256  # an environment image is averaged down to this before it is split in cells
@@ -198,18 +198,15 @@ class WorldTrack:
         color = np.ones(3) if self._image_color else np.array(node.inputs["Color"].default_value[:3])
         self._colors.append(color * strength)
 
-    def finish(self) -> List[LightData]:
-        """One sun per cell that gives light in some frame, travelling from the sky into the scene."""
+    def finish(self) -> Optional[DistantLightSet]:
+        """The cells that give light in some frame, as one set of suns travelling from the sky into
+        the scene; None when the world gives none."""
         if self._cell_power is None or not self._colors:
-            return []
+            return None
         colors = np.stack(self._colors)  # (F, 3)
-        lights = []
-        for index, (cell, power) in enumerate(zip(self._cells, self._cell_power)):
-            intensity = (colors * power).astype(np.float32)
-            if not intensity.any():
-                continue
-            lights.append(LightData(name="world '%s' direction %d" % (self.world.name, index), type='SUN',
-                                    position=np.zeros(3, dtype=np.float32),
-                                    direction=(-cell).astype(np.float32),
-                                    intensity=collapse_constant(np.maximum(intensity, 0.0))))
-        return lights
+        intensity = np.maximum(colors[:, None, :] * self._cell_power[None, :, :], 0.0).astype(np.float32)
+        lit = intensity.any(axis=(0, 2))
+        if not lit.any():
+            return None
+        return DistantLightSet(name="world '%s'" % self.world.name, directions=(-self._cells[lit]).astype(np.float32),
+                               intensity=collapse_constant(np.ascontiguousarray(intensity[:, lit])))

@@ -220,6 +220,9 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
     add_bytes(c, o->threads, nodes, ELEMENT(thread_state, cut) + ELEMENT(thread_state, cut_factor) +
                                         ELEMENT(thread_state, cut_weight));
     add_bytes(c, lights, frames, 48); /* the scene's copies of per-frame light values: 4 vectors of 3 floats */
+    /* A distant set's rays per receiver and thread: at most one per light value (direction). */
+    add_bytes(c, o->threads, mul_checked(c, lights, frames), ELEMENT(thread_state, visible));
+    add_bytes(c, o->threads, lights, ELEMENT(thread_state, weights) + 3 * ELEMENT(thread_state, targets));
     add_bytes(c, totals->dynamic ? frames : 0, EMBREE_BYTES_PER_FRAME_SCENE, 1);
     add_bytes(c, SOLVE_FIXED_BYTES, 1, 1);
     add_bytes(c, o->threads, SOLVE_BYTES_PER_THREAD, 1);
@@ -295,7 +298,12 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
         }
     }
     free(scratch);
-    add_shared_bytes(&c, &totals, scene->frame_count, scene->light_count, &o);
+    uint64_t light_values = 0; /* a distant set counts as its directions */
+    for (uint32_t i = 0; i < scene->light_count; i++) {
+        const animrad_light_desc *l = &scene->lights[i].desc;
+        light_values += l->type == ANIMRAD_LIGHT_DISTANT_SET ? l->direction_count : 1;
+    }
+    add_shared_bytes(&c, &totals, scene->frame_count, light_values, &o);
     return finish_estimate(&c, &totals, out_bytes);
 }
 

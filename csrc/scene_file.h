@@ -30,12 +30,14 @@ enum {
 };
 
 /* Light type codes, as the first files wrote them: animrad_light_type for point, spot and sun,
- * with a spot dimmed by the cosine to its axis as 1 and a flat spot as 3. */
+ * with a spot dimmed by the cosine to its axis as 1 and a flat spot as 3; a distant set 4 (its
+ * record holds its direction count). */
 enum {
     FILE_LIGHT_POINT = 0u,
     FILE_LIGHT_SPOT_COSINE = 1u,
     FILE_LIGHT_SUN = 2u,
-    FILE_LIGHT_SPOT_FLAT = 3u
+    FILE_LIGHT_SPOT_FLAT = 3u,
+    FILE_LIGHT_DISTANT_SET = 4u
 };
 
 /* The number of elements of a per-frame-or-constant array: per_element * count, times

@@ -255,9 +255,12 @@ static animrad_result read_light_arrays(file_reader *r, uint32_t index, animrad_
     l->name = a->name;
     set_context(r, "light", index, a->name);
     TRY(read_u32(r, "type", &type));
-    if (type > FILE_LIGHT_SPOT_FLAT)
+    if (type > FILE_LIGHT_DISTANT_SET)
         return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s has unknown type %u", r->context, type);
-    l->type = type == FILE_LIGHT_POINT ? ANIMRAD_LIGHT_POINT : type == FILE_LIGHT_SUN ? ANIMRAD_LIGHT_SUN : ANIMRAD_LIGHT_SPOT;
+    l->type = type == FILE_LIGHT_POINT            ? ANIMRAD_LIGHT_POINT
+              : type == FILE_LIGHT_SUN            ? ANIMRAD_LIGHT_SUN
+              : type == FILE_LIGHT_DISTANT_SET    ? ANIMRAD_LIGHT_DISTANT_SET
+                                                  : ANIMRAD_LIGHT_SPOT;
     l->spot_falloff = type == FILE_LIGHT_SPOT_COSINE ? ANIMRAD_SPOT_FALLOFF_COSINE : ANIMRAD_SPOT_FALLOFF_NONE;
     TRY(read_u32(r, "flags", &flags));
     if (flags & ~(uint32_t)LIGHT_KNOWN_FLAGS)
@@ -266,10 +269,14 @@ static animrad_result read_light_arrays(file_reader *r, uint32_t index, animrad_
     l->intensity_per_frame = (flags & LIGHT_INTENSITY_PER_FRAME) != 0;
     TRY(read_f32(r, "spot angle", &l->spot_angle));
     TRY(read_f32(r, "spot blend", &l->spot_blend));
-    uint64_t transform_length = array_length(3, 1, l->transform_per_frame, r->frame_count);
+    l->direction_count = 0;
+    if (type == FILE_LIGHT_DISTANT_SET)
+        TRY(read_u32(r, "direction count", &l->direction_count));
+    uint32_t directions = type == FILE_LIGHT_DISTANT_SET ? l->direction_count : 1;
+    uint64_t transform_length = array_length(3, directions, l->transform_per_frame, r->frame_count);
     TRY(read_array(r, "position", 4, transform_length, 1, &a->position));
     TRY(read_array(r, "direction", 4, transform_length, 1, &a->direction));
-    TRY(read_array(r, "intensity", 4, array_length(3, 1, l->intensity_per_frame, r->frame_count), 0,
+    TRY(read_array(r, "intensity", 4, array_length(3, directions, l->intensity_per_frame, r->frame_count), 0,
                    &a->intensity));
     l->position = a->position;
     l->direction = a->direction;

@@ -124,19 +124,24 @@ static animrad_result write_light(file_writer *w, uint32_t index, uint32_t frame
     TRY(animrad_scene_get_light(w->scene, index, &l));
     uint32_t flags = (l.transform_per_frame ? LIGHT_TRANSFORM_PER_FRAME : 0u) |
                      (l.intensity_per_frame ? LIGHT_INTENSITY_PER_FRAME : 0u);
-    uint64_t transform_length = array_length(3, 1, l.transform_per_frame, frame_count);
+    bool set = l.type == ANIMRAD_LIGHT_DISTANT_SET;
+    uint32_t directions = set ? l.direction_count : 1;
+    uint64_t transform_length = array_length(3, directions, l.transform_per_frame, frame_count);
     TRY(write_name(w, "light", index, l.name));
     uint32_t type = l.type == ANIMRAD_LIGHT_POINT ? FILE_LIGHT_POINT
                     : l.type == ANIMRAD_LIGHT_SUN ? FILE_LIGHT_SUN
+                    : set ? FILE_LIGHT_DISTANT_SET
                     : l.spot_falloff == ANIMRAD_SPOT_FALLOFF_COSINE ? FILE_LIGHT_SPOT_COSINE
                                                                     : FILE_LIGHT_SPOT_FLAT;
     TRY(write_u32(w, type));
     TRY(write_u32(w, flags));
     TRY(write_u32(w, float_bits(l.spot_angle)));
     TRY(write_u32(w, float_bits(l.spot_blend)));
+    if (set)
+        TRY(write_u32(w, l.direction_count));
     TRY(write_array32(w, l.position, transform_length, 1));
     TRY(write_array32(w, l.direction, transform_length, 1));
-    return write_array32(w, l.intensity, array_length(3, 1, l.intensity_per_frame, frame_count), 1);
+    return write_array32(w, l.intensity, array_length(3, directions, l.intensity_per_frame, frame_count), 1);
 }
 
 static animrad_result write_scene(file_writer *w)

@@ -44,7 +44,7 @@ extern "C" {
 /* Before 1.0 every minor version may change the ABI: the shared library's SONAME is
  * libanimrad.so.MAJOR.MINOR, and a binding checks animrad_version() against the version it mirrors. */
 #define ANIMRAD_VERSION_MAJOR 0
-#define ANIMRAD_VERSION_MINOR 3
+#define ANIMRAD_VERSION_MINOR 4
 #define ANIMRAD_VERSION_PATCH 0
 #define ANIMRAD_VERSION (ANIMRAD_VERSION_MAJOR * 10000 + ANIMRAD_VERSION_MINOR * 100 + ANIMRAD_VERSION_PATCH)
 
@@ -77,6 +77,9 @@ extern "C" {
 
 /* Largest frame count a scene accepts. */
 #define ANIMRAD_MAX_FRAMES 100000u
+
+/* Largest direction_count of a distant light set. */
+#define ANIMRAD_MAX_DIRECTIONS 65536u
 
 typedef enum animrad_result {
     ANIMRAD_OK = 0,
@@ -235,13 +238,18 @@ ANIMRAD_API animrad_result animrad_scene_get_mesh_info(const animrad_scene *scen
                                                        animrad_mesh_info *out_info);
 
 /* ---------------------------------------------------------------------------------------------
- * Lights: point, spot and sun sources without area. They shoot once, before any face, into every
- * frame (a hard shadow ray per receiver).
+ * Lights: point, spot and sun sources without area, and sets of distant lights (a sky or an
+ * environment split into directions). Each shoots once, before any face, into every frame (a hard
+ * shadow ray per receiver, per direction of a set).
  * ------------------------------------------------------------------------------------------- */
 typedef enum animrad_light_type {
     ANIMRAD_LIGHT_POINT = 0, /* radiant intensity I: irradiance I cos(theta) / r^2 */
     ANIMRAD_LIGHT_SPOT = 1,  /* a point light limited to a cone around direction (spot_falloff) */
-    ANIMRAD_LIGHT_SUN = 2    /* parallel light from -direction: irradiance I cos(theta) */
+    ANIMRAD_LIGHT_SUN = 2,   /* parallel light from -direction: irradiance I cos(theta) */
+    /* direction_count suns in one shot: sun i travels along direction i with intensity i. For a
+     * world's light from every direction, one shot costs one ray per direction and receiver, and
+     * one pass over the scene instead of direction_count. */
+    ANIMRAD_LIGHT_DISTANT_SET = 3
 } animrad_light_type;
 
 /* How a spot's intensity varies inside its cone (before the blend at its edge). */
@@ -254,11 +262,13 @@ typedef struct animrad_light_desc {
     const char *name; /* shown in messages; copied; NULL means "light N" */
     animrad_light_type type;
     /* Position (point, spot) and direction the light travels (spot, sun; normalised here):
-     * 3 floats each, or frame_count * 3 when transform_per_frame. Unused ones may be NULL. */
+     * 3 floats each, or frame_count * 3 when transform_per_frame. Unused ones may be NULL.
+     * A distant set: direction_count * 3 floats of direction, fixed (transform_per_frame 0). */
     const float *position;
     const float *direction;
     uint8_t transform_per_frame;
-    /* RGB intensity (>= 0, finite): 3 floats, or frame_count * 3 when intensity_per_frame. */
+    /* RGB intensity (>= 0, finite): 3 floats, or frame_count * 3 when intensity_per_frame.
+     * A distant set: 3 per direction (direction_count * 3), or frame_count times that, frame-major. */
     const float *intensity;
     uint8_t intensity_per_frame;
     /* Spot only: full cone angle in radians (0, pi], and blend in [0, 1] (Blender's spot_blend:
@@ -266,9 +276,12 @@ typedef struct animrad_light_desc {
     float spot_angle;
     float spot_blend;
     animrad_spot_falloff spot_falloff; /* spot only [none] */
+    /* Distant set only: its directions, 1 .. ANIMRAD_MAX_DIRECTIONS; 0 for other types. */
+    uint32_t direction_count;
 } animrad_light_desc;
 
-/* Adds a light (validated like meshes: an unknown type, or spot_falloff of a spot, is
+/* Adds a light (validated like meshes: an unknown type, a spot_falloff of a spot or a
+ * direction_count out of range, or a distant set with transform_per_frame, is
  * ANIMRAD_ERROR_INVALID_ARGUMENT naming the light); *out_light_index (may be NULL) receives its
  * index. */
 ANIMRAD_API animrad_result animrad_scene_add_light(animrad_scene *scene, const animrad_light_desc *light,
@@ -365,7 +378,7 @@ typedef struct animrad_mesh_counts {
 } animrad_mesh_counts;
 
 /* Estimates the bytes a solve of mesh_count meshes (meshes may be NULL when 0) and light_count
- * lights over frame_count frames with options (NULL: defaults) needs, as animrad_solve does, and
+ * lights (a distant set counting as its direction_count) over frame_count frames with options (NULL: defaults) needs, as animrad_solve does, and
  * writes it to *out_bytes. Returns ANIMRAD_OK; ANIMRAD_ERROR_LIMIT when the faces, triangles or
  * corners of all meshes reach 2^32 or a size does not fit 64 bits (*out_bytes is then UINT64_MAX
  * for an overflow, else the estimate); ANIMRAD_ERROR_INVALID_ARGUMENT for a NULL out_bytes, NULL
@@ -401,7 +414,7 @@ ANIMRAD_API animrad_result animrad_get_corner_radiance(animrad_scene *scene, uin
 typedef struct animrad_stats {
     uint32_t struct_size;      /* sizeof(animrad_stats): set by the caller */
     uint64_t shots;            /* face shots (a simultaneous shot counts once) */
-    uint64_t light_shots;      /* point/spot/sun lights shot */
+    uint64_t light_shots;      /* lights shot (a distant set counts once) */
     uint64_t rays;             /* visibility rays traced (a ray with a frame mask counts once) */
     uint64_t dynamic_rays;     /* rays that were tested against dynamic geometry */
     uint64_t form_factors;     /* receiver-shooter form factors evaluated */

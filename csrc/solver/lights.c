@@ -1,8 +1,10 @@
 /*
- * Point, spot and sun lights (docs/ALGORITHM.md §7): sources without area, shot once before any
- * patch into every frame with one hard shadow ray per receiver.
+ * Point, spot and sun lights and distant sets (docs/ALGORITHM.md §7): sources without area, shot
+ * once before any patch into every frame with one hard shadow ray per receiver (per direction of
+ * a set).
  */
 #include <math.h>
+#include <string.h>
 
 #include "geometry.h"
 #include "solver.h"
@@ -11,6 +13,16 @@ double light_factor(const light *l, uint32_t frame, const double p[3], const dou
                     double target[3])
 {
     uint32_t t = l->desc.transform_per_frame ? frame : 0;
+    if (l->desc.type == ANIMRAD_LIGHT_DISTANT_SET) {
+        /* Its directions' factors, unweighted: the gather weighs each by its intensity. */
+        double sum = 0;
+        for (uint32_t k = 0; k < l->desc.direction_count; k++) {
+            const float *dir = l->direction + 3 * (size_t)k;
+            sum += fmax(0.0, -(n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]));
+        }
+        memcpy(target, p, 3 * sizeof *target);
+        return sum / ANIMRAD_PI;
+    }
     if (l->desc.type == ANIMRAD_LIGHT_SUN) {
         const float *dir = l->direction + 3 * (size_t)t;
         double cos_receiver = -(n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]);

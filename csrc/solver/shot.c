@@ -228,12 +228,18 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
 void shoot_light(solve_run *run, const light *l)
 {
     shot_buffers *b = &run->s->shot;
-    uint32_t n = 0;
+    uint32_t n = 0, count = l->desc.type == ANIMRAD_LIGHT_DISTANT_SET ? l->desc.direction_count : 1;
     for (uint32_t f = 0; f < run->s->topology.frames; f++) {
-        const float *intensity = l->intensity + (l->desc.intensity_per_frame ? 3 * (size_t)f : 0);
-        if (intensity[0] > 0 || intensity[1] > 0 || intensity[2] > 0) {
+        /* A frame is shot where any direction gives light; its radiance is their sum (a set's
+         * gather reads each direction's own). */
+        const float *intensity = l->intensity + (l->desc.intensity_per_frame ? 3 * (size_t)f * count : 0);
+        double total[3] = {0, 0, 0};
+        for (uint32_t k = 0; k < count; k++)
             for (int c = 0; c < 3; c++)
-                b->shot_radiance[3 * n + c] = intensity[c];
+                total[c] += intensity[3 * (size_t)k + c];
+        if (total[0] > 0 || total[1] > 0 || total[2] > 0) {
+            for (int c = 0; c < 3; c++)
+                b->shot_radiance[3 * n + c] = total[c];
             b->active_frames[n++] = f;
         }
     }

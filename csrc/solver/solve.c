@@ -104,15 +104,26 @@ static void apply_defaults(solve_settings *settings)
         settings->tolerance = ANIMRAD_DEFAULT_TOLERANCE;
 }
 
-static bool thread_state_init(thread_state *ts, const solver *s)
+/* The most directions of any distant set of the scene (1 without one): a receiver's rays of its shot. */
+static size_t most_directions(const animrad_scene *scene)
+{
+    size_t most = 1;
+    for (uint32_t i = 0; i < scene->light_count; i++)
+        if (scene->lights[i].desc.type == ANIMRAD_LIGHT_DISTANT_SET && scene->lights[i].desc.direction_count > most)
+            most = scene->lights[i].desc.direction_count;
+    return most;
+}
+
+static bool thread_state_init(thread_state *ts, const solver *s, size_t directions)
 {
     bool ok = visibility_query_init(&ts->query, s->topology.frames) == ANIMRAD_OK;
     ts->single_frame = animrad_calloc(ts->query.mask_words, sizeof(uint64_t));
     size_t nodes = 2 * (size_t)(s->patches.max_faces ? s->patches.max_faces : 1);
-    ts->visible = animrad_calloc(nodes * s->topology.frames, sizeof(double));
-    ts->weights = animrad_calloc(nodes * s->state.samples, sizeof(double));
+    size_t rays = nodes * s->state.samples > directions ? nodes * s->state.samples : directions;
+    ts->visible = animrad_calloc((nodes > directions ? nodes : directions) * s->topology.frames, sizeof(double));
+    ts->weights = animrad_calloc(rays, sizeof(double));
     ts->ray_sample = animrad_calloc(nodes * s->state.samples, sizeof(uint32_t));
-    ts->targets = animrad_calloc(3, sizeof(float));
+    ts->targets = animrad_calloc(3 * directions, sizeof(float));
     ts->polygon_scratch = animrad_calloc(9 * (size_t)(s->patches.max_loop_size ? s->patches.max_loop_size : 1),
                                          sizeof(double));
     ts->cut = animrad_calloc(nodes, sizeof *ts->cut);
@@ -198,8 +209,9 @@ static animrad_result run_solve(solve_run *run)
     animrad_result result = ANIMRAD_OK;
     run->threads = animrad_calloc(run->thread_count, sizeof *run->threads);
     bool ok = run->threads != NULL;
+    size_t directions = most_directions(run->scene);
     for (uint32_t t = 0; ok && t < run->thread_count; t++)
-        ok = thread_state_init(&run->threads[t], run->s);
+        ok = thread_state_init(&run->threads[t], run->s, directions);
     if (!ok) {
         animrad_set_error(run->scene, "out of memory for the worker threads");
         result = ANIMRAD_ERROR_OUT_OF_MEMORY;

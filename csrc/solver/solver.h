@@ -310,7 +310,8 @@ uint32_t shooter_frames(const topology *t);
 /* The stratified samples of every face (§6), in patch_set.faces order. */
 void samples_build(const topology *t, const patch_set *ps, uint32_t samples, uint32_t seed, sample_ref *out);
 
-/* The form factor from a receiver at p (normal n) to a light in a frame, and the ray target (§7). */
+/* The form factor from a receiver at p (normal n) to a light in a frame, and the ray target (§7);
+ * for a distant set the sum of its directions' (its gather traces them one by one). */
 double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double sun_distance,
                     double target[3]);
 

@@ -48,6 +48,38 @@ static void set_single_frame(thread_state *own, uint32_t frame)
     own->single_frame[frame >> 6] = (uint64_t)1 << (frame & 63);
 }
 
+/* What a receiver gathers from a distant set in each of its frames: one ray per direction above
+ * its horizon, each that gets through adding cos(theta) / pi times the direction's intensity in
+ * the frame, summed in direction order (deterministic). */
+static void distant_set_gather(const topology *t, const light *l, thread_state *own, const receiver_rays *rr,
+                               double *contrib)
+{
+    uint32_t count = l->desc.direction_count, n = rr->frame_count;
+    for (uint32_t k = 0; k < count; k++) {
+        const float *dir = l->direction + 3 * (size_t)k;
+        double cosine = -(rr->normal[0] * dir[0] + rr->normal[1] * dir[1] + rr->normal[2] * dir[2]);
+        own->weights[k] = cosine > 0 ? cosine / ANIMRAD_PI : 0;
+        if (cosine > 0) {
+            double target[3];
+            for (int a = 0; a < 3; a++)
+                target[a] = rr->point[a] - t->sun_distance * dir[a];
+            visibility_local_point(t->vis, target, own->targets + 3 * (size_t)k);
+        }
+    }
+    trace_rays(t, own, rr, own->targets, NULL, 0, count, 1);
+    for (uint32_t i = 0; i < n; i++) {
+        size_t frame = rr->frame_numbers[i];
+        const float *intensity = l->intensity + (l->desc.intensity_per_frame ? frame * count * 3 : 0);
+        double sum[3] = {0, 0, 0};
+        for (uint32_t k = 0; k < count; k++) {
+            double seen = own->visible[(size_t)k * n + i];
+            for (int c = 0; c < 3 && seen > 0; c++)
+                sum[c] += seen * intensity[3 * (size_t)k + c];
+        }
+        memcpy(contrib + 3 * (size_t)i, sum, sizeof sum);
+    }
+}
+
 /* The radiance receiver r gathers in active frame j (in all active frames when `once`). */
 static void receiver_gather(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
                             const shot_buffers *b, thread_state *own, uint32_t r, uint32_t j, bool once)
@@ -73,6 +105,10 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
         const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
         uint32_t geo = sh->shooter_static || t->meshes[ps->patches[sh->patch].mesh].geo_frames == 1 ? 0 : frame;
         hierarchy_gather(t, ps, st, sh, sf, geo, &rr, own, contrib);
+        return;
+    }
+    if (sh->light->desc.type == ANIMRAD_LIGHT_DISTANT_SET) {
+        distant_set_gather(t, sh->light, own, &rr, contrib);
         return;
     }
     double target[3];

@@ -114,7 +114,7 @@ def test_package_carries_every_library_it_needs(tmp_path):
                              capture_output=True, text=True, timeout=60)
     assert process.returncode == 0, process.stderr
     version, mapped = process.stdout.splitlines()
-    assert int(version) // 100 == 3  # 0.3.x
+    assert int(version) // 100 == 4  # 0.4.x
     mapped = mapped.split()
     for name in carried:
         assert [path for path in mapped if os.path.basename(path) == name] == [str(carried[name])], name

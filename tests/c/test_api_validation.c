@@ -5,6 +5,7 @@
  * again to the same result as an uncancelled solve. Run under ASan to also prove "no crash". */
 #include <ctype.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "test_util.h"
@@ -571,11 +572,61 @@ static void check_spot_falloff(void)
     animrad_scene_destroy(scene);
 }
 
+/* A distant set: every bad count, direction or intensity is refused naming the light (and, for a
+ * value, the direction and frame); a good one is stored with its directions normalised. */
+static void check_distant_set(void)
+{
+    animrad_scene *scene = test_scene_create(2);
+    float directions[6] = {0, 0, -2, 1, 0, -1};
+    float intensity[12] = {1, 1, 1, 0, 0, 0, 2, 2, 2, 0.5f, 0.5f, 0.5f};
+    animrad_light_desc set = {.name = "sky", .type = ANIMRAD_LIGHT_DISTANT_SET, .direction = directions,
+                              .intensity = intensity, .intensity_per_frame = 1, .direction_count = 2};
+    /* What each case k below spoils, and what the message must say. */
+    static const char *const needles[] = {"direction_count 0", "fixed", "direction 1 in frame 0 is zero",
+                                          "intensity 1 in frame 1 is negative",
+                                          "intensity 0 in frame 0 is not finite", "must be 0"};
+    for (size_t k = 0; k < sizeof needles / sizeof needles[0]; k++) {
+        animrad_light_desc bad = set;
+        float bad_directions[6], bad_intensity[12];
+        memcpy(bad_directions, directions, sizeof directions);
+        memcpy(bad_intensity, intensity, sizeof intensity);
+        bad.direction = bad_directions;
+        bad.intensity = bad_intensity;
+        if (k == 0)
+            bad.direction_count = 0;
+        else if (k == 1)
+            bad.transform_per_frame = 1;
+        else if (k == 2)
+            bad_directions[3] = bad_directions[4] = bad_directions[5] = 0;
+        else if (k == 3)
+            bad_intensity[9 + 1] = -1;
+        else if (k == 4)
+            bad_intensity[0] = NAN;
+        else
+            bad.type = ANIMRAD_LIGHT_SUN;
+        CHECK(animrad_scene_add_light(scene, &bad, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+        CHECK(strstr(animrad_scene_last_error(scene), "sky") != NULL);
+        if (strstr(animrad_scene_last_error(scene), needles[k]) == NULL)
+            fprintf(stderr, "distant set case %zu: '%s' lacks '%s'\n", k, animrad_scene_last_error(scene), needles[k]);
+        CHECK(strstr(animrad_scene_last_error(scene), needles[k]) != NULL);
+    }
+    set.direction_count = ANIMRAD_MAX_DIRECTIONS + 1;
+    CHECK(animrad_scene_add_light(scene, &set, NULL) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+    CHECK(animrad_scene_light_count(scene) == 0);
+    set.direction_count = 2;
+    CHECK_OK(animrad_scene_add_light(scene, &set, NULL));
+    animrad_light_desc stored;
+    CHECK_OK(animrad_scene_get_light(scene, 0, &stored));
+    CHECK(stored.direction_count == 2 && stored.direction[2] == -1.0f && stored.intensity[11] == 0.5f);
+    CHECK(fabs(stored.direction[3] - 0.70710678) < 1e-6);
+    animrad_scene_destroy(scene);
+}
+
 /* What the library reports about its structs and limits is what this header says. */
 static void check_api_info(void)
 {
     CHECK(animrad_version() == ANIMRAD_VERSION);
-    CHECK(ANIMRAD_VERSION == 300);
+    CHECK(ANIMRAD_VERSION == 400);
     CHECK(animrad_struct_size(ANIMRAD_STRUCT_MESH_DESC) == sizeof(animrad_mesh_desc));
     CHECK(animrad_struct_size(ANIMRAD_STRUCT_MESH_INFO) == sizeof(animrad_mesh_info));
     CHECK(animrad_struct_size(ANIMRAD_STRUCT_LIGHT_DESC) == sizeof(animrad_light_desc));
@@ -628,6 +679,7 @@ int main(void)
     check_cancel();
     check_estimate_arguments();
     check_spot_falloff();
+    check_distant_set();
     check_api_info();
     return test_finish("test_api_validation");
 }
