@@ -48,7 +48,8 @@ int main(void)
            FIELD(animrad_light_desc, position), FIELD(animrad_light_desc, direction),
            FIELD(animrad_light_desc, transform_per_frame), FIELD(animrad_light_desc, intensity),
            FIELD(animrad_light_desc, intensity_per_frame), FIELD(animrad_light_desc, spot_angle),
-           FIELD(animrad_light_desc, spot_blend), FIELD(animrad_light_desc, spot_falloff));
+           FIELD(animrad_light_desc, spot_blend), FIELD(animrad_light_desc, spot_falloff),
+           FIELD(animrad_light_desc, direction_count));
     STRUCT(animrad_mesh_counts, FIELD(animrad_mesh_counts, vertex_count), FIELD(animrad_mesh_counts, triangle_count),
            FIELD(animrad_mesh_counts, corner_count), FIELD(animrad_mesh_counts, face_count),
            FIELD(animrad_mesh_counts, largest_face_triangles), FIELD(animrad_mesh_counts, positions_per_frame),
