@@ -9,7 +9,7 @@ from typing import Dict, Generator, List, Optional
 
 import numpy as np
 
-from . import geometry, lights, world
+from . import geometry, lights, textures, world
 from .display_names import DISPLAY_MODIFIER_NAME
 from .materials import FALLBACK_REFLECTANCE, MaterialReader, has_animation, is_animated
 from .scene_data import BakeError, EvaluatedSurface, MeshData, SceneData, collapse_constant
@@ -109,6 +109,7 @@ class _MeshTrack:
         self.empty = False
         self.problem: Optional[str] = None  # why it cannot be baked; it is then read no further
         self.evaluated_surface: Optional[EvaluatedSurface] = None
+        self.face_reflectance = None  # (faces, values): image-textured faces, each its texture's mean
 
     def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces, matrix=None) -> None:
         """Reads the evaluated object in a frame it renders in (matrix: an instance's own)."""
@@ -131,6 +132,8 @@ class _MeshTrack:
         loop_vertices = _ints(mesh.loops, "vertex_index", len(mesh.loops))
         if self.topology is None:
             self._read_topology(mesh, evaluated_obj, matrix, loop_vertices)
+            if not self.empty:
+                self.face_reflectance = surfaces.face_textures(self.name, self.slots, mesh, self.topology, matrix)
         elif (len(mesh.vertices) != self.vertex_count or not np.array_equal(loop_vertices, self.loop_vertices)):
             raise BakeError("object '%s': its topology changes over the frame range (frame %d has %d vertices "
                             "and %d face corners instead of %d and %d); apply the modifier that changes it or "
@@ -203,6 +206,9 @@ class _MeshTrack:
         surfaces = collapse_constant(self._filled(self.slot_surfaces), self.present)  # (S, 2, 3) or (F, S, 2, 3)
         per_face = np.take(surfaces, self.topology["face_slot"], axis=-3)
         reflectance = np.ascontiguousarray(per_face[..., 0, :])
+        if self.face_reflectance is not None:
+            faces, values = self.face_reflectance
+            reflectance[..., faces, :] = values
         emission = np.ascontiguousarray(per_face[..., 1, :])
         return MeshData(name=self.name,
                         triangle_vertices=self.topology["triangle_vertices"].astype(np.uint32),
@@ -338,6 +344,41 @@ class _SurfaceCache:
             evaluated = material.evaluated_get(self.depsgraph)
             cache[key] = np.stack(self._reader.surface(evaluated)).astype(np.float32)
         return cache[key]
+
+    def face_textures(self, object_name: str, slots, mesh, topology: dict, matrix: np.ndarray):
+        """(faces, (n, 3) reflectances) for the faces whose material's reflectance is an image
+        texture on a UV map (materials.BaseTexture), each the texture's mean over the face; None
+        when there are none. UVs are read once: they are taken not to change over the frames."""
+        found = [(slot, self._reader.base_texture(m)) for slot, m in enumerate(slots) if m is not None]
+        found = [(slot, texture) for slot, texture in found if texture is not None]
+        if not found:
+            return None
+        positions = geometry.transform_points(matrix, _floats(mesh.vertices, "co", len(mesh.vertices) * 3).reshape(-1, 3))
+        corners, triangle_face = topology["triangle_corners"], topology["triangle_faces"]
+        a, b, c = (positions[topology["triangle_vertices"][:, k]] for k in range(3))
+        area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+        face_slot = topology["face_slot"]
+        all_faces, all_values = [], []
+        for slot, texture in found:
+            layer = mesh.uv_layers.get(texture.uv_map) if texture.uv_map else \
+                next((layer for layer in mesh.uv_layers if layer.active_render), None)
+            stored = self._reader.image(texture.image)
+            if layer is None or stored is None:
+                why = ("it has no UV map '%s'" % texture.uv_map if texture.uv_map else "it has no UV map") \
+                    if layer is None else "the image has no pixels (is its file missing?)"
+                self._scene_data.warn("object '%s': %s, so image texture '%s' counts as its average color"
+                                      % (object_name, why, texture.image.name))
+                continue
+            uv = _floats(layer.data, "uv", len(layer.data) * 2).reshape(-1, 2).astype(np.float64)
+            chosen = np.flatnonzero(face_slot[triangle_face] == slot)
+            averages = textures.face_averages(stored[0], stored[1], texture.closest, texture.repeat, uv[corners[chosen]],
+                                              triangle_face[chosen], area[chosen], len(face_slot))
+            faces = np.flatnonzero(face_slot == slot)
+            all_faces.append(faces)
+            all_values.append(averages[faces])
+        if not all_faces:
+            return None
+        return np.concatenate(all_faces), np.concatenate(all_values).astype(np.float32)
 
     def __call__(self, object_name: str, slots, frame: int) -> np.ndarray:
         if not slots or None in slots:

@@ -7,7 +7,8 @@ was. Anything else falls back to a diffuse gray of FALLBACK_REFLECTANCE with a w
 material. Values animated by keyframes or drivers are read from the evaluated material, so the
 caller samples animated materials once per frame.
 """
-from typing import Callable, Dict, Tuple
+from dataclasses import dataclass
+from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -20,6 +21,34 @@ _GRAY = np.full(3, FALLBACK_REFLECTANCE, dtype=np.float32)
 _BLACK = np.zeros(3, dtype=np.float32)
 
 Surface = Tuple[np.ndarray, np.ndarray]  # (reflectance RGB, emitted radiance RGB)
+
+
+@dataclass(frozen=True)
+class BaseTexture:
+    """An image texture that is a material's whole reflectance, read per face (textures.py)."""
+    image: object       # bpy.types.Image
+    uv_map: str         # "" for the mesh's active render UV map
+    closest: bool       # Closest interpolation, else between pixel centres
+    repeat: bool        # REPEAT extension, else the edge pixels extend
+
+
+def _uv_map(texture) -> Optional[str]:
+    """The UV map an Image Texture node reads ("" for the active render one), or None when its
+    Vector comes from anything but a UV Map node or Texture Coordinate's UV output."""
+    if texture.projection != 'FLAT' or not images.is_still(texture.image):
+        return None
+    vector = texture.inputs["Vector"]
+    if not vector.is_linked:
+        return ""
+    link = vector.links[0]
+    source = linked_node(vector)
+    if source is None:
+        return None
+    if source.bl_idname == 'ShaderNodeUVMap':
+        return source.uv_map
+    if source.bl_idname == 'ShaderNodeTexCoord' and link.from_socket.name == "UV" and source.object is None:
+        return ""
+    return None
 
 
 def has_animation(datablock) -> bool:
@@ -52,6 +81,7 @@ class MaterialReader:
     def __init__(self, warn: Callable[[str], None]):
         self._warn = warn
         self._image_averages: Dict[str, np.ndarray] = {}
+        self._stored_images: Dict[str, Optional[Tuple[np.ndarray, bool]]] = {}
 
     def surface(self, material) -> Surface:
         """The (reflectance, emission) of an evaluated material, or the fallback for None."""
@@ -116,11 +146,53 @@ class MaterialReader:
         if node.bl_idname == 'ShaderNodeTexImage' and node.image is not None:
             average = self._image_average(node.image)
             if average is not None:
-                self._warn("material '%s': image texture '%s' approximated by its average color"
-                           % (material.name, node.image.name))
+                if socket == self._reflectance_socket(material) and _uv_map(node) is not None:
+                    self._warn("material '%s': image texture '%s' counts as its average color over each face "
+                               "(its detail inside a face is not baked)" % (material.name, node.image.name))
+                else:
+                    self._warn("material '%s': image texture '%s' approximated by its average color"
+                               % (material.name, node.image.name))
                 return average
         self._unsupported(material, node, "input")
         return _GRAY
+
+    def _reflectance_socket(self, material):
+        """The input that is the material's whole reflectance: the Base Color of a Principled BSDF
+        or the Color of a Diffuse BSDF at its output (through an earlier bake's light group), or
+        None for other trees."""
+        if material is None or not uses_nodes(material) or material.node_tree is None:
+            return None
+        output = material.node_tree.get_output_node('CYCLES')
+        node = linked_node(output.inputs["Surface"]) if output is not None else None
+        while node is not None and node.bl_idname == 'ShaderNodeGroup' and node.node_tree is not None \
+                and LIGHT_GROUP_MARKER in node.node_tree:
+            node = linked_node(node.inputs[0])
+        if node is None:
+            return None
+        if node.bl_idname == 'ShaderNodeBsdfPrincipled':
+            return node.inputs["Base Color"]
+        if node.bl_idname == 'ShaderNodeBsdfDiffuse':
+            return node.inputs["Color"]
+        return None
+
+    def base_texture(self, material) -> Optional[BaseTexture]:
+        """The image texture that is the material's whole reflectance, when its faces can be read
+        one by one (a still image on a UV map), else None."""
+        socket = self._reflectance_socket(material)
+        texture = linked_node(socket) if socket is not None else None
+        if texture is None or texture.bl_idname != 'ShaderNodeTexImage' or texture.image is None:
+            return None
+        uv_map = _uv_map(texture)
+        if uv_map is None:
+            return None
+        return BaseTexture(texture.image, uv_map, texture.interpolation == 'Closest', texture.extension == 'REPEAT')
+
+    def image(self, image):
+        """An image's stored pixels and whether they are sRGB-encoded (images.stored_rgb), read once."""
+        key = image.name_full
+        if key not in self._stored_images:
+            self._stored_images[key] = images.stored_rgb(image)
+        return self._stored_images[key]
 
     def _image_average(self, image):
         key = image.name_full

@@ -18,7 +18,7 @@ from typing import Callable, List, Optional
 
 import numpy as np
 
-from . import images
+from . import images, textures
 from .blender_versions import uses_nodes
 from .materials import linked_node
 from .scene_data import DistantLightSet, collapse_constant
@@ -55,17 +55,10 @@ def bilinear_upsample(rgb: np.ndarray, width: int) -> np.ndarray:
     pixel centres, wrapping around in u and clamped at the poles, before an sRGB image is decoded.
     Interpolated encoded values decode darker than the pixels' mean, so a small image sends less
     light than its pixels would (2.5 % of the red on blend_fixtures/environment.blend's ground)."""
-    height, source_width = rgb.shape[:2]
-    x = (np.arange(width) + 0.5) * source_width / width - 0.5
-    y = np.clip((np.arange(width // 2) + 0.5) * height / (width // 2) - 0.5, 0.0, height - 1.0)
-    x0, y0 = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
-    fx, fy = (x - x0)[None, :, None], (y - y0)[:, None, None]
-    x0, x1 = x0 % source_width, (x0 + 1) % source_width
-    y1 = np.minimum(y0 + 1, height - 1)
-    rows0, rows1 = rgb[y0].astype(np.float64), rgb[y1].astype(np.float64)
-    top = rows0[:, x0] * (1.0 - fx) + rows0[:, x1] * fx
-    bottom = rows1[:, x0] * (1.0 - fx) + rows1[:, x1] * fx
-    return top * (1.0 - fy) + bottom * fy
+    height = width // 2
+    u, v = np.meshgrid((np.arange(width) + 0.5) / width, (np.arange(height) + 0.5) / height)
+    uv = np.stack([u.ravel(), v.ravel()], axis=1)
+    return textures.lookup(rgb.astype(np.float64), uv, closest=False, repeat=(True, False)).reshape(height, width, 3)
 
 
 def image_cell_power(rgb: np.ndarray, rotation: np.ndarray, cells: np.ndarray) -> np.ndarray:

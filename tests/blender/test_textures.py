@@ -1,0 +1,89 @@
+"""Image-textured colours per face (addon/textures.py) on blend_fixtures/textured.blend: a floor
+whose image is red on one half and white on the other.
+
+- Each face reflects its texture's mean over the face: faces inside a half read that half's
+  colour exactly (the stored sRGB bytes decoded), the faces where the halves meet (and, with the
+  image repeating, at its u = 0 / 1 edge) a blend between them.
+- The light that leaves the floor is placed by its colours: against Cycles as the user has it
+  (accuracy case 18, docs/ACCURACY.md), the walls and ceiling at interior corners match, and a
+  bake that gives every face the image's average colour (what the add-on did before) does not.
+"""
+
+import sys
+
+import numpy as np
+import pytest
+
+import blender_run
+from test_cycles_crosscheck import crosscheck_figures
+from test_modifiers import stored
+
+sys.path.insert(0, str(blender_run.REPO / "tools"))
+import cycles_bake  # noqa: E402  (load() needs numpy only)
+
+
+def decoded(byte):
+    value = byte / 255.0
+    return value / 12.92 if value <= 0.04045 else ((value + 0.055) / 1.055) ** 2.4
+
+
+RED = [decoded(204), decoded(26), decoded(26)]  # make_textured.py's (0.8, 0.1, 0.1) as stored bytes
+WHITE = [decoded(204)] * 3
+
+
+@pytest.fixture(scope="module")
+def faces():
+    result = blender_run.run_script("textured_faces", blend=blender_run.FIXTURES / "textured.blend")
+    return np.array(result["centres"]), np.array(result["reflectance"]), result["warnings"]
+
+
+def test_each_face_reflects_its_texture_mean(faces):
+    centres, reflectance, warnings = faces
+    x = centres[:, 0]
+    inside_red, inside_white = (x > -1.7) & (x < -0.3), (x > 0.3) & (x < 1.7)
+    assert inside_red.sum() == inside_white.sum() == 6 * 16
+    assert reflectance[inside_red] == pytest.approx(np.broadcast_to(RED, (96, 3)), abs=1e-6)
+    assert reflectance[inside_white] == pytest.approx(np.broadcast_to(WHITE, (96, 3)), abs=1e-6)
+    for edge in (np.abs(x + 0.125) < 0.01, np.abs(x + 1.875) < 0.01):  # beside the white half / the image's edge
+        assert np.all(reflectance[edge][:, 1] > RED[1] * 1.2) and np.all(reflectance[edge][:, 1] < WHITE[1] * 0.2)
+    assert any("counts as its average color over each face" in w for w in warnings), warnings
+
+
+OURS = ("--tolerance", "1e-3", "--no-viewing")
+CYCLES_SAMPLES = 2048
+INTERIOR_MARGIN = 0.125  # half a face of the room
+# Measured (docs/ACCURACY.md case 18: per face RMS 2.00 %, bias -1.52 %; the image
+# average RMS 6.52 %): the bar sits above the per-face bake's error and well below the image
+# average's, so a return to the average fails.
+RMS_BAR, BIAS_BAR = 0.025, 0.02
+NOISE_BAR = 0.015
+
+
+def test_the_floor_lights_the_room_with_the_colours_where_they_lie(tmp_path):
+    source = blender_run.copy_fixture("textured", tmp_path)
+    averaged = tmp_path / "averaged.blend"
+    blender_run.run_script("texture_through_mapping", "Rug", averaged, blend=source)
+    baked, baked_average = tmp_path / "textured_baked.blend", tmp_path / "averaged_baked.blend"
+    blender_run.check(blender_run.bake(source, "--output", baked, *OURS))
+    blender_run.check(blender_run.bake(averaged, "--output", baked_average, *OURS))
+    runs = []
+    for seed in (0, 1):
+        output = tmp_path / f"cycles_{seed}.npz"
+        blender_run.check(blender_run.blender(
+            "-P", blender_run.REPO / "tools" / "cycles_bake.py", "--", "--objects", "Room",
+            "--samples", CYCLES_SAMPLES, "--seed", seed, "--keep-principled", "--interior-margin", INTERIOR_MARGIN,
+            "--attributes", "radiosity_0001", "--output", output, blend=baked))
+        runs.append(cycles_bake.load(output))
+    extras = runs[0][2]
+    interior = extras[("Room", "interior")]
+    references = [values["Room"][0][interior] for values, _, _ in runs]
+    figures = {}
+    for label, blend in (("per face", baked), ("image average", baked_average)):
+        _report, values = stored(blend, tmp_path)
+        figures[label] = crosscheck_figures(values["Room/radiosity_0001"][interior], references)
+        print("textured room, %s: %d interior corners, relative RMS %.2f %%, bias %+.2f %%, Cycles noise %.2f %%"
+              % (label, interior.sum(), 100 * figures[label][0], 100 * figures[label][1], 100 * figures[label][2]))
+    relative_rms, bias, noise = figures["per face"]
+    assert noise <= NOISE_BAR, f"the Cycles reference is too noisy: {100 * noise:.2f} %"
+    assert relative_rms <= RMS_BAR and abs(bias) <= BIAS_BAR, figures
+    assert figures["image average"][0] > RMS_BAR, figures
