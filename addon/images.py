@@ -1,5 +1,5 @@
-"""Image pixels as linear RGB (touches bpy), for the image-textured colours and the world's
-environment image."""
+"""Image pixels as Blender stores them (touches bpy), for the image-textured colours and the
+world's environment image, and the sRGB decoding that makes them linear."""
 from typing import Optional, Tuple
 
 import numpy as np
@@ -23,15 +23,6 @@ def stored_rgb(image) -> Optional[Tuple[np.ndarray, bool]]:
     rgb = pixels[..., :3] if image.channels >= 3 else np.repeat(pixels[..., :1], 3, axis=2)
     encoded = not image.is_float and image.colorspace_settings.name == 'sRGB'
     return np.ascontiguousarray(rgb), encoded
-
-
-def linear_rgb(image) -> Optional[np.ndarray]:
-    """The image's pixels in linear RGB (stored_rgb decoded), or None when it has none."""
-    stored = stored_rgb(image)
-    if stored is None:
-        return None
-    rgb, encoded = stored
-    return srgb_to_linear(rgb) if encoded else rgb
 
 
 def is_still(image) -> bool:

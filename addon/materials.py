@@ -197,8 +197,10 @@ class MaterialReader:
     def _image_average(self, image):
         key = image.name_full
         if key not in self._image_averages:
-            rgb = images.linear_rgb(image)
-            if rgb is None:
+            stored = self.image(image)  # read once for the average and the per-face means
+            if stored is None:
                 return None
+            rgb, encoded = stored
+            rgb = images.srgb_to_linear(rgb) if encoded else rgb
             self._image_averages[key] = rgb.reshape(-1, 3).mean(axis=0).astype(np.float32)
         return self._image_averages[key]

@@ -70,28 +70,29 @@ def principled(name, base_color, emission_color=(0.0, 0.0, 0.0), emission_streng
     return material
 
 
-def emission(name, color, strength):
-    """A pure Emission shader material (it reflects nothing)."""
+def _single_shader(name, node_type, color):
+    """A material whose output is one shader node of node_type (in place of the Principled BSDF),
+    its Color set: (material, shader)."""
     material = bpy.data.materials.new(name)
     material.use_nodes = True
     nodes = material.node_tree.nodes
     nodes.remove(nodes["Principled BSDF"])
-    shader = nodes.new("ShaderNodeEmission")
+    shader = nodes.new(node_type)
     shader.inputs["Color"].default_value = (*color, 1.0)
+    material.node_tree.links.new(shader.outputs[0], nodes["Material Output"].inputs["Surface"])
+    return material, shader
+
+
+def emission(name, color, strength):
+    """A pure Emission shader material (it reflects nothing)."""
+    material, shader = _single_shader(name, "ShaderNodeEmission", color)
     shader.inputs["Strength"].default_value = strength
-    material.node_tree.links.new(shader.outputs["Emission"], nodes["Material Output"].inputs["Surface"])
     return material
 
 
 def diffuse(name, color):
     """A Diffuse BSDF material: Lambertian in Cycles too, so a comparison needs no rewiring."""
-    material = bpy.data.materials.new(name)
-    material.use_nodes = True
-    nodes = material.node_tree.nodes
-    nodes.remove(nodes["Principled BSDF"])
-    shader = nodes.new("ShaderNodeBsdfDiffuse")
-    shader.inputs["Color"].default_value = (*color, 1.0)
-    material.node_tree.links.new(shader.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
+    material, _shader = _single_shader(name, "ShaderNodeBsdfDiffuse", color)
     material.diffuse_color = (*color, 1.0)
     return material
 

@@ -299,10 +299,8 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
     }
     free(scratch);
     uint64_t light_values = 0; /* a distant set counts as its directions */
-    for (uint32_t i = 0; i < scene->light_count; i++) {
-        const animrad_light_desc *l = &scene->lights[i].desc;
-        light_values += l->type == ANIMRAD_LIGHT_DISTANT_SET ? l->direction_count : 1;
-    }
+    for (uint32_t i = 0; i < scene->light_count; i++)
+        light_values += animrad_light_directions(&scene->lights[i].desc);
     add_shared_bytes(&c, &totals, scene->frame_count, light_values, &o);
     return finish_estimate(&c, &totals, out_bytes);
 }

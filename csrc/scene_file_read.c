@@ -272,7 +272,7 @@ static animrad_result read_light_arrays(file_reader *r, uint32_t index, animrad_
     l->direction_count = 0;
     if (type == FILE_LIGHT_DISTANT_SET)
         TRY(read_u32(r, "direction count", &l->direction_count));
-    uint32_t directions = type == FILE_LIGHT_DISTANT_SET ? l->direction_count : 1;
+    uint32_t directions = animrad_light_directions(l);
     uint64_t transform_length = array_length(3, directions, l->transform_per_frame, r->frame_count);
     TRY(read_array(r, "position", 4, transform_length, 1, &a->position));
     TRY(read_array(r, "direction", 4, transform_length, 1, &a->direction));

@@ -125,7 +125,7 @@ static animrad_result write_light(file_writer *w, uint32_t index, uint32_t frame
     uint32_t flags = (l.transform_per_frame ? LIGHT_TRANSFORM_PER_FRAME : 0u) |
                      (l.intensity_per_frame ? LIGHT_INTENSITY_PER_FRAME : 0u);
     bool set = l.type == ANIMRAD_LIGHT_DISTANT_SET;
-    uint32_t directions = set ? l.direction_count : 1;
+    uint32_t directions = animrad_light_directions(&l);
     uint64_t transform_length = array_length(3, directions, l.transform_per_frame, frame_count);
     TRY(write_name(w, "light", index, l.name));
     uint32_t type = l.type == ANIMRAD_LIGHT_POINT ? FILE_LIGHT_POINT

@@ -10,12 +10,6 @@
 #include "internal.h"
 #include "util.h"
 
-/* How many directions a light has (a distant set's count; 1 for the others). */
-static uint32_t light_directions(const animrad_light_desc *desc)
-{
-    return desc->type == ANIMRAD_LIGHT_DISTANT_SET ? desc->direction_count : 1;
-}
-
 typedef enum vector_kind { POSITION, DIRECTION, INTENSITY } vector_kind;
 
 /* Validates count vec3s of a light: finite and in range; a direction nonzero, an intensity not
@@ -62,7 +56,7 @@ static animrad_result check_light(animrad_scene *scene, const char *name, const 
                                                       : "is not in 1 .. ANIMRAD_MAX_DIRECTIONS");
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
-    uint32_t directions = light_directions(desc);
+    uint32_t directions = animrad_light_directions(desc);
     size_t transforms = (desc->transform_per_frame ? scene->frame_count : 1) * (size_t)directions;
     size_t intensities = (desc->intensity_per_frame ? scene->frame_count : 1) * (size_t)directions;
     if (spot && desc->spot_falloff != ANIMRAD_SPOT_FALLOFF_NONE && desc->spot_falloff != ANIMRAD_SPOT_FALLOFF_COSINE) {
@@ -90,7 +84,7 @@ static animrad_result check_light(animrad_scene *scene, const char *name, const 
 /* Copies the light's arrays into l (directions normalised) and points l->desc at the copies. */
 static animrad_result copy_light(animrad_scene *scene, light *l, const animrad_light_desc *desc)
 {
-    uint32_t directions = light_directions(desc);
+    uint32_t directions = animrad_light_directions(desc);
     size_t transforms = (desc->transform_per_frame ? scene->frame_count : 1) * (size_t)directions;
     size_t intensities = (desc->intensity_per_frame ? scene->frame_count : 1) * (size_t)directions;
     animrad_result result = ANIMRAD_OK;

@@ -280,6 +280,12 @@ typedef struct animrad_light_desc {
     uint32_t direction_count;
 } animrad_light_desc;
 
+/* The directions a light's arrays hold: direction_count for a distant set, 1 for the others. */
+static inline uint32_t animrad_light_directions(const animrad_light_desc *light)
+{
+    return light->type == ANIMRAD_LIGHT_DISTANT_SET ? light->direction_count : 1;
+}
+
 /* Adds a light (validated like meshes: an unknown type, a spot_falloff of a spot or a
  * direction_count out of range, or a distant set with transform_per_frame, is
  * ANIMRAD_ERROR_INVALID_ARGUMENT naming the light); *out_light_index (may be NULL) receives its
@@ -378,8 +384,8 @@ typedef struct animrad_mesh_counts {
 } animrad_mesh_counts;
 
 /* Estimates the bytes a solve of mesh_count meshes (meshes may be NULL when 0) and light_count
- * lights (a distant set counting as its direction_count) over frame_count frames with options (NULL: defaults) needs, as animrad_solve does, and
- * writes it to *out_bytes. Returns ANIMRAD_OK; ANIMRAD_ERROR_LIMIT when the faces, triangles or
+ * lights (a distant set counting as its direction_count) over frame_count frames with options
+ * (NULL: defaults) needs, as animrad_solve does, and writes it to *out_bytes. Returns ANIMRAD_OK; ANIMRAD_ERROR_LIMIT when the faces, triangles or
  * corners of all meshes reach 2^32 or a size does not fit 64 bits (*out_bytes is then UINT64_MAX
  * for an overflow, else the estimate); ANIMRAD_ERROR_INVALID_ARGUMENT for a NULL out_bytes, NULL
  * meshes with a nonzero count, frame_count outside 1 .. ANIMRAD_MAX_FRAMES or options of another

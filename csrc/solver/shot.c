@@ -228,7 +228,7 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
 void shoot_light(solve_run *run, const light *l)
 {
     shot_buffers *b = &run->s->shot;
-    uint32_t n = 0, count = l->desc.type == ANIMRAD_LIGHT_DISTANT_SET ? l->desc.direction_count : 1;
+    uint32_t n = 0, count = animrad_light_directions(&l->desc);
     for (uint32_t f = 0; f < run->s->topology.frames; f++) {
         /* A frame is shot where any direction gives light; its radiance is their sum (a set's
          * gather reads each direction's own). */

@@ -109,8 +109,8 @@ static size_t most_directions(const animrad_scene *scene)
 {
     size_t most = 1;
     for (uint32_t i = 0; i < scene->light_count; i++)
-        if (scene->lights[i].desc.type == ANIMRAD_LIGHT_DISTANT_SET && scene->lights[i].desc.direction_count > most)
-            most = scene->lights[i].desc.direction_count;
+        if (animrad_light_directions(&scene->lights[i].desc) > most)
+            most = animrad_light_directions(&scene->lights[i].desc);
     return most;
 }
 
