@@ -6,9 +6,9 @@ to execute() and timers never fire).
 Arguments: finish|stop|cancel|reload RESULT.json
   finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes and redoes it,
           removes the bake (Remove Bake, all objects) and undoes that;
-  stop    bakes frames 1..3 towards tolerance 1e-6 and, once the first shot is reported, orbits the
-          3D view and steps the frame (simulated keys, sent again should a loaded machine drop one),
-          then presses Stop (keep the result so far);
+  stop    bakes frames 1..3 towards a tolerance no bake reaches and, once the first shot is reported,
+          moves the mouse into the 3D view, then orbits the view and steps the frame (simulated keys,
+          sent again until they take effect), then presses Stop (keep the result so far);
   cancel  the same bake, starting on frame 2, and presses Esc (simulated) once the first shot is in;
   reload  the same bake, and loads the startup file once the first shot is in: Blender ends the
           operator, which must stop its solve and free everything.
@@ -33,9 +33,11 @@ DISPLAY_MODIFIER = "Radiosity Display"
 WINDOW_READY_SECONDS = 1.0   # let the first redraw happen before invoking
 POLL_SECONDS = 0.2
 WATCHDOG_SECONDS = 480.0     # below the test's hard timeout, so a hang still produces a result file
-LONG_BAKE_SHOTS = 20000      # bounds the stop/cancel bakes (tolerance 1e-6) should the key never arrive
-KEY_RETRY_SECONDS = 3.0      # a loaded machine's Xvfb can drop a simulated key: send it again after this
-KEY_ATTEMPTS = 4
+UNREACHED_TOLERANCE = 1e-12  # the stop/cancel bakes run until the script ends them, however fast the machine
+LONG_BAKE_SHOTS = 20000      # bounds those bakes should a key never arrive
+KEY_RETRY_SECONDS = 3.0      # a key without effect after this is sent again
+KEY_ATTEMPTS = 20
+EVENTS_KEPT = 40             # the first events the operator passes through, for a failure's report
 
 
 def observe_modal(operator_class, observed):
@@ -46,7 +48,9 @@ def observe_modal(operator_class, observed):
     def recording_modal(self, context, event):
         if event.type == 'TIMER':
             observed["timer_events"] += 1
-        elif event.type == 'ESC' and event.value == 'PRESS':
+        elif len(observed["events"]) < EVENTS_KEPT:
+            observed["events"].append([event.type, event.value, event.mouse_x, event.mouse_y])
+        if event.type == 'ESC' and event.value == 'PRESS':
             observed["esc"] = {"shots": self._job.progress.snapshot.shots,
                                "solve_running": self.solving and self._thread.is_alive()}
         result = modal(self, context, event)
@@ -119,7 +123,7 @@ class Session:
     def __init__(self, mode, result_path):
         self.mode = mode
         self.result_path = result_path
-        self.observed = {"timer_events": 0, "esc": None, "outcome": None, "shots": None, "stopped": None}
+        self.observed = {"timer_events": 0, "events": [], "esc": None, "outcome": None, "shots": None, "stopped": None}
         self.result = {"mode": mode, "background": bpy.app.background}
         self.addon = None
         self.acted = False  # act() runs once, after the first shot
@@ -143,7 +147,7 @@ class Session:
             scene.animrad.tolerance, scene.animrad.samples = 0.05, 8  # blender_run.DRAFT: fast
         else:
             scene.frame_start, scene.frame_end, scene.frame_current = 1, 3, 2
-            scene.animrad.tolerance, scene.animrad.samples = 1e-6, 64  # minutes to converge: Stop comes first
+            scene.animrad.tolerance = UNREACHED_TOLERANCE
             scene.animrad.max_shots = LONG_BAKE_SHOTS
         self.result["before"] = scene_state()
         window, area, region = main_window_region()
@@ -172,16 +176,25 @@ class Session:
             window.event_simulate(type='ESC', value='RELEASE')
             return
         self.result["during"] = {"rotation_before": view_rotation(area), "frame_before": bpy.context.scene.frame_current,
-                                 "key_attempts": 0}
-        self.send_keys(('NUMPAD_4', 'RIGHT_ARROW'))  # orbit the view; next frame
+                                 "window": [window.width, window.height],
+                                 "area": [area.x, area.y, area.width, area.height],
+                                 "region": [region.x, region.y, region.width, region.height],
+                                 "key_attempts": 0, "attempts": []}
+        # The mouse enters the view first, on its own step, as a user's would before pressing a key there.
+        window.event_simulate(type='MOUSEMOVE', value='NOTHING', x=self.view_centre()[0], y=self.view_centre()[1])
+        self.keys_sent_at = None
+
+    @staticmethod
+    def view_centre():
+        _window, _area, region = main_window_region()
+        return region.x + region.width // 2, region.y + region.height // 2
 
     def send_keys(self, keys):
-        window, _area, region = main_window_region()
-        centre = (region.x + region.width // 2, region.y + region.height // 2)
-        window.event_simulate(type='MOUSEMOVE', value='NOTHING', x=centre[0], y=centre[1])
+        window = main_window_region()[0]
+        x, y = self.view_centre()
         for key in keys:
-            window.event_simulate(type=key, value='PRESS', x=centre[0], y=centre[1])
-            window.event_simulate(type=key, value='RELEASE', x=centre[0], y=centre[1])
+            window.event_simulate(type=key, value='PRESS', x=x, y=y)
+            window.event_simulate(type=key, value='RELEASE', x=x, y=y)
         self.result["during"]["key_attempts"] += 1
         self.keys_sent_at = time.monotonic()
 
@@ -192,8 +205,15 @@ class Session:
         during = self.result["during"]
         rotated = view_rotation(area) != during["rotation_before"]
         stepped = bpy.context.scene.frame_current != during["frame_before"]
+        if self.keys_sent_at is None:
+            self.send_keys(('NUMPAD_4', 'RIGHT_ARROW'))  # orbit the view; next frame
+            return False
         if not (rotated and stepped):
-            if time.monotonic() - self.keys_sent_at > KEY_RETRY_SECONDS and during["key_attempts"] < KEY_ATTEMPTS:
+            if time.monotonic() - self.keys_sent_at > KEY_RETRY_SECONDS:
+                during["attempts"].append({"rotated": rotated, "stepped": stepped})
+                if during["key_attempts"] >= KEY_ATTEMPTS:
+                    raise RuntimeError("the simulated keys had no effect in %d attempts (%r; events the bake "
+                                       "passed on: %r)" % (KEY_ATTEMPTS, during, self.observed["events"]))
                 self.send_keys([key for key, done in (('NUMPAD_4', rotated), ('RIGHT_ARROW', stepped)) if not done])
             return False
         bake = self.addon.operators.running_bake()
