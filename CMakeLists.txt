@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(animrad VERSION 0.4.0 LANGUAGES C)
+project(animrad VERSION 0.5.0 LANGUAGES C)
 
 # The add-on loads build/libanimrad.so (see README "Building the library"), so the library and the
 # CLI land at the top of the build tree whatever generator is used.

@@ -12,7 +12,8 @@ import bpy
 import numpy as np
 
 from . import export, native, preferences, progress, viewing, writeback
-from .display_names import LAST_FRAME
+from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, DISPLAY_ATTRIBUTE, LAST_FRAME,
+                            LIGHT_ATTRIBUTE)
 from .scene_data import BakeError, SceneData
 
 # What solve() raises when cancel() ended it, named here so callers need not import the binding.
@@ -239,17 +240,22 @@ class BakeJob:
         context = context or self.context
         started = time.perf_counter()
         frames = self._scene_data.frames
-        results, back_results = {}, {}
+        results = {}  # object name -> display layer -> (frames, corners, 3)
         surfaces = {mesh.name: mesh.evaluated_surface for mesh in self._scene_data.meshes
                     if mesh.evaluated_surface is not None}
+        textured = set()
         for mesh, index in zip(self._scene_data.meshes, self._mesh_indices):
-            if mesh.write_back or mesh.back_of is not None:
-                radiance = np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
-                if mesh.back_of is not None:
-                    back_results[mesh.back_of] = radiance
-                else:
-                    results[mesh.name] = radiance
-        self.report.warnings += writeback.write_results(context.scene, frames, results, back_results, surfaces)
+            if not (mesh.write_back or mesh.back_of is not None):
+                continue
+            back = mesh.back_of is not None
+            layers = results.setdefault(mesh.back_of if back else mesh.name, {})
+            layers[BACK_DISPLAY_ATTRIBUTE if back else DISPLAY_ATTRIBUTE] = \
+                np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
+            if mesh.textured_materials:
+                layers[BACK_LIGHT_ATTRIBUTE if back else LIGHT_ATTRIBUTE] = \
+                    np.stack([self._native.corner_incoming(index, f) for f in range(len(frames))])
+                textured.update(mesh.textured_materials)
+        self.report.warnings += writeback.write_results(context.scene, frames, results, surfaces, textured)
         if self.settings.setup_viewing:
             viewing.show_in_solid(context.scene, context.screen)
         if self.settings.material_override:

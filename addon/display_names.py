@@ -4,12 +4,18 @@ import re
 
 DISPLAY_ATTRIBUTE = "radiosity"            # the current frame's values: active and render color attribute
 BACK_DISPLAY_ATTRIBUTE = "radiosity_back"  # the same for the back of an open surface
+# The incoming light (irradiance / pi) of an image-textured mesh, front and back: the materials
+# multiply it by the texture per pixel.
+LIGHT_ATTRIBUTE = "radiosity_light"
+BACK_LIGHT_ATTRIBUTE = "radiosity_light_back"
+DISPLAY_LAYERS = (DISPLAY_ATTRIBUTE, BACK_DISPLAY_ATTRIBUTE, LIGHT_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE)
 DISPLAY_MODIFIER_NAME = "Radiosity Display"  # ours; it never changes geometry
 DISPLAY_GROUP_NAME = "Radiosity Display"     # the modifier's node group
 DISPLAY_MATERIAL_NAME = "Radiosity Emission"  # the view layer's material override (an option)
 # Set to 1 on the points by the display modifier, so only a baked object's evaluated mesh has it: a
 # missing float attribute reads 0 in Cycles and Eevee (a missing color's Alpha reads 1 in both).
 BAKED_FLAG_ATTRIBUTE = "radiosity_baked"
+TEXTURED_FLAG_ATTRIBUTE = "radiosity_textured"  # the same, 1 where the bake holds the incoming light
 LIGHT_GROUP_NAME = "Radiosity Light"          # the shader group inserted before each Material Output
 LIGHT_GROUP_MARKER = "animrad_light_version"  # identifies it (and its nodes in materials)
 LIGHT_SWITCH_NODE = "Baked Light"             # the group's Value node: 1 baked light, 0 the material as it was
@@ -17,22 +23,20 @@ BAKED_MATERIAL_NAME = "Radiosity Surface"     # made for baked objects without a
 CARRIER_SUFFIX = " Radiosity"                 # the carrier of an object's bake (carriers.py): "Name Radiosity"
 CARRIER_MARKER = "animrad_carrier_of"         # on a carrier: the name of the object it was made for
 
-ATTRIBUTE_PREFIX = DISPLAY_ATTRIBUTE + "_"
-BACK_ATTRIBUTE_PREFIX = BACK_DISPLAY_ATTRIBUTE + "_"
 FRAME_DIGITS = 4  # names stay fixed-width, so the display's node group can build them from the frame
 LAST_FRAME = 10 ** FRAME_DIGITS - 1
-_BAKED_NAME = re.compile("(%s|%s)\\d{%d}" % (re.escape(ATTRIBUTE_PREFIX), re.escape(BACK_ATTRIBUTE_PREFIX), FRAME_DIGITS))
+_BAKED_NAME = re.compile("(%s)_\\d{%d}" % ("|".join(re.escape(name) for name in DISPLAY_LAYERS), FRAME_DIGITS))
+
+
+def frame_attribute(layer: str, frame: int) -> str:
+    """The per-frame attribute of a display layer: radiosity_NNNN, radiosity_back_NNNN, ..."""
+    return "%s_%0*d" % (layer, FRAME_DIGITS, frame)
 
 
 def attribute_name(frame: int) -> str:
-    """The per-frame attribute, radiosity_NNNN."""
-    return "%s%0*d" % (ATTRIBUTE_PREFIX, FRAME_DIGITS, frame)
-
-
-def back_attribute_name(frame: int) -> str:
-    """The per-frame attribute of the back of an open surface, radiosity_back_NNNN."""
-    return "%s%0*d" % (BACK_ATTRIBUTE_PREFIX, FRAME_DIGITS, frame)
+    """The per-frame attribute of the outgoing light, radiosity_NNNN."""
+    return frame_attribute(DISPLAY_ATTRIBUTE, frame)
 
 
 def is_bake_attribute(name: str) -> bool:
-    return name in (DISPLAY_ATTRIBUTE, BACK_DISPLAY_ATTRIBUTE) or _BAKED_NAME.fullmatch(name) is not None
+    return name in DISPLAY_LAYERS or _BAKED_NAME.fullmatch(name) is not None

@@ -5,7 +5,7 @@ parenting). Topology is read once per object; per frame only world-space coordin
 normals, visibility and animated material values. An object is static when cheap checks show
 nothing can move it, or when its coordinates are identical in every frame it renders in.
 """
-from typing import Dict, Generator, List, Optional
+from typing import Dict, Generator, List, Optional, Tuple
 
 import numpy as np
 
@@ -73,7 +73,8 @@ def back_side(front: MeshData) -> MeshData:
                     triangle_corners=front.triangle_corners[:, reverse].copy(), triangle_faces=front.triangle_faces,
                     positions=front.positions, corner_normals=-front.corner_normals,
                     reflectance=front.reflectance, emission=front.emission, presence=front.presence,
-                    write_back=False, casts_shadows=False, back_of=front.name)
+                    write_back=False, casts_shadows=False, back_of=front.name,
+                    textured_materials=front.textured_materials)
 
 
 def _mesh_counts(mesh, moving: bool, animated: bool) -> dict:
@@ -110,6 +111,7 @@ class _MeshTrack:
         self.problem: Optional[str] = None  # why it cannot be baked; it is then read no further
         self.evaluated_surface: Optional[EvaluatedSurface] = None
         self.face_reflectance = None  # (faces, values): image-textured faces, each its texture's mean
+        self.textured_materials: Tuple[str, ...] = ()  # MeshData.textured_materials
 
     def sample(self, evaluated_obj, frame_index: int, frame: int, surfaces, matrix=None) -> None:
         """Reads the evaluated object in a frame it renders in (matrix: an instance's own)."""
@@ -133,7 +135,8 @@ class _MeshTrack:
         if self.topology is None:
             self._read_topology(mesh, evaluated_obj, matrix, loop_vertices)
             if not self.empty:
-                self.face_reflectance = surfaces.face_textures(self.name, self.slots, mesh, self.topology, matrix)
+                self.face_reflectance, self.textured_materials = surfaces.face_textures(
+                    self.name, self.slots, mesh, self.topology, matrix)
         elif (len(mesh.vertices) != self.vertex_count or not np.array_equal(loop_vertices, self.loop_vertices)):
             raise BakeError("object '%s': its topology changes over the frame range (frame %d has %d vertices "
                             "and %d face corners instead of %d and %d); apply the modifier that changes it or "
@@ -218,7 +221,8 @@ class _MeshTrack:
                         emission=emission if emission.any() else None,
                         presence=None if self.present.all() else self.present.copy(),
                         write_back=self.writes_back, evaluated_surface=self.evaluated_surface,
-                        casts_shadows=getattr(self.obj, "visible_shadow", True))  # Cycles' Shadow ray visibility
+                        casts_shadows=getattr(self.obj, "visible_shadow", True),  # Cycles' Shadow ray visibility
+                        textured_materials=self.textured_materials)
 
     def _filled(self, per_frame: List[Optional[np.ndarray]]) -> np.ndarray:
         """Stacks per-frame arrays; absent frames repeat the nearest earlier (else later) present frame.
@@ -347,18 +351,20 @@ class _SurfaceCache:
 
     def face_textures(self, object_name: str, slots, mesh, topology: dict, matrix: np.ndarray):
         """(faces, (n, 3) reflectances) for the faces whose material's reflectance is an image
-        texture on a UV map (materials.BaseTexture), each the texture's mean over the face; None
-        when there are none. UVs are read once: they are taken not to change over the frames."""
+        texture on a UV map (materials.BaseTexture), each the texture's mean over the face, or None
+        when there are none; and the names of those materials the display can texture per pixel
+        (those without emission, whose light is all reflected). UVs are read once: they are taken
+        not to change over the frames."""
         found = [(slot, self._reader.base_texture(m)) for slot, m in enumerate(slots) if m is not None]
         found = [(slot, texture) for slot, texture in found if texture is not None]
         if not found:
-            return None
+            return None, ()
         positions = geometry.transform_points(matrix, _floats(mesh.vertices, "co", len(mesh.vertices) * 3).reshape(-1, 3))
         corners, triangle_face = topology["triangle_corners"], topology["triangle_faces"]
         a, b, c = (positions[topology["triangle_vertices"][:, k]] for k in range(3))
         area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
         face_slot = topology["face_slot"]
-        all_faces, all_values = [], []
+        all_faces, all_values, textured = [], [], []
         for slot, texture in found:
             layer = mesh.uv_layers.get(texture.uv_map) if texture.uv_map else \
                 next((layer for layer in mesh.uv_layers if layer.active_render), None)
@@ -376,9 +382,11 @@ class _SurfaceCache:
             faces = np.flatnonzero(face_slot == slot)
             all_faces.append(faces)
             all_values.append(averages[faces])
+            if not self._reader.surface(slots[slot])[1].any():
+                textured.append(slots[slot].name)
         if not all_faces:
-            return None
-        return np.concatenate(all_faces), np.concatenate(all_values).astype(np.float32)
+            return None, ()
+        return (np.concatenate(all_faces), np.concatenate(all_values).astype(np.float32)), tuple(textured)
 
     def __call__(self, object_name: str, slots, frame: int) -> np.ndarray:
         if not slots or None in slots:

@@ -75,6 +75,26 @@ def linked_node(socket):
     return None
 
 
+def reflectance_socket(material):
+    """The input that is the material's whole reflectance: the Base Color of a Principled BSDF
+    or the Color of a Diffuse BSDF at its output (through an earlier bake's light group), or
+    None for other trees."""
+    if material is None or not uses_nodes(material) or material.node_tree is None:
+        return None
+    output = material.node_tree.get_output_node('CYCLES')
+    node = linked_node(output.inputs["Surface"]) if output is not None else None
+    while node is not None and node.bl_idname == 'ShaderNodeGroup' and node.node_tree is not None \
+            and LIGHT_GROUP_MARKER in node.node_tree:
+        node = linked_node(node.inputs[0])
+    if node is None:
+        return None
+    if node.bl_idname == 'ShaderNodeBsdfPrincipled':
+        return node.inputs["Base Color"]
+    if node.bl_idname == 'ShaderNodeBsdfDiffuse':
+        return node.inputs["Color"]
+    return None
+
+
 class MaterialReader:
     """Reads surfaces; warn(message) is called once per problem (the caller deduplicates)."""
 
@@ -146,39 +166,17 @@ class MaterialReader:
         if node.bl_idname == 'ShaderNodeTexImage' and node.image is not None:
             average = self._image_average(node.image)
             if average is not None:
-                if socket == self._reflectance_socket(material) and _uv_map(node) is not None:
-                    self._warn("material '%s': image texture '%s' counts as its average color over each face "
-                               "(its detail inside a face is not baked)" % (material.name, node.image.name))
-                else:
+                if socket != reflectance_socket(material) or _uv_map(node) is None:  # else read per face
                     self._warn("material '%s': image texture '%s' approximated by its average color"
                                % (material.name, node.image.name))
                 return average
         self._unsupported(material, node, "input")
         return _GRAY
 
-    def _reflectance_socket(self, material):
-        """The input that is the material's whole reflectance: the Base Color of a Principled BSDF
-        or the Color of a Diffuse BSDF at its output (through an earlier bake's light group), or
-        None for other trees."""
-        if material is None or not uses_nodes(material) or material.node_tree is None:
-            return None
-        output = material.node_tree.get_output_node('CYCLES')
-        node = linked_node(output.inputs["Surface"]) if output is not None else None
-        while node is not None and node.bl_idname == 'ShaderNodeGroup' and node.node_tree is not None \
-                and LIGHT_GROUP_MARKER in node.node_tree:
-            node = linked_node(node.inputs[0])
-        if node is None:
-            return None
-        if node.bl_idname == 'ShaderNodeBsdfPrincipled':
-            return node.inputs["Base Color"]
-        if node.bl_idname == 'ShaderNodeBsdfDiffuse':
-            return node.inputs["Color"]
-        return None
-
     def base_texture(self, material) -> Optional[BaseTexture]:
         """The image texture that is the material's whole reflectance, when its faces can be read
         one by one (a still image on a UV map), else None."""
-        socket = self._reflectance_socket(material)
+        socket = reflectance_socket(material)
         texture = linked_node(socket) if socket is not None else None
         if texture is None or texture.bl_idname != 'ShaderNodeTexImage' or texture.image is None:
             return None

@@ -20,7 +20,7 @@ _LIBRARY_NAME = "libanimrad.so"
 _LOAD_MODE = ctypes.RTLD_LOCAL | getattr(os, "RTLD_DEEPBIND", 0)
 
 # The library version these mirrors follow (major, minor): before 1.0 every minor may change the ABI.
-EXPECTED_VERSION = (0, 4)
+EXPECTED_VERSION = (0, 5)
 
 OK = 0
 ERROR_LIMIT = 3
@@ -204,6 +204,8 @@ _SIGNATURES = {
     "animrad_scene_add_light": (ctypes.c_int, [_scene_p, ctypes.POINTER(_LightDesc), _u32p]),
     "animrad_solve": (ctypes.c_int, [_scene_p, ctypes.POINTER(_Options)]),
     "animrad_get_corner_radiance": (ctypes.c_int, [_scene_p, ctypes.c_uint32, ctypes.c_uint32, _floatp,
+                                                   ctypes.c_size_t]),
+    "animrad_get_corner_incoming": (ctypes.c_int, [_scene_p, ctypes.c_uint32, ctypes.c_uint32, _floatp,
                                                    ctypes.c_size_t]),
     "animrad_get_stats": (ctypes.c_int, [_scene_p, ctypes.POINTER(_Stats)]),
     "animrad_get_history": (ctypes.c_int, [_scene_p, ctypes.POINTER(_ShotRecord), ctypes.c_size_t,
@@ -490,11 +492,17 @@ class Scene:
 
     def corner_radiance(self, mesh_index: int, frame: int) -> np.ndarray:
         """(C, 3) float32 outgoing radiance of every corner of a mesh in a frame."""
+        return self._corner_values(self._lib.animrad_get_corner_radiance, mesh_index, frame)
+
+    def corner_incoming(self, mesh_index: int, frame: int) -> np.ndarray:
+        """(C, 3) float32 incoming light (irradiance / pi) of every corner of a mesh in a frame."""
+        return self._corner_values(self._lib.animrad_get_corner_incoming, mesh_index, frame)
+
+    def _corner_values(self, query, mesh_index: int, frame: int) -> np.ndarray:
         if not 0 <= mesh_index < len(self._corner_counts):
             raise RadiosityError("there is no mesh %d (the scene has %d)" % (mesh_index, len(self._corner_counts)), 1)
         out = np.empty((self._corner_counts[mesh_index], 3), dtype=np.float32)
-        self._check(self._lib.animrad_get_corner_radiance(self._handle, mesh_index, frame,
-                                                          _pointer(out, _floatp), out.size))
+        self._check(query(self._handle, mesh_index, frame, _pointer(out, _floatp), out.size))
         return out
 
     def stats(self) -> dict:

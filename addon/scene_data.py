@@ -4,7 +4,7 @@ Array conventions follow animrad.h: a per-frame array has the frame as its first
 positions are (V, 3) for a static mesh and (F, V, 3) for a dynamic one.
 """
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -38,6 +38,9 @@ class MeshData:
     casts_shadows: bool = True         # False for area lights and objects whose shadow visibility is off
     back_of: Optional[str] = None      # the back side of an open surface: the front's name
     evaluated_surface: Optional[EvaluatedSurface] = None  # set when the results are stored apart
+    # Materials whose image texture it reads face by face (no emission): the bake also writes its
+    # incoming light, which they multiply by the texture per pixel.
+    textured_materials: Tuple[str, ...] = ()
 
     @property
     def corner_count(self) -> int:

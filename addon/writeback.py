@@ -9,22 +9,22 @@ object's materials gets a "Radiosity Light" shader group before its Material Out
 the baked light on baked objects and the material as it was on others. If anything fails midway
 every change is undone.
 """
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Set
 
 import bpy
 import numpy as np
 
-from .display_names import (ATTRIBUTE_PREFIX, BACK_ATTRIBUTE_PREFIX, BACK_DISPLAY_ATTRIBUTE, BAKED_FLAG_ATTRIBUTE,
-                            BAKED_MATERIAL_NAME, DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME,
-                            DISPLAY_MODIFIER_NAME, FRAME_DIGITS, LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME,
-                            LIGHT_SWITCH_NODE, attribute_name, back_attribute_name, is_bake_attribute)
-from . import carriers
+from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, BAKED_FLAG_ATTRIBUTE, BAKED_MATERIAL_NAME,
+                            DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME, DISPLAY_MODIFIER_NAME,
+                            FRAME_DIGITS, LIGHT_ATTRIBUTE, LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE,
+                            TEXTURED_FLAG_ATTRIBUTE, frame_attribute, is_bake_attribute)
+from . import carriers, materials
 from .blender_versions import set_uses_nodes, uses_nodes
 from .scene_data import BakeError, EvaluatedSurface
 
 _GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
-_GROUP_VERSION = 4  # 2: the baked flag; 3: the back of open surfaces; 4: carriers
-_LIGHT_GROUP_VERSION = 2                   # the same for the shader group (LIGHT_GROUP_MARKER); 2: backs
+_GROUP_VERSION = 5  # 2: the baked flag; 3: the back of open surfaces; 4: carriers; 5: incoming light
+_LIGHT_GROUP_VERSION = 3                   # the same for the shader group (LIGHT_GROUP_MARKER); 2: backs; 3: textures
 _CREATED_MARKER = "animrad_created"        # on a material the bake made for objects without one
 _NODES_MARKER = "animrad_enabled_nodes"    # on a material whose nodes the bake switched on
 _ADDED_SLOT_MARKER = "animrad_added_slot"  # on a mesh that got its only material slot from the bake
@@ -70,8 +70,9 @@ def _build_display_group():
     """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute (of the
     Carrier's mesh when there is one: by corner index where the object has the carrier's corners,
     else at the nearest surface point) -> Store Named Attribute "radiosity" (corner color); with "Two
-    Sided" on, the same again for "radiosity_back_NNNN" -> "radiosity_back"; and "radiosity_baked" = 1
-    on the points."""
+    Sided" on, the same again for "radiosity_back_NNNN" -> "radiosity_back"; with "Incoming Light" on,
+    the same for "radiosity_light_NNNN" (and its back); and on the points "radiosity_baked" = 1 and
+    "radiosity_textured" = Incoming Light."""
     group = bpy.data.node_groups.new(DISPLAY_GROUP_NAME, 'GeometryNodeTree')
     group[_GROUP_MARKER] = _GROUP_VERSION
     if hasattr(group, "is_modifier"):
@@ -81,6 +82,7 @@ def _build_display_group():
     _new_group_socket(group, 'INPUT', 'NodeSocketInt', "Last Frame")
     _new_group_socket(group, 'INPUT', 'NodeSocketBool', "Two Sided")
     _new_group_socket(group, 'INPUT', 'NodeSocketObject', "Carrier")
+    _new_group_socket(group, 'INPUT', 'NodeSocketBool', "Incoming Light")
     _new_group_socket(group, 'OUTPUT', 'NodeSocketGeometry', "Geometry")
     nodes, links = group.nodes, group.links
 
@@ -127,15 +129,15 @@ def _build_display_group():
         links.new(if_true, _enabled(chosen.inputs, "True", 'RGBA'))
         return _enabled(chosen.outputs, "Output", 'RGBA')
 
-    def store(geometry_socket, prefix, display_name, y):
-        """prefix + the frame's digits -> Named Attribute (own or the carrier's) -> Store Named
-        Attribute display_name."""
+    def store(geometry_socket, layer, y):
+        """The layer's frame attribute (layer_NNNN) -> Named Attribute (own or the carrier's) ->
+        Store Named Attribute layer; returns its geometry output."""
         name = node('FunctionNodeReplaceString', -600, y - 100)  # not Join Strings: its input order varies by version
         named = node('GeometryNodeInputNamedAttribute', -400, y - 100, data_type='FLOAT_COLOR')
         by_index = node('GeometryNodeSampleIndex', -200, y, data_type='FLOAT_COLOR', domain='CORNER')
         nearest = node('GeometryNodeSampleNearestSurface', -200, y - 250, data_type='FLOAT_COLOR')
         stored = node('GeometryNodeStoreNamedAttribute', 200, y, data_type='FLOAT_COLOR', domain='CORNER')
-        name.inputs["String"].default_value = prefix + "#" * FRAME_DIGITS
+        name.inputs["String"].default_value = frame_attribute(layer, 0)[:-FRAME_DIGITS] + "#" * FRAME_DIGITS
         name.inputs["Find"].default_value = "#" * FRAME_DIGITS
         links.new(digits.outputs["String"], name.inputs["Replace"])
         links.new(name.outputs["String"], named.inputs["Name"])
@@ -148,23 +150,37 @@ def _build_display_group():
         sampled = switch(same_corners.outputs["Result"], _enabled(nearest.outputs, "Value", 'RGBA'),
                          _enabled(by_index.outputs, "Value", 'RGBA'), 0, y)
         links.new(geometry_socket, stored.inputs["Geometry"])
-        stored.inputs["Name"].default_value = display_name
+        stored.inputs["Name"].default_value = layer
         links.new(switch(apart.outputs["Result"], value, sampled, 100, y - 100),
                   _enabled(stored.inputs, "Value", 'RGBA'))
-        return stored
+        return stored.outputs["Geometry"]
 
-    front = store(group_in.outputs["Geometry"], ATTRIBUTE_PREFIX, DISPLAY_ATTRIBUTE, 0)
-    back = store(front.outputs["Geometry"], BACK_ATTRIBUTE_PREFIX, BACK_DISPLAY_ATTRIBUTE, -500)
-    sides = node('GeometryNodeSwitch', 400, input_type='GEOMETRY')  # one-sided objects store no back
-    links.new(group_in.outputs["Two Sided"], _enabled(sides.inputs, "Switch", 'BOOLEAN'))
-    links.new(front.outputs["Geometry"], _enabled(sides.inputs, "False", 'GEOMETRY'))
-    links.new(back.outputs["Geometry"], _enabled(sides.inputs, "True", 'GEOMETRY'))
-    flag = node('GeometryNodeStoreNamedAttribute', 600, data_type='FLOAT', domain='POINT')
-    links.new(_enabled(sides.outputs, "Output", 'GEOMETRY'), flag.inputs["Geometry"])
-    flag.inputs["Name"].default_value = BAKED_FLAG_ATTRIBUTE
-    _enabled(flag.inputs, "Value", 'VALUE').default_value = 1.0
-    group_out = node('NodeGroupOutput', 800)
-    links.new(flag.outputs["Geometry"], group_out.inputs["Geometry"])
+    def either(condition, if_false, if_true, x, y):
+        """if_true's geometry where the input condition is on (what it stores is then needed)."""
+        chosen = node('GeometryNodeSwitch', x, y, input_type='GEOMETRY')
+        links.new(group_in.outputs[condition], _enabled(chosen.inputs, "Switch", 'BOOLEAN'))
+        links.new(if_false, _enabled(chosen.inputs, "False", 'GEOMETRY'))
+        links.new(if_true, _enabled(chosen.inputs, "True", 'GEOMETRY'))
+        return _enabled(chosen.outputs, "Output", 'GEOMETRY')
+
+    def with_back(geometry_socket, layer, back_layer, y):
+        front = store(geometry_socket, layer, y)
+        return either("Two Sided", front, store(front, back_layer, y - 500), 400, y)
+
+    outgoing = with_back(group_in.outputs["Geometry"], DISPLAY_ATTRIBUTE, BACK_DISPLAY_ATTRIBUTE, 0)
+    incoming = with_back(outgoing, LIGHT_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, -1000)
+    geometry = either("Incoming Light", outgoing, incoming, 600, 0)
+    for y, (flag_name, value) in enumerate(((BAKED_FLAG_ATTRIBUTE, None), (TEXTURED_FLAG_ATTRIBUTE, "Incoming Light"))):
+        flag = node('GeometryNodeStoreNamedAttribute', 800 + 200 * y, data_type='FLOAT', domain='POINT')
+        links.new(geometry, flag.inputs["Geometry"])
+        flag.inputs["Name"].default_value = flag_name
+        if value is None:
+            _enabled(flag.inputs, "Value", 'VALUE').default_value = 1.0
+        else:
+            links.new(group_in.outputs[value], _enabled(flag.inputs, "Value", 'VALUE'))
+        geometry = flag.outputs["Geometry"]
+    group_out = node('NodeGroupOutput', 1200)
+    links.new(geometry, group_out.inputs["Geometry"])
     return group
 
 
@@ -185,31 +201,55 @@ def _display_group(transaction):
 
 # --- Baked light in the materials ----------------------------------------------------------------
 
-def _baked_emission(nodes, links, x):
-    """Emission (strength 1) of "radiosity" on front faces and of "radiosity_back" on back faces
-    (present on open surfaces only; a closed mesh's back faces are never seen): the output socket."""
+def _baked_emission(nodes, links, x, texture=None, textured=None):
+    """Emission (strength 1) of the baked light on front faces and on back faces (present on open
+    surfaces only; a closed mesh's back faces are never seen): "radiosity" (and "radiosity_back"),
+    or, given the sockets texture and textured, where the factor textured is 1 the incoming light
+    "radiosity_light" (and its back) times the texture color, per pixel. The output socket."""
     sides = nodes.new('ShaderNodeMixShader')
     sides.location = (x, -100)
     geometry = nodes.new('ShaderNodeNewGeometry')
     geometry.location = (x - 250, 0)
     links.new(geometry.outputs["Backfacing"], sides.inputs["Fac"])
-    for index, name in enumerate((DISPLAY_ATTRIBUTE, BACK_DISPLAY_ATTRIBUTE)):
-        attribute = nodes.new('ShaderNodeAttribute')
-        attribute.attribute_type, attribute.attribute_name = 'GEOMETRY', name
-        attribute.location = (x - 500, -200 - 200 * index)
-        emission = nodes.new('ShaderNodeEmission')
-        emission.location = (x - 250, -200 - 200 * index)
+    node = _node_maker(nodes)
+    for index, (outgoing, incoming) in enumerate(((DISPLAY_ATTRIBUTE, LIGHT_ATTRIBUTE),
+                                                  (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE))):
+        y = -300 - 400 * index
+        baked = node('ShaderNodeAttribute', x - 1250, y, attribute_type='GEOMETRY', attribute_name=outgoing)
+        emission = node('ShaderNodeEmission', x - 250, y)
         emission.inputs["Strength"].default_value = 1.0
-        links.new(attribute.outputs["Color"], emission.inputs["Color"])
         links.new(emission.outputs["Emission"], sides.inputs[1 + index])
+        if texture is None:
+            links.new(baked.outputs["Color"], emission.inputs["Color"])
+            continue
+        light = node('ShaderNodeAttribute', x - 1250, y - 200, attribute_type='GEOMETRY', attribute_name=incoming)
+        # baked + textured * (light * texture - baked): vector math, the same nodes in every version
+        lit = node('ShaderNodeVectorMath', x - 1000, y - 200, operation='MULTIPLY')
+        change = node('ShaderNodeVectorMath', x - 800, y - 100, operation='SUBTRACT')
+        scaled = node('ShaderNodeVectorMath', x - 600, y - 100, operation='SCALE')
+        color = node('ShaderNodeVectorMath', x - 400, y, operation='ADD')
+        links.new(light.outputs["Color"], lit.inputs[0])
+        links.new(texture, lit.inputs[1])
+        links.new(lit.outputs["Vector"], change.inputs[0])
+        links.new(baked.outputs["Color"], change.inputs[1])
+        links.new(change.outputs["Vector"], scaled.inputs[0])
+        links.new(textured, scaled.inputs["Scale"])
+        links.new(baked.outputs["Color"], color.inputs[0])
+        links.new(scaled.outputs["Vector"], color.inputs[1])
+        links.new(color.outputs["Vector"], emission.inputs["Color"])
     return sides.outputs["Shader"]
 
 
 def _build_light_group():
     """Shader -> Mix Shader(Shader, Emission of "radiosity", factor "radiosity_baked" x switch): the
-    baked light where the object has a bake and the switch is 1, the shader unchanged elsewhere."""
+    baked light where the object has a bake and the switch is 1, the shader unchanged elsewhere.
+    A material whose image texture the bake read face by face links the texture's color to
+    "Texture" and sets "Uses Texture" to 1: where the object's bake holds its incoming light
+    ("radiosity_textured"), the emission is that light times the texture, per pixel."""
     group = bpy.data.node_groups.new(LIGHT_GROUP_NAME, 'ShaderNodeTree')
     _new_group_socket(group, 'INPUT', 'NodeSocketShader', "Shader")
+    _new_group_socket(group, 'INPUT', 'NodeSocketColor', "Texture").default_value = (1.0, 1.0, 1.0, 1.0)
+    _new_group_socket(group, 'INPUT', 'NodeSocketFloat', "Uses Texture")
     _new_group_socket(group, 'OUTPUT', 'NodeSocketShader', "Shader")
     nodes, links = group.nodes, group.links
 
@@ -219,13 +259,18 @@ def _build_light_group():
     switch = node('ShaderNodeValue', -600, 500, name=LIGHT_SWITCH_NODE, label=LIGHT_SWITCH_NODE)
     switch.outputs[0].default_value = 1.0
     factor = node('ShaderNodeMath', -350, 400, operation='MULTIPLY')
+    textured_flag = node('ShaderNodeAttribute', -1900, -100, attribute_type='GEOMETRY',
+                         attribute_name=TEXTURED_FLAG_ATTRIBUTE)
+    textured = node('ShaderNodeMath', -1700, -100, operation='MULTIPLY')
+    links.new(textured_flag.outputs["Fac"], textured.inputs[0])
+    links.new(group_in.outputs["Uses Texture"], textured.inputs[1])
     mix = node('ShaderNodeMixShader', -100, 100)
     group_out = node('NodeGroupOutput', 150, 100)
     links.new(flag.outputs["Fac"], factor.inputs[0])
     links.new(switch.outputs[0], factor.inputs[1])
     links.new(factor.outputs[0], mix.inputs["Fac"])
     links.new(group_in.outputs["Shader"], mix.inputs[1])
-    links.new(_baked_emission(nodes, links, -350), mix.inputs[2])
+    links.new(_baked_emission(nodes, links, -350, group_in.outputs["Texture"], textured.outputs[0]), mix.inputs[2])
     links.new(mix.outputs["Shader"], group_out.inputs["Shader"])
     return group
 
@@ -264,10 +309,27 @@ def _render_outputs(tree):
     return outputs
 
 
-def _insert_light(transaction, material, group) -> None:
+def _texture_color(material):
+    """The output feeding the material's whole reflectance (its image texture's color)."""
+    socket = materials.reflectance_socket(material)
+    return socket.links[0].from_socket if socket is not None and socket.is_linked else None
+
+
+def _use_texture(tree, node, texture) -> None:
+    """Links the texture's color to the group node (texture None: unlinks it)."""
+    for link in list(node.inputs["Texture"].links):
+        tree.links.remove(link)
+    if texture is not None:
+        tree.links.new(texture, node.inputs["Texture"])
+    node.inputs["Uses Texture"].default_value = 1.0 if texture is not None else 0.0
+
+
+def _insert_light(transaction, material, group, textured: bool) -> None:
     """Puts the group between each rendered Material Output and the shader feeding it; the group's
-    own input link keeps the original one (socket and mute state), so removal needs no other record."""
+    own input link keeps the original one (socket and mute state), so removal needs no other record.
+    textured: the bake read the material's image texture face by face, so the group gets its color."""
     tree = material.node_tree
+    texture = _texture_color(material) if textured else None
     for output in _render_outputs(tree):
         surface = output.inputs["Surface"]
         feeding = surface.links[0] if surface.is_linked else None
@@ -275,6 +337,7 @@ def _insert_light(transaction, material, group) -> None:
             if feeding.from_node.node_tree != group:
                 transaction.retargeted.append((material, feeding.from_node.name, feeding.from_node.node_tree))
                 feeding.from_node.node_tree = group
+            _use_texture(tree, feeding.from_node, texture)
             continue
         node = tree.nodes.new('ShaderNodeGroup')
         node.node_tree = group
@@ -286,6 +349,7 @@ def _insert_light(transaction, material, group) -> None:
             tree.links.remove(feeding)
             tree.links.new(source, node.inputs[0]).is_muted = muted
         tree.links.new(node.outputs[0], surface)
+        _use_texture(tree, node, texture)
 
 
 def _take_out_light(material, node) -> None:
@@ -395,7 +459,7 @@ def _editable(material, warnings: List[str]) -> bool:
     return True
 
 
-def _show_light_in_materials(transaction, objects, warnings: List[str]) -> None:
+def _show_light_in_materials(transaction, objects, textured: Set[str], warnings: List[str]) -> None:
     for obj in objects:
         _fill_slots(transaction, obj)
     used = dict.fromkeys(slot.material for obj in objects for slot in obj.material_slots)  # in order, once each
@@ -406,7 +470,7 @@ def _show_light_in_materials(transaction, objects, warnings: List[str]) -> None:
     for material in materials:
         if not uses_nodes(material):
             _enable_nodes(transaction, material)
-        _insert_light(transaction, material, group)
+        _insert_light(transaction, material, group, material.name in textured)
 
 
 # --- Transaction ---------------------------------------------------------------------------------
@@ -494,10 +558,11 @@ def _rgba(radiance: np.ndarray) -> np.ndarray:
     return rgba
 
 
-def _write_mesh(transaction: _Transaction, obj, frames: List[int], radiance: np.ndarray,
-                back: Optional[np.ndarray], shown_frame: int, surface: Optional[EvaluatedSurface]):
-    """Writes the attributes; returns the carrier made for them where the object's modifiers give it
-    other corners than its mesh (the mesh then holds only the display attributes), else None."""
+def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], shown_frame: int,
+                surface: Optional[EvaluatedSurface]):
+    """Writes each display layer's attributes (layers: layer name -> (frames, corners, 3)); returns
+    the carrier made for them where the object's modifiers give it other corners than its mesh (the
+    mesh then holds only the display attributes), else None."""
     mesh = obj.data
     colors = mesh.color_attributes
     active = colors.active_color.name if colors.active_color is not None else None
@@ -507,9 +572,9 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], radiance: np.
         mesh.attributes[name].name = temporary
         transaction.set_aside.append((mesh, temporary, name))
     shown = frames.index(shown_frame)
-    per_frame = dict(zip([attribute_name(f) for f in frames], _rgba(radiance)))
-    if back is not None:
-        per_frame.update(zip([back_attribute_name(f) for f in frames], _rgba(back)))
+    per_frame = {}
+    for layer, values in layers.items():
+        per_frame.update(zip([frame_attribute(layer, f) for f in frames], _rgba(values)))
     carrier = None
     if surface is not None:
         carrier = carriers.new_carrier(obj, surface, per_frame)
@@ -517,14 +582,10 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], radiance: np.
         # The display modifier gives the evaluated corners their values; the mesh's own corners
         # have none (black where the modifier is switched off).
         shown_values = np.zeros((len(mesh.loops), 4), dtype=np.float32)
-        displayed = {DISPLAY_ATTRIBUTE: shown_values}
-        if back is not None:
-            displayed[BACK_DISPLAY_ATTRIBUTE] = shown_values
+        displayed = {layer: shown_values for layer in layers}
     else:
         displayed = dict(per_frame)
-        displayed[DISPLAY_ATTRIBUTE] = per_frame[attribute_name(frames[shown])]
-        if back is not None:
-            displayed[BACK_DISPLAY_ATTRIBUTE] = per_frame[back_attribute_name(frames[shown])]
+        displayed.update((layer, per_frame[frame_attribute(layer, frames[shown])]) for layer in layers)
     for name, value in displayed.items():
         attribute = mesh.attributes.new(name, 'FLOAT_COLOR', 'CORNER')
         transaction.added.append((mesh, attribute.name))
@@ -551,12 +612,13 @@ def _move_modifier(obj, name: str, index: int) -> None:
             bpy.ops.object.modifier_move_to_index(modifier=name, index=index)
 
 
-def _attach_display(transaction: _Transaction, obj, group, frames: List[int], two_sided: bool, carrier) -> None:
+def _attach_display(transaction: _Transaction, obj, group, frames: List[int], layers, carrier) -> None:
     modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
     if modifier is not None and modifier.type != 'NODES':
         raise BakeError("object '%s': a modifier named '%s' exists and is not ours; rename it"
                         % (obj.name, DISPLAY_MODIFIER_NAME))
-    keys = [_group_input_identifier(group, name) for name in ("First Frame", "Last Frame", "Two Sided", "Carrier")]
+    keys = [_group_input_identifier(group, name)
+            for name in ("First Frame", "Last Frame", "Two Sided", "Carrier", "Incoming Light")]
     if modifier is None:
         modifier = obj.modifiers.new(DISPLAY_MODIFIER_NAME, 'NODES')
         transaction.modifiers.append((obj, modifier.name, None))
@@ -571,50 +633,51 @@ def _attach_display(transaction: _Transaction, obj, group, frames: List[int], tw
         # carrier is read by the corners the stack ends with.
         _move_modifier(obj, modifier.name, len(obj.modifiers) - 1)
     modifier.node_group = group
-    first, last, sides, carried_by = keys
+    first, last, sides, carried_by, incoming = keys
     modifier[first] = int(frames[0])
     modifier[last] = int(frames[-1])
-    modifier[sides] = two_sided
+    modifier[sides] = BACK_DISPLAY_ATTRIBUTE in layers
     modifier[carried_by] = carrier
+    modifier[incoming] = LIGHT_ATTRIBUTE in layers
     obj.update_tag()
 
 
-def write_results(scene, frames: List[int], results: Dict[str, np.ndarray],
-                  back_results: Optional[Dict[str, np.ndarray]] = None,
-                  surfaces: Optional[Dict[str, EvaluatedSurface]] = None) -> List[str]:
-    """results maps object name -> (F, C, 3) radiance, back_results the same for the backs of open
-    surfaces (a subset of the names); surfaces the evaluated surfaces whose corners (C) the results
-    are of, where they are not the mesh's. All-or-nothing; returns warnings."""
-    back_results = back_results or {}
+def write_results(scene, frames: List[int], results: Dict[str, Dict[str, np.ndarray]],
+                  surfaces: Optional[Dict[str, EvaluatedSurface]] = None,
+                  textured: Optional[Set[str]] = None) -> List[str]:
+    """results maps object name -> display layer (display_names.DISPLAY_LAYERS: "radiosity" always;
+    the back of an open surface; the incoming light of an image-textured mesh) -> (F, C, 3) values;
+    surfaces the evaluated surfaces whose corners (C) they are of, where they are not the mesh's;
+    textured the materials whose texture the display multiplies by the incoming light. All-or-nothing;
+    returns warnings."""
     surfaces = surfaces or {}
     targets = []
-    for name, radiance in results.items():
+    for name, layers in results.items():
         obj = scene.objects.get(name)
         if obj is None or obj.type != 'MESH':
             raise BakeError("object '%s' disappeared or changed type during the bake" % name)
         if obj.mode == 'EDIT':
             raise BakeError("object '%s' is in Edit Mode; leave it and bake again" % name)
         corners = len(surfaces[name].corner_vertices) if name in surfaces else len(obj.data.loops)
-        if corners != radiance.shape[1]:
+        if corners != layers[DISPLAY_ATTRIBUTE].shape[1]:
             raise BakeError("object '%s' changed during the bake (%d face corners, %d baked)"
-                            % (name, corners, radiance.shape[1]))
-        targets.append((obj, radiance))
+                            % (name, corners, layers[DISPLAY_ATTRIBUTE].shape[1]))
+        targets.append((obj, layers))
     shown_frame = min(max(scene.frame_current, frames[0]), frames[-1])
     transaction = _Transaction()
     warnings = []
     try:
-        _show_light_in_materials(transaction, [obj for obj, _radiance in targets], warnings)
-        carried = {obj.name: _write_mesh(transaction, obj, frames, radiance, back_results.get(obj.name),
-                                         shown_frame, surfaces.get(obj.name))
-                   for obj, radiance in targets}
+        _show_light_in_materials(transaction, [obj for obj, _layers in targets], textured or set(), warnings)
+        carried = {obj.name: _write_mesh(transaction, obj, frames, layers, shown_frame, surfaces.get(obj.name))
+                   for obj, layers in targets}
         group = _display_group(transaction)
-        for obj, _radiance in targets:
-            _attach_display(transaction, obj, group, frames, obj.name in back_results, carried[obj.name])
+        for obj, layers in targets:
+            _attach_display(transaction, obj, group, frames, layers, carried[obj.name])
     except BaseException:
         transaction.rollback()
         raise
     transaction.commit()
-    for obj, _radiance in targets:
+    for obj, _layers in targets:
         obj.data.update()
     return warnings
 

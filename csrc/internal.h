@@ -104,7 +104,8 @@ static inline const float *mesh_emission(const mesh *m, uint32_t frame)
 
 /* What the scene and its results need of the solver (csrc/solver/solve.c). NULL-safe destroy. */
 void solver_destroy(solver *s);
-/* Writes corner_count * 3 floats: the radiance of every output corner of a mesh in one frame. */
-void solver_corner_radiance(const solver *s, uint32_t mesh_index, uint32_t frame, float *out_rgb);
+/* Writes corner_count * 3 floats for every output corner of a mesh in one frame: its outgoing
+ * radiance, or with incoming the light falling on it (its receiver's gathered radiance). */
+void solver_corner_light(const solver *s, uint32_t mesh_index, uint32_t frame, bool incoming, float *out_rgb);
 
 #endif

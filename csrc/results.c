@@ -1,5 +1,6 @@
 /*
- * Results and statistics of the last solve: per-corner radiance, counters and the shot history.
+ * Results and statistics of the last solve: per-corner radiance and incoming light, counters and
+ * the shot history.
  * Radiance is kept per receiver (gathered) and per face (emission, reflectance) and only turned
  * into per-corner values here, when the caller asks for one mesh and one frame.
  */
@@ -20,8 +21,9 @@ static animrad_result check_results(animrad_scene *scene)
     return ANIMRAD_OK;
 }
 
-animrad_result animrad_get_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, float *out_rgb,
-                                           size_t out_count)
+/* The checks of a per-corner query: results, mesh, frame and the output's size. */
+static animrad_result check_corner_query(animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
+                                         const float *out_rgb, size_t out_count)
 {
     animrad_result result = check_results(scene);
     if (result != ANIMRAD_OK)
@@ -41,8 +43,25 @@ animrad_result animrad_get_corner_radiance(animrad_scene *scene, uint32_t mesh_i
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
     animrad_clear_error(scene);
-    solver_corner_radiance(scene->solver, mesh_index, frame, out_rgb);
     return ANIMRAD_OK;
+}
+
+animrad_result animrad_get_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, float *out_rgb,
+                                           size_t out_count)
+{
+    animrad_result result = check_corner_query(scene, mesh_index, frame, out_rgb, out_count);
+    if (result == ANIMRAD_OK)
+        solver_corner_light(scene->solver, mesh_index, frame, false, out_rgb);
+    return result;
+}
+
+animrad_result animrad_get_corner_incoming(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, float *out_rgb,
+                                           size_t out_count)
+{
+    animrad_result result = check_corner_query(scene, mesh_index, frame, out_rgb, out_count);
+    if (result == ANIMRAD_OK)
+        solver_corner_light(scene->solver, mesh_index, frame, true, out_rgb);
+    return result;
 }
 
 /* Copies a struct of the last solve (size bytes, from) to a caller's out, whose first field, a

@@ -44,7 +44,7 @@ extern "C" {
 /* Before 1.0 every minor version may change the ABI: the shared library's SONAME is
  * libanimrad.so.MAJOR.MINOR, and a binding checks animrad_version() against the version it mirrors. */
 #define ANIMRAD_VERSION_MAJOR 0
-#define ANIMRAD_VERSION_MINOR 4
+#define ANIMRAD_VERSION_MINOR 5
 #define ANIMRAD_VERSION_PATCH 0
 #define ANIMRAD_VERSION (ANIMRAD_VERSION_MAJOR * 10000 + ANIMRAD_VERSION_MINOR * 100 + ANIMRAD_VERSION_PATCH)
 
@@ -415,6 +415,13 @@ ANIMRAD_API uint64_t animrad_memory_budget(void);
  * mesh_index in frame (emission + reflected, plus the ambient term when asked). out_count is the
  * capacity of out_rgb in floats and must be at least corner_count * 3. */
 ANIMRAD_API animrad_result animrad_get_corner_radiance(animrad_scene *scene, uint32_t mesh_index,
+                                                       uint32_t frame, float *out_rgb, size_t out_count);
+
+/* The same for the incoming light of every output corner: the irradiance / pi falling on it (plus
+ * the ambient term when asked), before its face's reflectance, what a renderer multiplies by a
+ * texture's color per pixel. Where a corner's face has reflectance rho and emission E, its
+ * radiance above is E + rho * this. Corners of an absent mesh, or of no triangle, read 0. */
+ANIMRAD_API animrad_result animrad_get_corner_incoming(animrad_scene *scene, uint32_t mesh_index,
                                                        uint32_t frame, float *out_rgb, size_t out_count);
 
 typedef struct animrad_stats {

@@ -289,7 +289,7 @@ void solver_destroy(solver *s)
     free(s);
 }
 
-void solver_corner_radiance(const solver *s, uint32_t mesh_index, uint32_t frame, float *out_rgb)
+void solver_corner_light(const solver *s, uint32_t mesh_index, uint32_t frame, bool incoming, float *out_rgb)
 {
     const topology *t = &s->topology;
     const mesh *m = &t->scene_meshes[mesh_index];
@@ -312,7 +312,7 @@ void solver_corner_radiance(const solver *s, uint32_t mesh_index, uint32_t frame
         for (int c = 0; c < 3; c++) {
             double emitted = emission_all ? emission_all[3 * (size_t)face + c] : 0;
             double gathered = (g ? g[c] : 0) + ambient[c];
-            out[c] = (float)(emitted + rho_all[3 * (size_t)face + c] * gathered);
+            out[c] = (float)(incoming ? gathered : emitted + rho_all[3 * (size_t)face + c] * gathered);
         }
     }
 }

@@ -66,7 +66,7 @@ def test_library_of_another_version_is_refused(native, monkeypatch):
         native.load_library()
     message = str(refused.value)
     assert str(build_folder() / "libanimrad.so") in message
-    assert "version 0.4.0" in message and "needs 0.1.x" in message
+    assert "version 0.5.0" in message and "needs 0.1.x" in message
 
 
 def test_library_of_another_layout_is_refused(native, monkeypatch):

@@ -626,7 +626,7 @@ static void check_distant_set(void)
 static void check_api_info(void)
 {
     CHECK(animrad_version() == ANIMRAD_VERSION);
-    CHECK(ANIMRAD_VERSION == 400);
+    CHECK(ANIMRAD_VERSION == 500);
     CHECK(animrad_struct_size(ANIMRAD_STRUCT_MESH_DESC) == sizeof(animrad_mesh_desc));
     CHECK(animrad_struct_size(ANIMRAD_STRUCT_MESH_INFO) == sizeof(animrad_mesh_info));
     CHECK(animrad_struct_size(ANIMRAD_STRUCT_LIGHT_DESC) == sizeof(animrad_light_desc));

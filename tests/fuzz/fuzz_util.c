@@ -116,6 +116,9 @@ static void check_bad_queries(animrad_scene *scene, uint32_t corner_count)
     r = animrad_get_corner_radiance(scene, 0, 0, one, 3 * (size_t)corner_count - 1);
     fuzz_require(r == ANIMRAD_ERROR_INVALID_ARGUMENT, "short output gave %s", animrad_result_string(r));
     fuzz_check_message(scene, r, "get_corner_radiance(short)");
+    r = animrad_get_corner_incoming(scene, meshes, 0, one, 3);
+    fuzz_require(r == ANIMRAD_ERROR_INVALID_ARGUMENT, "incoming: mesh out of range gave %s", animrad_result_string(r));
+    fuzz_check_message(scene, r, "get_corner_incoming(bad mesh)");
 }
 
 animrad_result fuzz_solve_and_read(animrad_scene *scene, const animrad_options *options,
@@ -164,6 +167,10 @@ animrad_result fuzz_solve_and_read(animrad_scene *scene, const animrad_options *
             fuzz_require(r == ANIMRAD_OK, "get_corner_radiance(%u, %u) gave %s", i, f, animrad_result_string(r));
             for (size_t k = 0; check_nan && k < 3 * (size_t)m.corner_count; k++)
                 fuzz_require(!isnan(rgb[k]), "mesh %u frame %u value %zu is NaN (moderate scene)", i, f, k);
+            r = animrad_get_corner_incoming(scene, i, f, rgb, 3 * (size_t)m.corner_count);
+            fuzz_require(r == ANIMRAD_OK, "get_corner_incoming(%u, %u) gave %s", i, f, animrad_result_string(r));
+            for (size_t k = 0; check_nan && k < 3 * (size_t)m.corner_count; k++)
+                fuzz_require(!isnan(rgb[k]), "mesh %u frame %u incoming %zu is NaN (moderate scene)", i, f, k);
         }
     }
     animrad_mesh_desc first;

@@ -66,9 +66,10 @@ def summary(values):
 
 
 def radiosity_attributes(mesh):
-    """The per-frame attributes of the front (radiosity_NNNN), without the backs' (radiosity_back_NNNN)."""
+    """The per-frame attributes of the front's outgoing light (radiosity_NNNN), without the backs'
+    (radiosity_back_NNNN) or the incoming light's (radiosity_light_NNNN)."""
     return sorted(a.name for a in mesh.attributes
-                  if a.name.startswith(RADIOSITY_PREFIX) and not a.name.startswith(RADIOSITY_PREFIX + "back"))
+                  if a.name.startswith(RADIOSITY_PREFIX) and a.name[len(RADIOSITY_PREFIX):].isdigit())
 
 
 def attribute_digest(attribute):

@@ -70,7 +70,7 @@ scene.camera = camera
 bpy.ops.wm.save_as_mainfile(filepath=before_path)
 
 addon = util.load_addon()
-results = {name: np.tile(np.array(rgb, dtype=np.float32), (1, 4, 1)) for name, rgb in RADIANCE.items()}
+results = {name: {"radiosity": np.tile(np.array(rgb, dtype=np.float32), (1, 4, 1))} for name, rgb in RADIANCE.items()}
 warnings = addon.writeback.write_results(scene, [1], results)
 bpy.ops.wm.save_as_mainfile(filepath=after_path)
 util.emit({"radiance": RADIANCE, "glow": GLOW, "warnings": warnings})
