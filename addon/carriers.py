@@ -1,4 +1,5 @@
-"""Bakes of objects whose modifiers give them other corners than their mesh has (touches bpy).
+"""Bakes of objects whose modifiers give them other corners than their mesh has, or whose mesh other
+objects share (linked duplicates, each with its own light) (touches bpy).
 
 A Subdivision Surface, Mirror, Array, Bevel or Solidify modifier gives the object more corners than
 its mesh data, and an attribute of the mesh holds one value per corner of the mesh. The results,

@@ -174,7 +174,9 @@ class _MeshTrack:
             "face_slot": np.clip(face_material, 0, max(len(self.slots) - 1, 0)),
         }
         self.corner_count = len(mesh.loops)
-        if self.writes_back and len(self.obj.data.loops) != self.corner_count:
+        # Apart from the mesh where its corners are not the object's, or where other objects share
+        # it (linked duplicates): each object's bake is its own.
+        if self.writes_back and (len(self.obj.data.loops) != self.corner_count or self.obj.data.users > 1):
             self.evaluated_surface = EvaluatedSurface(
                 positions=_floats(mesh.vertices, "co", len(mesh.vertices) * 3).reshape(-1, 3),
                 corner_vertices=loop_vertices, face_sizes=_ints(mesh.polygons, "loop_total", len(mesh.polygons)))
@@ -439,22 +441,11 @@ def _warn_about_inside_out(scene_data: SceneData) -> None:
 
 
 def _write_target_problems(tracks: List[_MeshTrack], meshes: List[MeshData]) -> List[str]:
-    """Results are stored in the mesh data: each baked mesh needs its own, editable data."""
+    """Results are stored with the mesh data (or beside it, for shared data): it must be editable."""
     exported = {m.name for m in meshes if m.write_back}
-    problems = []
-    users: Dict[str, List[str]] = {}
-    for track in tracks:
-        if track.name in exported:
-            if track.obj.data.library is not None:
-                problems.append("object '%s': its mesh '%s' is linked from a library and cannot store the bake; "
-                                "make it local (Object > Relations > Make Local)" % (track.name, track.obj.data.name))
-            users.setdefault(track.obj.data.name_full, []).append(track.name)
-    for mesh_name, objects in users.items():
-        if len(objects) > 1:
-            problems.append("objects %s share the mesh '%s', but the bake differs per object and is stored in "
-                            "the mesh; give each its own (Object > Relations > Make Single User > Object & Data)"
-                            % (", ".join("'%s'" % o for o in sorted(objects)), mesh_name))
-    return problems
+    return ["object '%s': its mesh '%s' is linked from a library and cannot store the bake; make it local "
+            "(Object > Relations > Make Local)" % (track.name, track.obj.data.name)
+            for track in tracks if track.name in exported and track.obj.data.library is not None]
 
 
 def _refuse(problems: List[str]) -> None:

@@ -16,8 +16,8 @@ class BakeError(Exception):
 @dataclass
 class EvaluatedSurface:
     """The faces an object's modifiers give it where their corners are not its mesh's (Subdivision
-    Surface, Mirror, Array, ...): the bake is stored per corner of these, apart from the mesh
-    (carriers.py)."""
+    Surface, Mirror, Array, ...), or where other objects share its mesh: the bake is stored per
+    corner of these, apart from the mesh (carriers.py)."""
     positions: np.ndarray              # (V, 3) float32, object space, in the first frame read
     corner_vertices: np.ndarray        # (C,) int32
     face_sizes: np.ndarray             # (P,) int32, corners per face, in corner order

@@ -558,12 +558,26 @@ def _rgba(radiance: np.ndarray) -> np.ndarray:
     return rgba
 
 
+def _per_frame(frames: List[int], layers: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
+    """Each layer's per-frame attributes: name -> (corners, 4) RGBA."""
+    per_frame = {}
+    for layer, values in layers.items():
+        per_frame.update(zip([frame_attribute(layer, f) for f in frames], _rgba(values)))
+    return per_frame
+
+
 def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], shown_frame: int,
-                surface: Optional[EvaluatedSurface]):
+                surface: Optional[EvaluatedSurface], written: Set[str]):
     """Writes each display layer's attributes (layers: layer name -> (frames, corners, 3)); returns
-    the carrier made for them where the object's modifiers give it other corners than its mesh (the
-    mesh then holds only the display attributes), else None."""
+    the carrier made for them where the object's modifiers give it other corners than its mesh, or
+    its mesh is shared (the mesh then holds only the display attributes, written once: written
+    holds the meshes done), else None."""
     mesh = obj.data
+    if mesh.name_full in written:
+        carrier = carriers.new_carrier(obj, surface, _per_frame(frames, layers))
+        transaction.created_carriers.append(carrier)
+        return carrier
+    written.add(mesh.name_full)
     colors = mesh.color_attributes
     active = colors.active_color.name if colors.active_color is not None else None
     transaction.active_colors.append((mesh, active, colors.render_color_index))
@@ -572,9 +586,7 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[
         mesh.attributes[name].name = temporary
         transaction.set_aside.append((mesh, temporary, name))
     shown = frames.index(shown_frame)
-    per_frame = {}
-    for layer, values in layers.items():
-        per_frame.update(zip([frame_attribute(layer, f) for f in frames], _rgba(values)))
+    per_frame = _per_frame(frames, layers)
     carrier = None
     if surface is not None:
         carrier = carriers.new_carrier(obj, surface, per_frame)
@@ -668,7 +680,9 @@ def write_results(scene, frames: List[int], results: Dict[str, Dict[str, np.ndar
     warnings = []
     try:
         _show_light_in_materials(transaction, [obj for obj, _layers in targets], textured or set(), warnings)
-        carried = {obj.name: _write_mesh(transaction, obj, frames, layers, shown_frame, surfaces.get(obj.name))
+        written = set()
+        carried = {obj.name: _write_mesh(transaction, obj, frames, layers, shown_frame, surfaces.get(obj.name),
+                                         written)
                    for obj, layers in targets}
         group = _display_group(transaction)
         for obj, layers in targets:
@@ -685,8 +699,10 @@ def write_results(scene, frames: List[int], results: Dict[str, Dict[str, np.ndar
 # --- Removal -------------------------------------------------------------------------------------
 
 def is_baked(obj) -> bool:
-    """Whether the object holds a bake (cheap: panels poll it on every redraw)."""
-    return obj.type == 'MESH' and obj.data.attributes.get(DISPLAY_ATTRIBUTE) is not None
+    """Whether the object holds a bake (cheap: panels poll it on every redraw): its display modifier
+    and the display attribute (a linked duplicate's mesh keeps it for another object's bake)."""
+    return obj.type == 'MESH' and obj.modifiers.get(DISPLAY_MODIFIER_NAME) is not None \
+        and obj.data.attributes.get(DISPLAY_ATTRIBUTE) is not None
 
 
 def file_has_bake() -> bool:
@@ -700,15 +716,21 @@ def remove_bake(objects) -> int:
     had a bake."""
     objects = [obj for obj in objects if is_baked(obj) and obj.data.library is None]  # linked: read-only
     for obj in objects:
-        for name in [a.name for a in obj.data.attributes if is_bake_attribute(a.name)]:
-            obj.data.attributes.remove(obj.data.attributes[name])
         modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
         if modifier is not None and modifier.type == 'NODES':
             carrier = carriers.carrier_in(modifier)
             obj.modifiers.remove(modifier)
             if carrier is not None:
                 carriers.remove(carrier)
-        _unfill_slots(obj)
+    for mesh in {obj.data for obj in objects}:
+        if any(user.data == mesh and user.modifiers.get(DISPLAY_MODIFIER_NAME) is not None
+               for user in bpy.data.objects):
+            continue  # a linked duplicate keeps its bake: the mesh's display attributes are its too
+        for name in [a.name for a in mesh.attributes if is_bake_attribute(a.name)]:
+            mesh.attributes.remove(mesh.attributes[name])
+        for obj in objects:
+            if obj.data == mesh:
+                _unfill_slots(obj)
     still_baked = {slot.material for obj in bpy.data.objects if is_baked(obj) for slot in obj.material_slots}
     materials = {slot.material for obj in objects for slot in obj.material_slots} - still_baked - {None}
     for material in materials:

@@ -165,14 +165,24 @@ def no_material():
 
 
 def shared_mesh(white=None):
-    """"Left" and "Right" use the same mesh data "SharedQuad"."""
+    """"Left" and "Right" use the same mesh data "SharedQuad" (linked duplicates, Alt+D), "Right"
+    higher and so lit differently."""
     white = white or _lit_floor()
     left = _square("Left", 0.5, 0.1, white)
     left.data.name = "SharedQuad"
     left.location.x = -0.5
     right = bpy.data.objects.new("Right", left.data)
-    right.location.x = 0.5
+    right.location = (0.5, 0.0, 0.3)
     bpy.context.scene.collection.objects.link(right)
+
+
+def scale_flip(white=None):
+    """"Flipping": a quad whose x scale is keyed 1 in frame 1 and -1 in frame 2 (mirrored midway)."""
+    white = white or _lit_floor()
+    flipping = _square("Flipping", 0.5, 0.1, white)
+    for frame, scale in ((1, 1.0), (2, -1.0)):
+        flipping.scale.x = scale
+        flipping.keyframe_insert("scale", index=0, frame=frame)
 
 
 def topology_build(white=None):
@@ -196,9 +206,9 @@ def topology_array(white=None):
 
 
 def several_problems():
-    """The objects of shared_mesh, topology_build and topology_array in one scene: three problems."""
+    """The objects of scale_flip, topology_build and topology_array in one scene: three problems."""
     white = _lit_floor(frame_end=6)
-    for add in (shared_mesh, topology_build, topology_array):
+    for add in (scale_flip, topology_build, topology_array):
         add(white)
 
 
@@ -218,7 +228,7 @@ def huge_frames():
 KINDS = {function.__name__: function for function in (
     nan_vertex, inf_vertex, degenerate, concave, concave_reference, edges_only, empty_scene, no_emitters,
     powerless_light, sun_only, light_from_zero, bright_base_color, transparent, diffuse_invisible, no_material,
-    shared_mesh, topology_build,
+    shared_mesh, scale_flip, topology_build,
     topology_array, several_problems, huge_frames)}
 
 

@@ -8,9 +8,11 @@ import subprocess
 import threading
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import blender_run
+from test_modifiers import stored
 
 GENERATOR = blender_run.FIXTURES / "make_hostile.py"
 # Peak memory of a bake refused for its size: Blender itself takes about 300 MB, the refused export
@@ -60,7 +62,7 @@ def assert_baked_with_warning(process, source, digest, *names):
     ("nan_vertex", ["NanVertex", "non-finite"]),
     ("inf_vertex", ["InfVertex", "vertex 2"]),
     ("empty_scene", ["nothing to bake"]),
-    ("shared_mesh", ["'Left'", "'Right'", "SharedQuad"]),
+    ("scale_flip", ["'Flipping'", "scale changes sign"]),
     ("topology_build", ["'Growing'", "topology changes"]),
     ("topology_array", ["'Arrayed'", "topology changes"]),
     ("no_emitters", ["nothing emits light in frames 1..2", "'Floor'", "'Crate'", "add a light"]),
@@ -77,9 +79,9 @@ def test_every_problem_is_reported_at_once(hostile_scenes, tmp_path):
     assert_refused(process, source, digest, "3 problems stop the bake")
     lines = process.stdout.splitlines() + process.stderr.splitlines()
     problems = lines[lines.index(blender_run.error_lines(process)[0]) + 1:][:4]
-    assert problems[0].startswith("  - object 'Growing': its topology changes"), problems
-    assert problems[1].startswith("  - object 'Arrayed': its topology changes"), problems
-    assert problems[2].startswith("  - objects 'Left', 'Right' share the mesh 'SharedQuad'"), problems
+    assert sorted(problem.split(":")[0] for problem in problems[:3]) == [
+        "  - object 'Arrayed'", "  - object 'Flipping'", "  - object 'Growing'"], problems
+    assert "its scale changes sign" in next(p for p in problems if "'Flipping'" in p), problems
     assert problems[3:] == [] or not problems[3].startswith("  "), problems
     assert process.returncode == 1, blender_run.describe(process)
 
@@ -182,3 +184,31 @@ def test_too_many_frames_for_memory_refused_before_the_export(hostile_scenes, tm
     estimate = int(blender_run.error_lines(process)[0].split("(estimate: ")[1].split(" ")[0])
     assert estimate > 9999 * 90000 * 24  # unshot radiance alone
     assert usage["rusage"].ru_maxrss * 1024 < REFUSED_BAKE_MAX_RSS_BYTES
+
+
+def test_linked_duplicates_bake_each_its_own_light(hostile_scenes, tmp_path):
+    """"Left" and "Right" share their mesh (Alt+D): each keeps its own light, beside the mesh (a
+    carrier each), exactly what they get as single-user copies; removing one's bake keeps the other's."""
+    process, source, digest = bake_copy(hostile_scenes, tmp_path, "shared_mesh")
+    blender_run.check(process)
+    assert blender_run.file_digest(source) == digest
+    single, single_baked = tmp_path / "single.blend", tmp_path / "single_baked.blend"
+    assert blender_run.run_script("single_user_meshes", single, blend=source)["copied"] == ["Left"]  # Right keeps it
+    blender_run.check(blender_run.bake(single, "--output", single_baked, "--tolerance", "0.05", "--samples", "8"))
+    report, values = stored(tmp_path / "out.blend", tmp_path)
+    single_report, single_values = stored(single_baked, tmp_path)
+    for name in ("Left", "Right"):
+        assert report["objects"][name]["carrier"] == name + " Radiosity", report["objects"][name]
+        assert single_report["objects"][name]["carrier"] is None
+        assert np.array_equal(values[name + "/radiosity_0001"], single_values[name + "/radiosity_0001"]), name
+        assert all(frame["viewport"]["exact"] for frame in report["objects"][name]["frames"]), report["objects"][name]
+    left, right = values["Left/radiosity_0001"].mean(), values["Right/radiosity_0001"].mean()
+    assert right > 1.1 * left > 0, (left, right)  # Right is nearer the lamp: one light for both would fail
+
+    removed = blender_run.run_script("remove_one_bake", "Right", tmp_path / "removed.blend", blend=tmp_path / "out.blend")
+    assert removed["removed"] == 1
+    assert removed["objects"]["Left"] == {"baked": True, "display_modifier": True}, removed
+    assert removed["objects"]["Right"] == {"baked": False, "display_modifier": False}, removed
+    kept, kept_values = stored(tmp_path / "removed.blend", tmp_path)
+    assert np.array_equal(kept_values["Left/radiosity_0001"], values["Left/radiosity_0001"])
+    assert all(frame["viewport"]["exact"] for frame in kept["objects"]["Left"]["frames"])

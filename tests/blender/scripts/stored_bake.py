@@ -56,8 +56,8 @@ def compare(shown, stored):
 values, objects = {}, {}
 scene = bpy.context.scene
 for obj in scene.objects:
-    if obj.type != 'MESH' or "radiosity" not in obj.data.attributes:
-        continue
+    if obj.type != 'MESH' or "radiosity" not in obj.data.attributes or "Radiosity Display" not in obj.modifiers:
+        continue  # not baked (a linked duplicate's mesh may hold another object's display attribute)
     display = obj.modifiers["Radiosity Display"]
     carrier = next((value for value in display.values() if isinstance(value, bpy.types.Object)), None)
     stored_in = carrier.data if carrier is not None else obj.data
