@@ -146,7 +146,7 @@ class BakeJob:
                               for m in data.meshes]
         for light in data.lights:
             scene.add_light(light.name, light.type, light.position, light.direction, light.intensity,
-                            light.spot_angle, light.spot_blend, light.spot_falloff)
+                            light.spot_angle, light.spot_blend, light.spot_falloff, light.casts_shadows)
         for distant in data.distant_sets:
             scene.add_distant_set(distant.name, distant.directions, distant.intensity)
         if self.settings.export_scene_path:

@@ -29,6 +29,14 @@ def _matrix(obj) -> np.ndarray:
     return np.array(obj.matrix_world, dtype=np.float64)
 
 
+def casts_shadows(light) -> bool:
+    """Cycles' Cast Shadow of a light (Light.use_shadow since 4.2, cycles.cast_shadow before)."""
+    cycles = getattr(light, "cycles", None)
+    if cycles is not None and hasattr(cycles, "cast_shadow"):
+        return bool(cycles.cast_shadow)
+    return bool(getattr(light, "use_shadow", True))
+
+
 def _direction(matrix: np.ndarray) -> np.ndarray:
     """The light's -Z axis in world space: the way Blender's spot, sun and area lights shine."""
     axis = -matrix[:3, 2]
@@ -46,6 +54,7 @@ class LightTrack:
         self._outlines = []
         self._shape = None
         self.spot_angle, self.spot_blend = 0.0, 0.0
+        self.casts_shadows = casts_shadows(obj.data)
         self.problem: Optional[str] = None  # why it cannot be baked; it is then read no further
 
     def sample(self, evaluated_obj, present: bool) -> None:
@@ -93,7 +102,8 @@ class LightTrack:
         return LightData(name=self.name, type=self.type, position=position, direction=direction,
                          intensity=collapse_constant(np.stack(self._colors)),
                          spot_angle=self.spot_angle, spot_blend=self.spot_blend,
-                         spot_falloff=_SPOT_FALLOFF if self.type == 'SPOT' else 'NONE')
+                         spot_falloff=_SPOT_FALLOFF if self.type == 'SPOT' else 'NONE',
+                         casts_shadows=self.casts_shadows)
 
     def _area_mesh(self, present: np.ndarray) -> MeshData:
         vertex_count = len(self._outlines[0])

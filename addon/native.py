@@ -92,6 +92,7 @@ class _LightDesc(ctypes.Structure):
         ("spot_blend", ctypes.c_float),
         ("spot_falloff", ctypes.c_int),
         ("direction_count", ctypes.c_uint32),
+        ("casts_no_shadows", ctypes.c_uint8),
     ]
 
 
@@ -423,9 +424,11 @@ class Scene:
         return {name: getattr(info, name) for name, _ in _MeshInfo._fields_}
 
     def add_light(self, name: str, light_type: str, position, direction, intensity,
-                  spot_angle: float = 0.0, spot_blend: float = 0.0, spot_falloff: str = 'NONE') -> int:
+                  spot_angle: float = 0.0, spot_blend: float = 0.0, spot_falloff: str = 'NONE',
+                  casts_shadows: bool = True) -> int:
         """Adds a light; position/direction (3,) | (F, 3) (both given as often), intensity (3,) | (F, 3);
-        spot_falloff 'NONE' (flat inside the cone) or 'COSINE' (dimmed by the cosine to the axis)."""
+        spot_falloff 'NONE' (flat inside the cone) or 'COSINE' (dimmed by the cosine to the axis);
+        casts_shadows False: nothing blocks its light (Blender's Cast Shadow off)."""
         position = _array(position, np.float32, "position")
         direction = _array(direction, np.float32, "direction")
         intensity = _array(intensity, np.float32, "intensity")
@@ -438,7 +441,8 @@ class Scene:
                           position=_pointer(position, _floatp), direction=_pointer(direction, _floatp),
                           transform_per_frame=self._per_frame(position, 1),
                           intensity=_pointer(intensity, _floatp), intensity_per_frame=self._per_frame(intensity, 1),
-                          spot_angle=spot_angle, spot_blend=spot_blend, spot_falloff=SPOT_FALLOFFS[spot_falloff])
+                          spot_angle=spot_angle, spot_blend=spot_blend, spot_falloff=SPOT_FALLOFFS[spot_falloff],
+                          casts_no_shadows=not casts_shadows)
         return self._add_light(desc)
 
     def add_distant_set(self, name: str, directions, intensity) -> int:

@@ -65,6 +65,7 @@ class LightData:
     spot_angle: float = 0.0            # full cone angle, radians
     spot_blend: float = 0.0
     spot_falloff: str = 'NONE'         # spot: 'NONE' (flat inside the cone) or 'COSINE' (native.SPOT_FALLOFFS)
+    casts_shadows: bool = True         # False: Cast Shadow off, nothing blocks its light
 
 
 @dataclass

@@ -26,7 +26,8 @@ enum {
 enum {
     LIGHT_TRANSFORM_PER_FRAME = 1u << 0,
     LIGHT_INTENSITY_PER_FRAME = 1u << 1,
-    LIGHT_KNOWN_FLAGS = (1u << 2) - 1u
+    LIGHT_CASTS_NO_SHADOWS = 1u << 2,
+    LIGHT_KNOWN_FLAGS = (1u << 3) - 1u
 };
 
 /* Light type codes, as the first files wrote them: animrad_light_type for point, spot and sun,

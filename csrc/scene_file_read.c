@@ -267,6 +267,7 @@ static animrad_result read_light_arrays(file_reader *r, uint32_t index, animrad_
         return read_fail(r, ANIMRAD_ERROR_FORMAT, "%s has unknown flags 0x%x", r->context, flags);
     l->transform_per_frame = (flags & LIGHT_TRANSFORM_PER_FRAME) != 0;
     l->intensity_per_frame = (flags & LIGHT_INTENSITY_PER_FRAME) != 0;
+    l->casts_no_shadows = (flags & LIGHT_CASTS_NO_SHADOWS) != 0;
     TRY(read_f32(r, "spot angle", &l->spot_angle));
     TRY(read_f32(r, "spot blend", &l->spot_blend));
     l->direction_count = 0;

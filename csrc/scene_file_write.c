@@ -123,7 +123,8 @@ static animrad_result write_light(file_writer *w, uint32_t index, uint32_t frame
     animrad_light_desc l;
     TRY(animrad_scene_get_light(w->scene, index, &l));
     uint32_t flags = (l.transform_per_frame ? LIGHT_TRANSFORM_PER_FRAME : 0u) |
-                     (l.intensity_per_frame ? LIGHT_INTENSITY_PER_FRAME : 0u);
+                     (l.intensity_per_frame ? LIGHT_INTENSITY_PER_FRAME : 0u) |
+                     (l.casts_no_shadows ? LIGHT_CASTS_NO_SHADOWS : 0u);
     bool set = l.type == ANIMRAD_LIGHT_DISTANT_SET;
     uint32_t directions = animrad_light_directions(&l);
     uint64_t transform_length = array_length(3, directions, l.transform_per_frame, frame_count);

@@ -116,6 +116,7 @@ static animrad_result copy_light(animrad_scene *scene, light *l, const animrad_l
     l->desc.intensity = l->intensity;
     l->desc.transform_per_frame = desc->transform_per_frame != 0;
     l->desc.intensity_per_frame = desc->intensity_per_frame != 0;
+    l->desc.casts_no_shadows = desc->casts_no_shadows != 0;
     return ANIMRAD_OK;
 }
 

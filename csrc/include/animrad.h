@@ -278,6 +278,9 @@ typedef struct animrad_light_desc {
     animrad_spot_falloff spot_falloff; /* spot only [none] */
     /* Distant set only: its directions, 1 .. ANIMRAD_MAX_DIRECTIONS; 0 for other types. */
     uint32_t direction_count;
+    /* Nonzero: nothing blocks the light's rays, as a Blender light with Cast Shadow off in Cycles
+     * (its light still reflects on). 0 (the default): surfaces cast its shadows. */
+    uint8_t casts_no_shadows;
 } animrad_light_desc;
 
 /* The directions a light's arrays hold: direction_count for a distant set, 1 for the others. */

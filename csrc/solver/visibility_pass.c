@@ -48,6 +48,19 @@ static void set_single_frame(thread_state *own, uint32_t frame)
     own->single_frame[frame >> 6] = (uint64_t)1 << (frame & 63);
 }
 
+/* The visible weight of a light's rays 0 .. count - 1 in each frame slot: traced, or, for a light
+ * that casts no shadows, all of it. */
+static void light_rays(const topology *t, const light *l, thread_state *own, const receiver_rays *rr, uint32_t count)
+{
+    if (!l->desc.casts_no_shadows) {
+        trace_rays(t, own, rr, own->targets, NULL, 0, count, 1);
+        return;
+    }
+    for (uint32_t k = 0; k < count; k++)
+        for (uint32_t i = 0; i < rr->frame_count; i++)
+            own->visible[(size_t)k * rr->frame_count + i] = own->weights[k];
+}
+
 /* What a receiver gathers from a distant set in each of its frames: one ray per direction above
  * its horizon, each that gets through adding cos(theta) / pi times the direction's intensity in
  * the frame, summed in direction order (deterministic). */
@@ -66,7 +79,7 @@ static void distant_set_gather(const topology *t, const light *l, thread_state *
             visibility_local_point(t->vis, target, own->targets + 3 * (size_t)k);
         }
     }
-    trace_rays(t, own, rr, own->targets, NULL, 0, count, 1);
+    light_rays(t, l, own, rr, count);
     for (uint32_t i = 0; i < n; i++) {
         size_t frame = rr->frame_numbers[i];
         const float *intensity = l->intensity + (l->desc.intensity_per_frame ? frame * count * 3 : 0);
@@ -115,7 +128,7 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
     light_factor(sh->light, frame, rr.point, rr.normal, t->sun_distance, target);
     visibility_local_point(t->vis, target, own->targets);
     own->weights[0] = 1;
-    trace_rays(t, own, &rr, own->targets, NULL, 0, 1, 1);
+    light_rays(t, sh->light, own, &rr, 1);
     for (uint32_t i = 0; i < rr.frame_count; i++)
         for (int c = 0; c < 3; c++)
             contrib[3 * i + c] = rr.factor * own->visible[i] * sh->radiance[3 * (size_t)(rr.first + i) + c];

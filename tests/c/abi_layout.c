@@ -49,7 +49,7 @@ int main(void)
            FIELD(animrad_light_desc, transform_per_frame), FIELD(animrad_light_desc, intensity),
            FIELD(animrad_light_desc, intensity_per_frame), FIELD(animrad_light_desc, spot_angle),
            FIELD(animrad_light_desc, spot_blend), FIELD(animrad_light_desc, spot_falloff),
-           FIELD(animrad_light_desc, direction_count));
+           FIELD(animrad_light_desc, direction_count), FIELD(animrad_light_desc, casts_no_shadows));
     STRUCT(animrad_mesh_counts, FIELD(animrad_mesh_counts, vertex_count), FIELD(animrad_mesh_counts, triangle_count),
            FIELD(animrad_mesh_counts, corner_count), FIELD(animrad_mesh_counts, face_count),
            FIELD(animrad_mesh_counts, largest_face_triangles), FIELD(animrad_mesh_counts, positions_per_frame),

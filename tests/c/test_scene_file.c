@@ -78,13 +78,13 @@ static void add_spot_light(animrad_scene *scene, animrad_spot_falloff falloff)
             intensity[f * 3 + c] = 10.0f + (float)(f + c);
         }
     }
-    animrad_light_desc spot = {"spot", ANIMRAD_LIGHT_SPOT, position, direction, 1, intensity, 1, 0.8f, 0.25f, falloff, 0};
+    animrad_light_desc spot = {"spot", ANIMRAD_LIGHT_SPOT, position, direction, 1, intensity, 1, 0.8f, 0.25f, falloff, 0, 0};
     CHECK_OK(animrad_scene_add_light(scene, &spot, NULL));
 }
 
 /* Everything a scene can hold: a static mesh without emission, the dynamic quad, and one light
- * of each type and spot falloff (the file codes them as light types 1 and 3), the last a distant
- * set of three directions with an intensity per frame. */
+ * of each type and spot falloff (the file codes them as light types 1 and 3), the sun casting no
+ * shadows, the last a distant set of three directions with an intensity per frame. */
 static animrad_scene *full_scene(void)
 {
     animrad_scene *scene = NULL;
@@ -102,18 +102,18 @@ static animrad_scene *full_scene(void)
     add_dynamic_quad(scene);
 
     const float point_position[3] = {1, 1, 3}, point_intensity[3] = {5, 4, 3};
-    animrad_light_desc point = {"point", ANIMRAD_LIGHT_POINT, point_position, NULL, 0, point_intensity, 0, 0, 0, 0, 0};
+    animrad_light_desc point = {"point", ANIMRAD_LIGHT_POINT, point_position, NULL, 0, point_intensity, 0, 0, 0, 0, 0, 0};
     CHECK_OK(animrad_scene_add_light(scene, &point, NULL));
     add_spot_light(scene, ANIMRAD_SPOT_FALLOFF_COSINE);
     const float sun_direction[3] = {0.3f, 0.2f, -1}, sun_intensity[3] = {1, 1, 0.5f};
-    animrad_light_desc sun = {NULL, ANIMRAD_LIGHT_SUN, NULL, sun_direction, 0, sun_intensity, 0, 0, 0, 0, 0};
+    animrad_light_desc sun = {NULL, ANIMRAD_LIGHT_SUN, NULL, sun_direction, 0, sun_intensity, 0, 0, 0, 0, 0, 1};
     CHECK_OK(animrad_scene_add_light(scene, &sun, NULL));
     add_spot_light(scene, ANIMRAD_SPOT_FALLOFF_NONE);
     const float set_directions[9] = {0, 0, -1, 0.5f, 0, -1, 0, -0.5f, -1};
     float set_intensity[9 * FRAMES];
     for (int i = 0; i < 9 * FRAMES; i++)
         set_intensity[i] = 0.25f * (float)(i % 5);
-    animrad_light_desc set = {"world", ANIMRAD_LIGHT_DISTANT_SET, NULL, set_directions, 0, set_intensity, 1, 0, 0, 0, 3};
+    animrad_light_desc set = {"world", ANIMRAD_LIGHT_DISTANT_SET, NULL, set_directions, 0, set_intensity, 1, 0, 0, 0, 3, 0};
     CHECK_OK(animrad_scene_add_light(scene, &set, NULL));
     return scene;
 }
@@ -174,6 +174,7 @@ static void check_same_light(const animrad_scene *a, const animrad_scene *b, uin
     CHECK(same_name(x.name, y.name));
     CHECK(x.type == y.type && x.spot_falloff == y.spot_falloff && x.direction_count == y.direction_count);
     CHECK(x.transform_per_frame == y.transform_per_frame && x.intensity_per_frame == y.intensity_per_frame);
+    CHECK(x.casts_no_shadows == y.casts_no_shadows);
     CHECK(memcmp(&x.spot_angle, &y.spot_angle, sizeof(float)) == 0);
     CHECK(memcmp(&x.spot_blend, &y.spot_blend, sizeof(float)) == 0);
     if (x.transform_per_frame != y.transform_per_frame || x.intensity_per_frame != y.intensity_per_frame)

@@ -6,13 +6,20 @@
  * - casting no shadows and emitting (facing down, as an area light), it lights the receiver while the
  *   emitter's light still passes through it;
  * - casting shadows, the same blocker makes the receiver dark (so the first case can fail);
- * - the flag survives a scene file. */
+ * - the flag survives a scene file.
+ * Lights that cast no shadows (animrad_light_desc.casts_no_shadows: Blender's Cast Shadow off): a
+ * floor under a sun, a black box between them. With the flag every floor corner takes the sun's
+ * light as if the box were not there, exactly; without it the box's shadow is dark; the flag
+ * survives a scene file, whose solve gives bitwise the same. */
 #define _POSIX_C_SOURCE 200809L /* mkstemp */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "test_util.h"
+
+#define PI 3.14159265358979323846
 
 #define EMISSION 1.0f
 #define RECEIVER_REFLECTANCE 0.5f
@@ -62,8 +69,77 @@ static double mean(const float *values, size_t count)
     return count ? sum / (double)count : 0;
 }
 
+/* The floor (mesh 0) and the black box (mesh 1) under a sun that casts shadows or not. */
+static animrad_scene *sun_scene(test_mesh *floor, test_mesh *box, uint8_t casts_no_shadows)
+{
+    static const float direction[3] = {0.3f, 0.0f, -1.0f}, intensity[3] = {1.5f, 1.0f, 0.5f};
+    const double origin[3] = {-2, -2, 0}, u[3] = {4, 0, 0}, v[3] = {0, 4, 0}, lo[3] = {-0.5, -0.5, 0.5},
+                 hi[3] = {0.5, 0.5, 1.0};
+    memset(floor, 0, sizeof *floor);
+    memset(box, 0, sizeof *box);
+    test_mesh_add_grid(floor, origin, u, v, 8, 0.5f, 0.0f);
+    test_mesh_add_solid_box(box, lo, hi, 1, 0.0f, 0.0f); /* reflects nothing: only its shadow could show */
+    animrad_scene *scene = test_scene_create(1);
+    test_add_test_mesh(scene, floor, "floor");
+    test_add_test_mesh(scene, box, "box");
+    animrad_light_desc sun = {.name = "sun", .type = ANIMRAD_LIGHT_SUN, .direction = direction,
+                              .intensity = intensity, .casts_no_shadows = casts_no_shadows};
+    CHECK_OK(animrad_scene_add_light(scene, &sun, NULL));
+    return scene;
+}
+
+static void check_light_without_shadows(void)
+{
+    test_mesh floor, box, floor2, box2;
+    animrad_scene *through = sun_scene(&floor, &box, 7); /* any nonzero value: normalised to 1 */
+    animrad_scene *shadowed = sun_scene(&floor2, &box2, 0);
+    test_solve(through, NULL);
+    test_solve(shadowed, NULL);
+    double cosine = 1.0 / sqrt(0.3 * 0.3 + 1.0), expected[3] = {1.5 * cosine / PI, 1.0 * cosine / PI, 0.5 * cosine / PI};
+    size_t n = (size_t)floor.corner_count * 3;
+    float *in = malloc(n * sizeof *in), *dark = malloc(n * sizeof *dark);
+    CHECK(in && dark);
+    if (in && dark) {
+        CHECK_OK(animrad_get_corner_incoming(through, 0, 0, in, n));
+        CHECK_OK(animrad_get_corner_incoming(shadowed, 0, 0, dark, n));
+        double darkest = 1;
+        for (size_t k = 0; k < n; k++) {
+            CHECK_NEAR(in[k], expected[k % 3], 1e-6);
+            darkest = fmin(darkest, dark[k] / expected[k % 3]);
+        }
+        CHECK(darkest < 0.01); /* the box's shadow: so the first check can fail */
+    }
+    char path[] = "/tmp/animrad_shadowless_sun_XXXXXX";
+    int fd = mkstemp(path);
+    CHECK(fd >= 0);
+    if (fd >= 0) {
+        close(fd);
+        CHECK_OK(animrad_scene_write_file(through, path));
+        animrad_scene *read = NULL;
+        CHECK_OK(animrad_scene_read_file(path, &read, NULL, 0));
+        animrad_light_desc desc;
+        if (read) {
+            CHECK_OK(animrad_scene_get_light(read, 0, &desc));
+            CHECK(desc.casts_no_shadows == 1);
+            test_solve(read, NULL);
+            test_check_frames_match(read, 0, through, 0, 0, 0);
+        }
+        animrad_scene_destroy(read);
+        unlink(path);
+    }
+    free(in);
+    free(dark);
+    animrad_scene_destroy(through);
+    animrad_scene_destroy(shadowed);
+    test_mesh_free(&floor);
+    test_mesh_free(&box);
+    test_mesh_free(&floor2);
+    test_mesh_free(&box2);
+}
+
 int main(void)
 {
+    check_light_without_shadows();
     animrad_options options;
     animrad_options_init(&options);
     options.tolerance = 1e-6;
