@@ -44,6 +44,31 @@ def crosscheck_figures(ours, references):
     return float(relative_rms), float(bias), float(noise)
 
 
+def interior_crosscheck(baked, folder, objects, frames, samples, margin):
+    """Cycles as the user has it (tools/cycles_bake.py, materials as authored, two seeds) against the
+    bake stored in baked, at the objects' interior corners (margin): per frame, (frame, corners,
+    relative RMS, bias, Cycles noise) from crosscheck_figures; and the bake's values per
+    (object, attribute)."""
+    attributes = ["radiosity_%04d" % frame for frame in frames]
+    runs = []
+    for seed in SEEDS:
+        output = folder / f"cycles_{seed}.npz"
+        blender_run.check(blender_run.blender(
+            "-P", blender_run.REPO / "tools" / "cycles_bake.py", "--", "--objects", ",".join(objects),
+            "--frames", "%d:%d" % (frames[0], frames[-1]), "--samples", samples, "--seed", seed,
+            "--keep-principled", "--interior-margin", margin, "--attributes", ",".join(attributes),
+            "--output", output, blend=baked))
+        runs.append(cycles_bake.load(output))
+    extras = runs[0][2]
+    figures = []
+    for index, attribute in enumerate(attributes):
+        ours = np.concatenate([extras[(name, attribute)][extras[(name, "interior")]] for name in objects])
+        references = [np.concatenate([values[name][index][extras[(name, "interior")]] for name in objects])
+                      for values, _, _ in runs]
+        figures.append((frames[index], len(ours), *crosscheck_figures(ours, references)))
+    return figures, {(name, attribute): extras[(name, attribute)] for name in objects for attribute in attributes}
+
+
 def cycles_bake_run(blend, seed, output):
     return blender_run.check(blender_run.blender(
         "-P", blender_run.REPO / "tools" / "cycles_bake.py", "--", "--objects", ",".join(OBJECTS),

@@ -81,6 +81,9 @@ def test_headless_bake_beside_the_installed_zip(tmp_path):
 
 # What every Linux Blender runs with (glibc's libraries, the loader, the C++ runtime): the package
 # relies on the system's, a second copy in one process would break it.
+# The library version the add-on requires (addon/native.py), which the package must carry.
+EXPECTED_VERSION = tuple(int(part) for part in re.search(
+    r"^EXPECTED_VERSION = \((\d+), (\d+)\)$", (blender_run.REPO / "addon" / "native.py").read_text(), re.M).groups())
 RUNTIME = re.compile(r"^(ld-linux[-\w.]*|lib(c|m|dl|pthread|rt|stdc\+\+|gcc_s))\.so")
 LOAD_AND_LIST = """
 import ctypes, os, sys
@@ -114,7 +117,7 @@ def test_package_carries_every_library_it_needs(tmp_path):
                              capture_output=True, text=True, timeout=60)
     assert process.returncode == 0, process.stderr
     version, mapped = process.stdout.splitlines()
-    assert int(version) // 100 == 4  # 0.4.x
+    assert divmod(int(version) // 100, 100) == EXPECTED_VERSION  # the version the add-on checks for
     mapped = mapped.split()
     for name in carried:
         assert [path for path in mapped if os.path.basename(path) == name] == [str(carried[name])], name

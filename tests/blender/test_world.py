@@ -11,16 +11,11 @@
   visibility is off gives no light, as in Cycles; a scene lit by its world alone bakes.
 """
 
-import sys
-
 import numpy as np
 import pytest
 
 import blender_run
-from test_cycles_crosscheck import crosscheck_figures
-
-sys.path.insert(0, str(blender_run.REPO / "tools"))
-import cycles_bake  # noqa: E402  (load() needs numpy only)
+from test_cycles_crosscheck import interior_crosscheck
 
 QUADRATURE = 3e-4  # addon/world.py: 2048 directions sum to pi within 0.02 % over any hemisphere
 OURS = ("--tolerance", "1e-4", "--no-viewing")
@@ -66,29 +61,14 @@ def test_world_light_matches_cycles_at_interior_corners(tmp_path, fixture):
     case = CASES[fixture]
     baked = tmp_path / f"{fixture}_baked.blend"
     blender_run.check(blender_run.bake(blender_run.copy_fixture(fixture, tmp_path), "--output", baked, *OURS))
-    attributes = ["radiosity_%04d" % frame for frame in case["frames"]]
-    runs = []
-    for seed in (0, 1):
-        output = tmp_path / f"cycles_{seed}.npz"
-        blender_run.check(blender_run.blender(
-            "-P", blender_run.REPO / "tools" / "cycles_bake.py", "--", "--objects", ",".join(case["objects"]),
-            "--frames", "%d:%d" % (case["frames"][0], case["frames"][-1]), "--samples", case["samples"],
-            "--seed", seed, "--keep-principled", "--interior-margin", INTERIOR_MARGIN,
-            "--attributes", ",".join(attributes), "--output", output, blend=baked))
-        runs.append(cycles_bake.load(output))
-    extras = runs[0][2]
-    for index, attribute in enumerate(attributes):
-        ours = np.concatenate([extras[(name, attribute)][extras[(name, "interior")]] for name in case["objects"]])
-        references = [np.concatenate([values[name][index][extras[(name, "interior")]] for name in case["objects"]])
-                      for values, _, _ in runs]
-        relative_rms, bias, noise = crosscheck_figures(ours, references)
-        print(f"{fixture} frame {case['frames'][index]}: {len(ours)} interior corners, relative RMS "
+    figures, ours = interior_crosscheck(baked, tmp_path, case["objects"], case["frames"], case["samples"],
+                                        INTERIOR_MARGIN)
+    for frame, count, relative_rms, bias, noise in figures:
+        print(f"{fixture} frame {frame}: {count} interior corners, relative RMS "
               f"{100 * relative_rms:.2f} %, bias {100 * bias:+.2f} %, Cycles noise {100 * noise:.2f} %")
         assert noise <= NOISE_BAR, f"the Cycles reference is too noisy: {100 * noise:.2f} %"
         assert relative_rms <= case["rms"], f"relative RMS {100 * relative_rms:.2f} %, bias {100 * bias:+.2f} %"
         assert abs(bias) <= case["bias"], f"bias {100 * bias:+.2f} %, relative RMS {100 * relative_rms:.2f} %"
-    if len(attributes) == 2:  # the sky's strength doubles: so does every value
-        first, second = (extras[(name, attributes[0])] for name in case["objects"]), \
-                        (extras[(name, attributes[1])] for name in case["objects"])
-        for a, b in zip(first, second):
-            assert b == pytest.approx(2.0 * a, rel=1e-5)
+    if len(case["frames"]) == 2:  # the sky's strength doubles: so does every value
+        for name in case["objects"]:
+            assert ours[(name, "radiosity_0002")] == pytest.approx(2.0 * ours[(name, "radiosity_0001")], rel=1e-5)
