@@ -25,17 +25,20 @@ CARRIER_MARKER = "animrad_carrier_of"         # on a carrier: the name of the ob
 
 FRAME_DIGITS = 4  # names stay fixed-width, so the display's node group can build them from the frame
 LAST_FRAME = 10 ** FRAME_DIGITS - 1
-_BAKED_NAME = re.compile("(%s)_\\d{%d}" % ("|".join(re.escape(name) for name in DISPLAY_LAYERS), FRAME_DIGITS))
+
+
+def frame_prefix(layer: str) -> str:
+    """What a display layer's per-frame attributes start with; the frame's digits follow."""
+    return layer + "_"
 
 
 def frame_attribute(layer: str, frame: int) -> str:
     """The per-frame attribute of a display layer: radiosity_NNNN, radiosity_back_NNNN, ..."""
-    return "%s_%0*d" % (layer, FRAME_DIGITS, frame)
+    return "%s%0*d" % (frame_prefix(layer), FRAME_DIGITS, frame)
 
 
-def attribute_name(frame: int) -> str:
-    """The per-frame attribute of the outgoing light, radiosity_NNNN."""
-    return frame_attribute(DISPLAY_ATTRIBUTE, frame)
+_BAKED_NAME = re.compile("(%s)\\d{%d}" % ("|".join(re.escape(frame_prefix(name)) for name in DISPLAY_LAYERS),
+                                          FRAME_DIGITS))
 
 
 def is_bake_attribute(name: str) -> bool:

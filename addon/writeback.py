@@ -17,7 +17,7 @@ import numpy as np
 from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, BAKED_FLAG_ATTRIBUTE, BAKED_MATERIAL_NAME,
                             DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME, DISPLAY_MODIFIER_NAME,
                             FRAME_DIGITS, LIGHT_ATTRIBUTE, LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE,
-                            TEXTURED_FLAG_ATTRIBUTE, frame_attribute, is_bake_attribute)
+                            TEXTURED_FLAG_ATTRIBUTE, frame_attribute, frame_prefix, is_bake_attribute)
 from . import carriers, materials
 from .blender_versions import set_uses_nodes, uses_nodes
 from .scene_data import BakeError, EvaluatedSurface
@@ -137,7 +137,7 @@ def _build_display_group():
         by_index = node('GeometryNodeSampleIndex', -200, y, data_type='FLOAT_COLOR', domain='CORNER')
         nearest = node('GeometryNodeSampleNearestSurface', -200, y - 250, data_type='FLOAT_COLOR')
         stored = node('GeometryNodeStoreNamedAttribute', 200, y, data_type='FLOAT_COLOR', domain='CORNER')
-        name.inputs["String"].default_value = frame_attribute(layer, 0)[:-FRAME_DIGITS] + "#" * FRAME_DIGITS
+        name.inputs["String"].default_value = frame_prefix(layer) + "#" * FRAME_DIGITS
         name.inputs["Find"].default_value = "#" * FRAME_DIGITS
         links.new(digits.outputs["String"], name.inputs["Replace"])
         links.new(name.outputs["String"], named.inputs["Name"])
@@ -169,16 +169,17 @@ def _build_display_group():
 
     outgoing = with_back(group_in.outputs["Geometry"], DISPLAY_ATTRIBUTE, BACK_DISPLAY_ATTRIBUTE, 0)
     incoming = with_back(outgoing, LIGHT_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, -1000)
-    geometry = either("Incoming Light", outgoing, incoming, 600, 0)
-    for y, (flag_name, value) in enumerate(((BAKED_FLAG_ATTRIBUTE, None), (TEXTURED_FLAG_ATTRIBUTE, "Incoming Light"))):
-        flag = node('GeometryNodeStoreNamedAttribute', 800 + 200 * y, data_type='FLOAT', domain='POINT')
-        links.new(geometry, flag.inputs["Geometry"])
-        flag.inputs["Name"].default_value = flag_name
-        if value is None:
-            _enabled(flag.inputs, "Value", 'VALUE').default_value = 1.0
-        else:
-            links.new(group_in.outputs[value], _enabled(flag.inputs, "Value", 'VALUE'))
-        geometry = flag.outputs["Geometry"]
+    def flag(geometry_socket, flag_name, x):
+        """Stores a float point attribute flag_name on the geometry; returns (its Value input, geometry)."""
+        stored = node('GeometryNodeStoreNamedAttribute', x, data_type='FLOAT', domain='POINT')
+        links.new(geometry_socket, stored.inputs["Geometry"])
+        stored.inputs["Name"].default_value = flag_name
+        return _enabled(stored.inputs, "Value", 'VALUE'), stored.outputs["Geometry"]
+
+    baked, geometry = flag(either("Incoming Light", outgoing, incoming, 600, 0), BAKED_FLAG_ATTRIBUTE, 800)
+    baked.default_value = 1.0
+    textured, geometry = flag(geometry, TEXTURED_FLAG_ATTRIBUTE, 1000)
+    links.new(group_in.outputs["Incoming Light"], textured)
     group_out = node('NodeGroupOutput', 1200)
     links.new(geometry, group_out.inputs["Geometry"])
     return group
