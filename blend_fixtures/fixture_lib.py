@@ -97,6 +97,21 @@ def diffuse(name, color):
     return material
 
 
+def textured_diffuse(name, width, height, color_at):
+    """A Diffuse BSDF material whose Color is an Image Texture (on the UV map) of a packed
+    width x height image named name + "Image", color_at(row, column) giving each pixel's RGB as
+    stored (sRGB-encoded bytes)."""
+    image = bpy.data.images.new(name + "Image", width, height, alpha=False)
+    image.pixels = [value for row in range(height) for column in range(width)
+                    for value in (*color_at(row, column), 1.0)]
+    image.pack()
+    material = diffuse(name, (1.0, 1.0, 1.0))
+    texture = material.node_tree.nodes.new("ShaderNodeTexImage")
+    texture.image = image
+    material.node_tree.links.new(texture.outputs["Color"], material.node_tree.nodes["Diffuse BSDF"].inputs["Color"])
+    return material
+
+
 def principled_bsdf(material):
     return material.node_tree.nodes["Principled BSDF"]
 

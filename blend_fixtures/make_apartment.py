@@ -17,7 +17,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fixture_lib as fx  # noqa: E402
 
 TEXELS = (32, 24)
-RUG_COLOURS = ((0.7, 0.15, 0.1, 1.0), (0.85, 0.8, 0.6, 1.0))  # as stored: sRGB-encoded bytes
+RUG_COLOURS = ((0.7, 0.15, 0.1), (0.85, 0.8, 0.6))  # as stored: sRGB-encoded bytes
 
 scene = fx.new_scene(1, 2)
 white, gray = fx.diffuse("White", fx.WHITE), fx.diffuse("Gray", (0.3, 0.3, 0.3))
@@ -37,17 +37,7 @@ table = fx.MeshBuilder()
 table.plane(2, 0.0, 1, fx.subdivide(-0.6, 0.6, 0.2), fx.subdivide(-0.4, 0.4, 0.2))
 table.to_object("Table", [fx.diffuse("Wood", (0.6, 0.4, 0.25))], location=(-0.8, 0.2, 0.75))
 
-image = bpy.data.images.new("RugImage", *TEXELS, alpha=False)
-pixels = []
-for row in range(TEXELS[1]):
-    for column in range(TEXELS[0]):
-        pixels.extend(RUG_COLOURS[(row // 4 + column // 4) % 2])
-image.pixels = pixels
-image.pack()
-rug_material = fx.diffuse("Rug", (1.0, 1.0, 1.0))
-texture = rug_material.node_tree.nodes.new("ShaderNodeTexImage")
-texture.image = image
-rug_material.node_tree.links.new(texture.outputs["Color"], rug_material.node_tree.nodes["Diffuse BSDF"].inputs["Color"])
+rug_material = fx.textured_diffuse("Rug", *TEXELS, lambda row, column: RUG_COLOURS[(row // 4 + column // 4) % 2])
 bpy.ops.mesh.primitive_grid_add(x_subdivisions=8, y_subdivisions=6, size=1.0, location=(0.6, 0.3, 0.005))
 rug = bpy.context.object
 rug.name = rug.data.name = "Rug"

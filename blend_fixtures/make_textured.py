@@ -23,17 +23,7 @@ room = fx.MeshBuilder()
 room.box((-2.0, -2.0, 0.0), (2.0, 2.0, 2.5), 0.25, inward=True, omit=[(2, -1)])
 room.to_object("Room", [white])
 
-image = bpy.data.images.new("RugImage", WIDTH, HEIGHT, alpha=False)
-pixels = []
-for row in range(HEIGHT):
-    for column in range(WIDTH):
-        pixels.extend((*(RED if column < WIDTH // 2 else WHITE), 1.0))
-image.pixels = pixels
-image.pack()
-rug = fx.diffuse("Rug", (1.0, 1.0, 1.0))
-texture = rug.node_tree.nodes.new("ShaderNodeTexImage")
-texture.image = image
-rug.node_tree.links.new(texture.outputs["Color"], rug.node_tree.nodes["Diffuse BSDF"].inputs["Color"])
+rug = fx.textured_diffuse("Rug", WIDTH, HEIGHT, lambda row, column: RED if column < WIDTH // 2 else WHITE)
 
 bpy.ops.mesh.primitive_grid_add(x_subdivisions=16, y_subdivisions=16, size=4.0)  # UVs: the image once
 floor = bpy.context.object

@@ -21,9 +21,10 @@ static animrad_result check_results(animrad_scene *scene)
     return ANIMRAD_OK;
 }
 
-/* The checks of a per-corner query: results, mesh, frame and the output's size. */
-static animrad_result check_corner_query(animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
-                                         const float *out_rgb, size_t out_count)
+/* A per-corner query: checks results, mesh, frame and the output's size, then writes the corners'
+ * outgoing radiance or, with incoming, their incoming light. */
+static animrad_result corner_query(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, bool incoming,
+                                   float *out_rgb, size_t out_count)
 {
     animrad_result result = check_results(scene);
     if (result != ANIMRAD_OK)
@@ -43,25 +44,20 @@ static animrad_result check_corner_query(animrad_scene *scene, uint32_t mesh_ind
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
     animrad_clear_error(scene);
+    solver_corner_light(scene->solver, mesh_index, frame, incoming, out_rgb);
     return ANIMRAD_OK;
 }
 
 animrad_result animrad_get_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, float *out_rgb,
                                            size_t out_count)
 {
-    animrad_result result = check_corner_query(scene, mesh_index, frame, out_rgb, out_count);
-    if (result == ANIMRAD_OK)
-        solver_corner_light(scene->solver, mesh_index, frame, false, out_rgb);
-    return result;
+    return corner_query(scene, mesh_index, frame, false, out_rgb, out_count);
 }
 
 animrad_result animrad_get_corner_incoming(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, float *out_rgb,
                                            size_t out_count)
 {
-    animrad_result result = check_corner_query(scene, mesh_index, frame, out_rgb, out_count);
-    if (result == ANIMRAD_OK)
-        solver_corner_light(scene->solver, mesh_index, frame, true, out_rgb);
-    return result;
+    return corner_query(scene, mesh_index, frame, true, out_rgb, out_count);
 }
 
 /* Copies a struct of the last solve (size bytes, from) to a caller's out, whose first field, a

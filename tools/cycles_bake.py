@@ -84,7 +84,8 @@ def _resolve(scene, path):
 
 
 @contextmanager
-def _scene_settings(scene, settings):
+def scene_settings(scene, settings):
+    """Sets the scene's settings (attribute path -> value) for the block, then puts them back."""
     saved = {path: getattr(*_resolve(scene, path)) for path in settings}
     try:
         for path, value in settings.items():
@@ -234,7 +235,7 @@ def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emis
     materials = _ReferenceMaterials(bpy.data.materials, lambertian)
     result = {obj.name: np.zeros((len(frames), len(obj.data.loops), 3), dtype=np.float32) for obj in objects}
     try:
-        with _scene_settings(scene, bake_settings(samples, seed, bounces)), _selected(objects), \
+        with scene_settings(scene, bake_settings(samples, seed, bounces)), _selected(objects), \
                 _materials_as_authored():
             for index, frame in enumerate(frames):
                 scene.frame_set(frame)

@@ -69,6 +69,22 @@ static double mean(const float *values, size_t count)
     return count ? sum / (double)count : 0;
 }
 
+/* The scene written to a scene file and read back (NULL, counted as a failure, when either fails). */
+static animrad_scene *round_trip(animrad_scene *scene)
+{
+    char path[] = "/tmp/animrad_shadowless_XXXXXX";
+    int fd = mkstemp(path);
+    CHECK(fd >= 0);
+    if (fd < 0)
+        return NULL;
+    close(fd);
+    animrad_scene *read = NULL;
+    CHECK_OK(animrad_scene_write_file(scene, path));
+    CHECK_OK(animrad_scene_read_file(path, &read, NULL, 0));
+    unlink(path);
+    return read;
+}
+
 /* The floor (mesh 0) and the black box (mesh 1) under a sun that casts shadows or not. */
 static animrad_scene *sun_scene(test_mesh *floor, test_mesh *box, uint8_t casts_no_shadows)
 {
@@ -109,24 +125,15 @@ static void check_light_without_shadows(void)
         }
         CHECK(darkest < 0.01); /* the box's shadow: so the first check can fail */
     }
-    char path[] = "/tmp/animrad_shadowless_sun_XXXXXX";
-    int fd = mkstemp(path);
-    CHECK(fd >= 0);
-    if (fd >= 0) {
-        close(fd);
-        CHECK_OK(animrad_scene_write_file(through, path));
-        animrad_scene *read = NULL;
-        CHECK_OK(animrad_scene_read_file(path, &read, NULL, 0));
-        animrad_light_desc desc;
-        if (read) {
-            CHECK_OK(animrad_scene_get_light(read, 0, &desc));
-            CHECK(desc.casts_no_shadows == 1);
-            test_solve(read, NULL);
-            test_check_frames_match(read, 0, through, 0, 0, 0);
-        }
-        animrad_scene_destroy(read);
-        unlink(path);
+    animrad_scene *read = round_trip(through);
+    animrad_light_desc desc;
+    if (read) {
+        CHECK_OK(animrad_scene_get_light(read, 0, &desc));
+        CHECK(desc.casts_no_shadows == 1);
+        test_solve(read, NULL);
+        test_check_frames_match(read, 0, through, 0, 0, 0);
     }
+    animrad_scene_destroy(read);
     free(in);
     free(dark);
     animrad_scene_destroy(through);
@@ -168,24 +175,15 @@ int main(void)
         CHECK(mean(doubled, count) > 1.5 * lit_mean);
     }
     /* The flag round-trips through a scene file. */
-    char path[] = "/tmp/animrad_shadowless_XXXXXX";
-    int fd = mkstemp(path);
-    CHECK(fd >= 0);
-    if (fd >= 0) {
-        close(fd);
-        CHECK_OK(animrad_scene_write_file(shadowless, path));
-        animrad_scene *read = NULL;
-        CHECK_OK(animrad_scene_read_file(path, &read, NULL, 0));
-        animrad_mesh_desc desc;
-        if (read) {
-            CHECK_OK(animrad_scene_get_mesh(read, 2, &desc));
-            CHECK(desc.casts_no_shadows == 1);
-            CHECK_OK(animrad_scene_get_mesh(read, 1, &desc));
-            CHECK(desc.casts_no_shadows == 0);
-        }
-        animrad_scene_destroy(read);
-        unlink(path);
+    animrad_scene *read = round_trip(shadowless);
+    animrad_mesh_desc desc;
+    if (read) {
+        CHECK_OK(animrad_scene_get_mesh(read, 2, &desc));
+        CHECK(desc.casts_no_shadows == 1);
+        CHECK_OK(animrad_scene_get_mesh(read, 1, &desc));
+        CHECK(desc.casts_no_shadows == 0);
     }
+    animrad_scene_destroy(read);
 
     free(lit);
     free(through);

@@ -45,6 +45,33 @@ def emit(result):
     print("RESULT " + json.dumps(result), flush=True)
 
 
+def render_still(scene, size, out_path):
+    """Renders the scene's camera at size x size pixels to out_path (32-bit OpenEXR: linear, the view
+    transform does not enter); returns its RGBA pixels, flattened, row by row from the bottom."""
+    import bpy
+    scene.render.resolution_x = scene.render.resolution_y = int(size)
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = 'OPEN_EXR'
+    scene.render.image_settings.color_depth = '32'
+    scene.render.filepath = out_path
+    bpy.ops.render.render(write_still=True)
+    image = bpy.data.images.load(out_path)
+    pixels = array("f", bytes(4 * len(image.pixels)))
+    image.pixels.foreach_get(pixels)
+    return pixels
+
+
+def exported_scene(frames):
+    """The add-on's export of the open file's frames (the add-on loaded): its SceneData."""
+    import bpy
+    steps = sys.modules[ADDON_PACKAGE].export.gather(bpy.context, frames)
+    try:
+        while True:
+            next(steps)
+    except StopIteration as finished:
+        return finished.value
+
+
 def rgb_values(attribute):
     """The RGB triples of a color attribute, flattened (alpha dropped)."""
     rgba = array("f", bytes(4 * 4 * len(attribute.data)))

@@ -10,7 +10,6 @@ import math
 import os
 import statistics
 import sys
-from array import array
 
 import bpy
 
@@ -38,16 +37,8 @@ for name in ENGINES[engine]:
 scene.cycles.samples = 16
 scene.cycles.use_denoising = False
 scene.eevee.taa_render_samples = 8
-scene.render.resolution_x = scene.render.resolution_y = int(size)
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.render.filepath = out_path
-bpy.ops.render.render(write_still=True)
-image = bpy.data.images.load(out_path)
-pixels = array("f", bytes(4 * len(image.pixels)))
-image.pixels.foreach_get(pixels)
-width = image.size[0]
+pixels = util.render_still(scene, size, out_path)
+width = int(size)
 
 
 def mean(columns):

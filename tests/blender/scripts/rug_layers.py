@@ -33,13 +33,7 @@ node = next(n for n in bpy.data.materials["Rug"].node_tree.nodes if n.bl_idname 
 texture_links = [link.from_node.bl_idname for link in node.inputs["Texture"].links]
 
 util.load_addon()
-export = sys.modules[util.ADDON_PACKAGE].export
-steps = export.gather(bpy.context, [1])
-try:
-    while True:
-        next(steps)
-except StopIteration as finished:
-    scene_data = finished.value
+scene_data = util.exported_scene([1])
 reflectance = np.asarray(next(m for m in scene_data.meshes if m.name == "Rug").reflectance).reshape(-1, 3)
 util.emit({"objects": objects, "corner_face": corner_face.tolist(),
            "radiance": util.rgb_values(rug.attributes["radiosity_0001"]),

@@ -10,7 +10,6 @@ SEED TEXTURE(on|off) OUT.exr."""
 
 import os
 import sys
-from array import array
 
 import bpy
 
@@ -27,17 +26,10 @@ if texture == "off":
         for node in material.node_tree.nodes if material.node_tree else []:
             if "Uses Texture" in node.inputs:
                 node.inputs["Uses Texture"].default_value = 0.0
+settings = {"render.engine": 'CYCLES', "cycles.samples": int(samples), "cycles.use_denoising": False}
 if reference == "reference":
-    for path, value in cycles_bake.bake_settings(samples, seed, cycles_bake.DEFAULT_BOUNCES).items():
-        owner_path, _, name = path.rpartition(".")
-        owner = scene
-        for part in owner_path.split("."):
-            owner = getattr(owner, part)
-        setattr(owner, name, value)
-scene.render.engine = 'CYCLES'
-scene.cycles.samples = int(samples)
-scene.cycles.use_denoising = False
-scene.cycles.filter_width = float(filter_width)
+    settings = cycles_bake.bake_settings(samples, seed, cycles_bake.DEFAULT_BOUNCES)
+settings["cycles.filter_width"] = float(filter_width)
 camera_data = bpy.data.cameras.new("Above")
 camera_data.type, camera_data.ortho_scale = 'ORTHO', 4.0
 camera_data.clip_start, camera_data.clip_end = 0.01, 10.0
@@ -45,13 +37,6 @@ camera = bpy.data.objects.new("Above", camera_data)
 camera.location = (0.0, 0.0, 2.0)  # under the ceiling panel, looking down (-z)
 scene.collection.objects.link(camera)
 scene.camera = camera
-scene.render.resolution_x = scene.render.resolution_y = int(size)
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = 'OPEN_EXR'
-scene.render.image_settings.color_depth = '32'
-scene.render.filepath = out_path
-bpy.ops.render.render(write_still=True)
-image = bpy.data.images.load(out_path)
-pixels = array("f", bytes(4 * len(image.pixels)))
-image.pixels.foreach_get(pixels)
+with cycles_bake.scene_settings(scene, settings):
+    pixels = util.render_still(scene, size, out_path)
 util.emit({"rgb": [pixels[i] for i in range(len(pixels)) if i % 4 != 3]})

@@ -11,13 +11,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_util as util  # noqa: E402
 
 util.load_addon()
-export = sys.modules[util.ADDON_PACKAGE].export
-steps = export.gather(bpy.context, [1])
-try:
-    while True:
-        next(steps)
-except StopIteration as finished:
-    scene_data = finished.value
+scene_data = util.exported_scene([1])
 rug = next(mesh for mesh in scene_data.meshes if mesh.name == "Rug")
 obj = bpy.data.objects["Rug"]
 centres = [list(obj.matrix_world @ face.center) for face in obj.data.polygons]
