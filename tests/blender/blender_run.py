@@ -113,6 +113,20 @@ def user_folders(folder):
             for kind in ("CONFIG", "SCRIPTS", "EXTENSIONS", "DATAFILES")}
 
 
+def returning_user_folders(folder):
+    """user_folders() holding the preferences that Blender saves on its first run, as a machine where
+    Blender has run before has them. Without them Blender 4.x opens its first-run Quick Setup over
+    the window even with --factory-startup, and that popup takes every key until it is dismissed:
+    in a fresh Debian 13 chroot, keys simulated for the 3D view reached no editor."""
+    variables = user_folders(folder)
+    config = Path(variables["BLENDER_USER_CONFIG"])
+    config.mkdir(parents=True, exist_ok=True)  # 3.4 saves nothing into a folder it would have to create
+    check(blender("--python-expr", "import bpy; bpy.ops.wm.save_userpref()", factory_startup=False,
+                  env=dict(os.environ, **variables)))
+    assert (config / "userpref.blend").is_file(), f"Blender saved no preferences into {config}"
+    return variables
+
+
 def isolated_user_folders(folder):
     """The environment with Blender's user folders in an empty folder, so installing an add-on
     touches neither the machine's Blender nor other tests, and without ANIMRAD_LIBRARY, so an

@@ -60,7 +60,7 @@ def test_material_preview_shows_the_bake(baked, tmp_path):
                str(bake.output), "--python", str(blender_run.SCRIPTS / "material_preview.py"), "--",
                str(SIZE), str(tmp_path / "preview.exr"), EMITTER]
     process = subprocess.run(command, capture_output=True, text=True, timeout=180,
-                             env=dict(os.environ, **blender_run.user_folders(tmp_path / "user")))
+                             env=dict(os.environ, **blender_run.returning_user_folders(tmp_path / "user")))
     lines = [line for line in process.stdout.splitlines() if line.startswith(blender_run.RESULT_PREFIX)]
     assert len(lines) == 1, blender_run.describe(process)
     preview = json.loads(lines[0][len(blender_run.RESULT_PREFIX):])

@@ -46,7 +46,7 @@ def run_interactive(mode, folder, fixture="cornell"):
                blender_run.BLENDER, "--factory-startup", "--enable-event-simulate", "--python-exit-code", "1",
                str(blend), "--python", str(SCRIPT), "--", mode, str(result_path)]
     # Blender writes quit.blend (and xvfb-run its auth file) into the temporary folder: keep them here.
-    environment = dict(os.environ, TMPDIR=str(folder), TEMP=str(folder), **blender_run.user_folders(folder / "user"))
+    environment = dict(os.environ, TMPDIR=str(folder), TEMP=str(folder), **blender_run.returning_user_folders(folder / "user"))
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                env=environment, start_new_session=True)
     try:

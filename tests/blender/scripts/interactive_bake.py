@@ -6,9 +6,10 @@ to execute() and timers never fire).
 Arguments: finish|stop|cancel|reload RESULT.json
   finish  bakes the open file to completion (tolerance 0.05, 8 samples), then undoes and redoes it,
           removes the bake (Remove Bake, all objects) and undoes that;
-  stop    bakes frames 1..3 towards a tolerance no bake reaches and, once the first shot is reported,
-          moves the mouse into the 3D view, then orbits the view and steps the frame (simulated keys,
-          sent again until they take effect), then presses Stop (keep the result so far);
+  stop    bakes frames 1..3 with no error target (it runs until the script ends it) and, once the
+          first shot is reported, moves the mouse into the 3D view, then orbits the view and steps the
+          frame (simulated keys, sent again until they take effect), then presses Stop (keep the
+          result so far);
   cancel  the same bake, starting on frame 2, and presses Esc (simulated) once the first shot is in;
   reload  the same bake, and loads the startup file once the first shot is in: Blender ends the
           operator, which must stop its solve and free everything.
@@ -33,7 +34,7 @@ DISPLAY_MODIFIER = "Radiosity Display"
 WINDOW_READY_SECONDS = 1.0   # let the first redraw happen before invoking
 POLL_SECONDS = 0.2
 WATCHDOG_SECONDS = 480.0     # below the test's hard timeout, so a hang still produces a result file
-UNREACHED_TOLERANCE = 1e-12  # the stop/cancel bakes run until the script ends them, however fast the machine
+NO_TOLERANCE = 0.0           # the stop/cancel bakes run until the script ends them, however fast the machine
 LONG_BAKE_SHOTS = 20000      # bounds those bakes should a key never arrive
 KEY_RETRY_SECONDS = 3.0      # a key without effect after this is sent again
 KEY_ATTEMPTS = 20
@@ -147,7 +148,7 @@ class Session:
             scene.animrad.tolerance, scene.animrad.samples = 0.05, 8  # blender_run.DRAFT: fast
         else:
             scene.frame_start, scene.frame_end, scene.frame_current = 1, 3, 2
-            scene.animrad.tolerance = UNREACHED_TOLERANCE
+            scene.animrad.tolerance = NO_TOLERANCE
             scene.animrad.max_shots = LONG_BAKE_SHOTS
         self.result["before"] = scene_state()
         window, area, region = main_window_region()
