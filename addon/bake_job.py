@@ -142,7 +142,7 @@ class BakeJob:
         self._native = scene
         self._mesh_indices = [scene.add_mesh(m.name, m.triangle_vertices, m.triangle_corners, m.triangle_faces,
                                              m.positions, m.corner_normals, m.reflectance, m.emission, m.presence,
-                                             m.casts_shadows)
+                                             m.casts_shadows, m.shadowed)
                               for m in data.meshes]
         for light in data.lights:
             scene.add_light(light.name, light.type, light.position, light.direction, light.intensity,

@@ -533,9 +533,6 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
     for track in light_tracks:
         light = track.finish()
         if isinstance(light, MeshData):
-            if not track.casts_shadows:
-                scene_data.warn("area light '%s' has Cast Shadow off, which the bake does not model for area "
-                                "lights: its light is shadowed as with Cast Shadow on" % track.name)
             scene_data.meshes.append(light)
         elif light is not None:
             scene_data.lights.append(light)

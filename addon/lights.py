@@ -119,7 +119,8 @@ class LightTrack:
                         positions=positions, corner_normals=normals,
                         reflectance=np.zeros((1, 3), dtype=np.float32), emission=emission,
                         presence=None if present.all() else present, write_back=False,
-                        casts_shadows=False)  # Blender's lights never block light
+                        casts_shadows=False,  # Blender's lights never block light
+                        shadowed=self.casts_shadows)
 
 
 def is_exported_light(obj) -> bool:

@@ -67,6 +67,7 @@ class _MeshDesc(ctypes.Structure):
         ("emission_per_frame", ctypes.c_uint8),
         ("presence", _u8p),
         ("casts_no_shadows", ctypes.c_uint8),
+        ("shoots_unshadowed", ctypes.c_uint8),
     ]
 
 
@@ -377,10 +378,12 @@ class Scene:
                                  % (owner, name, array.shape[0], self.frame_count), 1)
 
     def add_mesh(self, name: str, triangle_vertices, triangle_corners, triangle_faces, positions,
-                 corner_normals, reflectance, emission=None, presence=None, casts_shadows=True) -> int:
+                 corner_normals, reflectance, emission=None, presence=None, casts_shadows=True,
+                 shadowed=True) -> int:
         """Adds a mesh. positions (V, 3) | (F, V, 3), corner_normals (C, 3) | (F, C, 3),
         reflectance and emission (N, 3) | (F, N, 3), presence (F,) or None; casts_shadows False for
-        a mesh that blocks no light. Returns its index."""
+        a mesh that blocks no light, shadowed False for one whose light nothing blocks. Returns its
+        index."""
         triangle_vertices = _array(triangle_vertices, np.uint32, "triangle_vertices").reshape(-1, 3)
         triangle_corners = _array(triangle_corners, np.uint32, "triangle_corners").reshape(-1, 3)
         triangle_faces = _array(triangle_faces, np.uint32, "triangle_faces").reshape(-1)
@@ -412,7 +415,8 @@ class Scene:
             positions_per_frame=self._per_frame(positions, 2),
             reflectance=_pointer(reflectance, _floatp), reflectance_per_frame=self._per_frame(reflectance, 2),
             emission=_pointer(emission, _floatp), emission_per_frame=self._per_frame(emission, 2),
-            presence=_pointer(presence, _u8p), casts_no_shadows=not casts_shadows)
+            presence=_pointer(presence, _u8p), casts_no_shadows=not casts_shadows,
+            shoots_unshadowed=not shadowed)
         index = ctypes.c_uint32()
         self._check(self._lib.animrad_scene_add_mesh(self._handle, ctypes.byref(desc), ctypes.byref(index)))
         self._corner_counts.append(desc.corner_count)

@@ -36,6 +36,7 @@ class MeshData:
     presence: Optional[np.ndarray] = None   # (F,) uint8, or None for "every frame"
     write_back: bool = True            # False for area lights and non-mesh objects
     casts_shadows: bool = True         # False for area lights and objects whose shadow visibility is off
+    shadowed: bool = True              # False: nothing blocks the light it shoots (an area light's Cast Shadow off)
     back_of: Optional[str] = None      # the back side of an open surface: the front's name
     evaluated_surface: Optional[EvaluatedSurface] = None  # set when the results are stored apart
     # Materials whose image texture it reads face by face (no emission): the bake also writes its

@@ -20,7 +20,8 @@ enum {
     MESH_REFLECTANCE_PER_FRAME = 1u << 1,
     MESH_EMISSION_PER_FRAME = 1u << 2,
     MESH_CASTS_NO_SHADOWS = 1u << 3,
-    MESH_KNOWN_FLAGS = (1u << 4) - 1u
+    MESH_SHOOTS_UNSHADOWED = 1u << 4,
+    MESH_KNOWN_FLAGS = (1u << 5) - 1u
 };
 
 enum {

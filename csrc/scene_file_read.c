@@ -211,6 +211,7 @@ static animrad_result read_mesh_arrays(file_reader *r, uint32_t index, animrad_m
     m->reflectance_per_frame = (flags & MESH_REFLECTANCE_PER_FRAME) != 0;
     m->emission_per_frame = (flags & MESH_EMISSION_PER_FRAME) != 0;
     m->casts_no_shadows = (flags & MESH_CASTS_NO_SHADOWS) != 0;
+    m->shoots_unshadowed = (flags & MESH_SHOOTS_UNSHADOWED) != 0;
     uint64_t triangles = m->triangle_count;
     TRY(read_array(r, "triangle_vertices", 4, 3 * triangles, 0, &a->triangle_vertices));
     TRY(read_array(r, "triangle_corners", 4, 3 * triangles, 0, &a->triangle_corners));

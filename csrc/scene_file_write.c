@@ -101,7 +101,8 @@ static animrad_result write_mesh(file_writer *w, uint32_t index, uint32_t frame_
     uint32_t flags = (m.positions_per_frame ? MESH_POSITIONS_PER_FRAME : 0u) |
                      (m.reflectance_per_frame ? MESH_REFLECTANCE_PER_FRAME : 0u) |
                      (m.emission && m.emission_per_frame ? MESH_EMISSION_PER_FRAME : 0u) |
-                     (m.casts_no_shadows ? MESH_CASTS_NO_SHADOWS : 0u);
+                     (m.casts_no_shadows ? MESH_CASTS_NO_SHADOWS : 0u) |
+                     (m.shoots_unshadowed ? MESH_SHOOTS_UNSHADOWED : 0u);
     TRY(write_name(w, "mesh", index, m.name));
     TRY(write_u32(w, m.vertex_count));
     TRY(write_u32(w, m.triangle_count));

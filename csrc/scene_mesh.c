@@ -124,6 +124,7 @@ static animrad_result copy_arrays(animrad_scene *scene, mesh *m, const animrad_m
     m->desc.reflectance_per_frame = desc->reflectance_per_frame != 0;
     m->desc.emission_per_frame = desc->emission_per_frame != 0 && desc->emission;
     m->desc.casts_no_shadows = desc->casts_no_shadows != 0;
+    m->desc.shoots_unshadowed = desc->shoots_unshadowed != 0;
     return ANIMRAD_OK;
 }
 

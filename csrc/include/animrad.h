@@ -208,6 +208,11 @@ typedef struct animrad_mesh_desc {
     /* Nonzero: the mesh shoots and receives light but blocks none, as Blender's lights and objects
      * with shadow ray visibility off do in Cycles. 0 (the default): it blocks light. */
     uint8_t casts_no_shadows;
+
+    /* Nonzero: nothing blocks the light the mesh shoots, as a Blender area light with Cast Shadow
+     * off in Cycles (the light it reaches still reflects on, and is blocked as usual). 0 (the
+     * default): surfaces cast its shadows. */
+    uint8_t shoots_unshadowed;
 } animrad_mesh_desc;
 
 /* Adds a mesh; on success *out_mesh_index (may be NULL) receives its index (0, 1, 2, ... in the

@@ -332,12 +332,14 @@ typedef struct receiver_rays {
     const uint64_t *frames;
     const uint32_t *frame_numbers;
     uint32_t frame_count, first;
+    bool unshadowed; /* nothing blocks the shooter's light (it casts no shadows): no ray is traced */
 } receiver_rays;
 
 /* Traces rays first_ray .. first_ray + ray_count of a receiver (ray i to targets[ray_target[i]],
  * or to targets[i] when ray_target is NULL, weighted by own->weights[i]); sets, for each group g
  * of group_size rays they cover, own->visible[g * frame_count + slot] to the weight of its rays
- * that get through in that slot's frame (visibility_pass.c). */
+ * that get through in that slot's frame (every ray in every slot when rr->unshadowed)
+ * (visibility_pass.c). */
 void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, const float *targets,
                 const uint32_t *ray_target, uint32_t first_ray, uint32_t ray_count, uint32_t group_size);
 /* The radiance a receiver gathers from the patch being shot in each of its frame slots, into out

@@ -18,6 +18,12 @@ void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, c
     uint32_t packet_ray[VISIBILITY_PACKET];
     memset(own->visible + (size_t)(first_ray / group_size) * n, 0,
            (size_t)((ray_count + group_size - 1) / group_size) * n * sizeof *own->visible);
+    if (rr->unshadowed) {
+        for (uint32_t ray = first_ray; ray < end; ray++)
+            for (uint32_t j = 0; j < n && own->weights[ray] > 0; j++)
+                own->visible[(size_t)(ray / group_size) * n + j] += own->weights[ray];
+        return;
+    }
     uint32_t k = first_ray;
     while (k < end) {
         uint32_t in_packet = 0;
@@ -48,19 +54,6 @@ static void set_single_frame(thread_state *own, uint32_t frame)
     own->single_frame[frame >> 6] = (uint64_t)1 << (frame & 63);
 }
 
-/* The visible weight of a light's rays 0 .. count - 1 in each frame slot: traced, or, for a light
- * that casts no shadows, all of it. */
-static void light_rays(const topology *t, const light *l, thread_state *own, const receiver_rays *rr, uint32_t count)
-{
-    if (!l->desc.casts_no_shadows) {
-        trace_rays(t, own, rr, own->targets, NULL, 0, count, 1);
-        return;
-    }
-    for (uint32_t k = 0; k < count; k++)
-        for (uint32_t i = 0; i < rr->frame_count; i++)
-            own->visible[(size_t)k * rr->frame_count + i] = own->weights[k];
-}
-
 /* What a receiver gathers from a distant set in each of its frames: one ray per direction above
  * its horizon, each that gets through adding cos(theta) / pi times the direction's intensity in
  * the frame, summed in direction order (deterministic). */
@@ -79,7 +72,7 @@ static void distant_set_gather(const topology *t, const light *l, thread_state *
             visibility_local_point(t->vis, target, own->targets + 3 * (size_t)k);
         }
     }
-    light_rays(t, l, own, rr, count);
+    trace_rays(t, own, rr, own->targets, NULL, 0, count, 1);
     for (uint32_t i = 0; i < n; i++) {
         size_t frame = rr->frame_numbers[i];
         const float *intensity = l->intensity + (l->desc.intensity_per_frame ? frame * count * 3 : 0);
@@ -101,7 +94,10 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
     size_t slot = receiver_slot(t, r, frame);
     receiver_rays rr = {.point = t->receiver_point + 3 * slot, .normal = t->receiver_normal + 3 * slot,
                         .factor = b->unoccluded[(size_t)r * n + j], .frames = sh->frames,
-                        .frame_numbers = sh->active_frames, .frame_count = n, .first = 0};
+                        .frame_numbers = sh->active_frames, .frame_count = n, .first = 0,
+                        .unshadowed = sh->patch != UINT32_MAX
+                                          ? t->scene_meshes[ps->patches[sh->patch].mesh].desc.shoots_unshadowed
+                                          : sh->light->desc.casts_no_shadows};
     double offset = t->receiver_offset[slot], start[3];
     for (int a = 0; a < 3; a++)
         start[a] = rr.point[a] + offset * rr.normal[a];
@@ -128,7 +124,7 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
     light_factor(sh->light, frame, rr.point, rr.normal, t->sun_distance, target);
     visibility_local_point(t->vis, target, own->targets);
     own->weights[0] = 1;
-    light_rays(t, sh->light, own, &rr, 1);
+    trace_rays(t, own, &rr, own->targets, NULL, 0, 1, 1);
     for (uint32_t i = 0; i < rr.frame_count; i++)
         for (int c = 0; c < 3; c++)
             contrib[3 * i + c] = rr.factor * own->visible[i] * sh->radiance[3 * (size_t)(rr.first + i) + c];

@@ -41,7 +41,7 @@ int main(void)
            FIELD(animrad_mesh_desc, positions_per_frame), FIELD(animrad_mesh_desc, reflectance),
            FIELD(animrad_mesh_desc, reflectance_per_frame), FIELD(animrad_mesh_desc, emission),
            FIELD(animrad_mesh_desc, emission_per_frame), FIELD(animrad_mesh_desc, presence),
-           FIELD(animrad_mesh_desc, casts_no_shadows));
+           FIELD(animrad_mesh_desc, casts_no_shadows), FIELD(animrad_mesh_desc, shoots_unshadowed));
     STRUCT(animrad_mesh_info, FIELD(animrad_mesh_info, is_static), FIELD(animrad_mesh_info, receiver_count),
            FIELD(animrad_mesh_info, degenerate_triangles), FIELD(animrad_mesh_info, clamped_reflectances));
     STRUCT(animrad_light_desc, FIELD(animrad_light_desc, name), FIELD(animrad_light_desc, type),

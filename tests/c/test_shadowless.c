@@ -7,12 +7,16 @@
  *   emitter's light still passes through it;
  * - casting shadows, the same blocker makes the receiver dark (so the first case can fail);
  * - the flag survives a scene file.
+ * An emitter whose light nothing blocks (animrad_mesh_desc.shoots_unshadowed: a Blender area light
+ * with Cast Shadow off) lights the receiver past the shadowing blocker bitwise as it does with no
+ * blocker at all; the flag survives a scene file, whose solve gives bitwise the same.
  * Lights that cast no shadows (animrad_light_desc.casts_no_shadows: Blender's Cast Shadow off): a
  * floor under a sun, a black box between them. With the flag every floor corner takes the sun's
  * light as if the box were not there, exactly; without it the box's shadow is dark; the flag
  * survives a scene file, whose solve gives bitwise the same. */
 #define _POSIX_C_SOURCE 200809L /* mkstemp */
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -32,7 +36,7 @@ typedef struct scene_parts {
 
 /* The scene's bounds are the same with and without the blocker (it lies within the emitter's and
  * receiver's box), so ray origins are bitwise the same. */
-static animrad_scene *build(scene_parts *parts, blocker kind)
+static animrad_scene *build(scene_parts *parts, blocker kind, bool emitter_unshadowed)
 {
     const double emitter_origin[3] = {-1, -1, 1}, emitter_u[3] = {0, 2, 0}, emitter_v[3] = {2, 0, 0};
     const double receiver_origin[3] = {-1, -1, 0}, receiver_u[3] = {2, 0, 0}, receiver_v[3] = {0, 2, 0};
@@ -41,7 +45,9 @@ static animrad_scene *build(scene_parts *parts, blocker kind)
     test_mesh_add_grid(&parts->emitter, emitter_origin, emitter_u, emitter_v, 2, 0.0f, EMISSION);
     test_mesh_add_grid(&parts->receiver, receiver_origin, receiver_u, receiver_v, 4, RECEIVER_REFLECTANCE, 0.0f);
     animrad_scene *scene = test_scene_create(1);
-    test_add_test_mesh(scene, &parts->emitter, "emitter");
+    animrad_mesh_desc emitter = test_mesh_desc(&parts->emitter, "emitter");
+    emitter.shoots_unshadowed = emitter_unshadowed ? 3 : 0; /* any nonzero value: normalised to 1 */
+    test_add_mesh(scene, &emitter);
     test_add_test_mesh(scene, &parts->receiver, "receiver");
     if (kind != NO_BLOCKER) {
         /* Facing down, towards the receiver. */
@@ -150,24 +156,28 @@ int main(void)
     animrad_options options;
     animrad_options_init(&options);
     options.tolerance = 1e-6;
-    scene_parts open_parts, shadowless_parts, shadowing_parts, emitting_parts;
-    animrad_scene *open = build(&open_parts, NO_BLOCKER);
-    animrad_scene *shadowless = build(&shadowless_parts, SHADOWLESS_BLOCKER);
-    animrad_scene *shadowing = build(&shadowing_parts, SHADOWING_BLOCKER);
-    animrad_scene *emitting = build(&emitting_parts, SHADOWLESS_EMITTER);
+    scene_parts open_parts, shadowless_parts, shadowing_parts, emitting_parts, unshadowed_parts;
+    animrad_scene *open = build(&open_parts, NO_BLOCKER, false);
+    animrad_scene *shadowless = build(&shadowless_parts, SHADOWLESS_BLOCKER, false);
+    animrad_scene *shadowing = build(&shadowing_parts, SHADOWING_BLOCKER, false);
+    animrad_scene *emitting = build(&emitting_parts, SHADOWLESS_EMITTER, false);
+    animrad_scene *unshadowed = build(&unshadowed_parts, SHADOWING_BLOCKER, true);
     test_solve(open, &options);
     test_solve(shadowless, &options);
     test_solve(shadowing, &options);
     test_solve(emitting, &options);
+    test_solve(unshadowed, &options);
 
     size_t count = 0;
     float *lit = test_corner_radiance(open, 1, 0, &count);
     float *through = test_corner_radiance(shadowless, 1, 0, NULL);
     float *shadowed = test_corner_radiance(shadowing, 1, 0, NULL);
     float *doubled = test_corner_radiance(emitting, 1, 0, NULL);
-    CHECK(lit && through && shadowed && doubled && count > 0);
-    if (lit && through && shadowed && doubled) {
+    float *past = test_corner_radiance(unshadowed, 1, 0, NULL);
+    CHECK(lit && through && shadowed && doubled && past && count > 0);
+    if (lit && through && shadowed && doubled && past) {
         CHECK(memcmp(lit, through, count * sizeof *lit) == 0);
+        CHECK(memcmp(lit, past, count * sizeof *lit) == 0);
         double lit_mean = mean(lit, count);
         CHECK(lit_mean > 0.05);
         CHECK(mean(shadowed, count) < 0.2 * lit_mean); /* the blocker covers most of the emitter */
@@ -182,6 +192,15 @@ int main(void)
         CHECK(desc.casts_no_shadows == 1);
         CHECK_OK(animrad_scene_get_mesh(read, 1, &desc));
         CHECK(desc.casts_no_shadows == 0);
+        CHECK(desc.shoots_unshadowed == 0);
+    }
+    animrad_scene_destroy(read);
+    read = round_trip(unshadowed);
+    if (read) {
+        CHECK_OK(animrad_scene_get_mesh(read, 0, &desc));
+        CHECK(desc.shoots_unshadowed == 1);
+        test_solve(read, &options);
+        test_check_frames_match(read, 0, unshadowed, 0, 0, 0);
     }
     animrad_scene_destroy(read);
 
@@ -189,12 +208,14 @@ int main(void)
     free(through);
     free(shadowed);
     free(doubled);
-    animrad_scene *scenes[] = {open, shadowless, shadowing, emitting};
-    for (size_t k = 0; k < 4; k++)
+    free(past);
+    animrad_scene *scenes[] = {open, shadowless, shadowing, emitting, unshadowed};
+    for (size_t k = 0; k < 5; k++)
         animrad_scene_destroy(scenes[k]);
     free_parts(&open_parts);
     free_parts(&shadowless_parts);
     free_parts(&shadowing_parts);
     free_parts(&emitting_parts);
+    free_parts(&unshadowed_parts);
     return test_finish("test_shadowless");
 }
