@@ -219,10 +219,12 @@ def _bake_pass(objects, bake_type, pass_filter):
     return {obj.name: corner_attribute(obj, ATTRIBUTE) for obj in objects}
 
 
-def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emission=False, lambertian=True):
+def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emission=False, lambertian=True,
+                 settings=None):
     """Bakes Cycles at every corner of `objects` (names or mesh objects) in each of `frames` (scene
     frame numbers) with `samples` samples; returns {object name: float32 array (frames, corners, 3)}.
-    The current frame, the render settings, the materials and the objects' attributes are restored."""
+    settings (attribute path -> value) change bake_settings' for this bake. The current frame, the
+    render settings, the materials and the objects' attributes are restored."""
     import bpy
     scene = bpy.context.scene
     objects = _mesh_objects(objects)
@@ -235,7 +237,7 @@ def bake_corners(objects, frames, samples, seed=0, bounces=DEFAULT_BOUNCES, emis
     materials = _ReferenceMaterials(bpy.data.materials, lambertian)
     result = {obj.name: np.zeros((len(frames), len(obj.data.loops), 3), dtype=np.float32) for obj in objects}
     try:
-        with scene_settings(scene, bake_settings(samples, seed, bounces)), _selected(objects), \
+        with scene_settings(scene, {**bake_settings(samples, seed, bounces), **(settings or {})}), _selected(objects), \
                 _materials_as_authored():
             for index, frame in enumerate(frames):
                 scene.frame_set(frame)
