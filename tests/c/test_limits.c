@@ -406,8 +406,8 @@ static void test_estimate_limits(void)
 
 /* The estimate grows with the frames: for a static mesh of quads, 56 bytes per corner and frame
  * (gathered radiance, form factor, gathered contribution) and 56 per face (unshot radiance, energy
- * taken, patch power), 70 a corner, plus per-frame scratch (the shooting patch's nodes: 12 KiB
- * here, 30 a corner). */
+ * taken, patch power), 70 a corner, plus per-frame scratch (the shooting patch's nodes and each
+ * thread's rays: 15 KB here, 37 a corner; 43,004 bytes a frame in all). */
 static void test_estimate_grows_with_frames(void)
 {
     test_mesh grid = {0};
