@@ -214,8 +214,9 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
             b->active_frames[n++] = frames[i];
     if (n == 0)
         return;
-    shot sh = {.patch = patch, .shooter_static = m->info.is_static, .active_count = n,
-               .node_radiance = b->node_radiance, .node_centroid = b->node_centroid, .opening = run->settings.opening};
+    shot sh = {.patch = patch, .shooter_static = m->info.is_static, .unshadowed = m->desc.shoots_unshadowed,
+               .active_count = n, .node_radiance = b->node_radiance, .node_centroid = b->node_centroid,
+               .opening = run->settings.opening};
     for (uint32_t j = 0; j < n; j++) {
         shooter_frame *sf = &b->shooter[sh.shooter_static ? 0 : j];
         if (!sh.shooter_static || j == 0)
@@ -245,8 +246,8 @@ void shoot_light(solve_run *run, const light *l)
     }
     if (n == 0)
         return;
-    shot sh = {.patch = UINT32_MAX, .light = l, .shooter_static = !l->desc.transform_per_frame, .active_count = n,
-               .radiance = b->shot_radiance};
+    shot sh = {.patch = UINT32_MAX, .light = l, .shooter_static = !l->desc.transform_per_frame,
+               .unshadowed = l->desc.casts_no_shadows, .active_count = n, .radiance = b->shot_radiance};
     run_shot(run, &sh);
     run->scene->stats.light_shots++;
 }

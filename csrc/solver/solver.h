@@ -193,6 +193,7 @@ typedef struct shot {
     uint32_t patch; /* UINT32_MAX for a light */
     const light *light;
     bool shooter_static; /* same geometry in every frame: one form factor per static receiver */
+    bool unshadowed;     /* nothing blocks the shooter's light: a light's casts_no_shadows, a mesh's shoots_unshadowed */
     uint32_t active_count;
     const uint32_t *active_frames;
     const uint64_t *frames; /* the active frames as a mask */

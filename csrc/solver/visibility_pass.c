@@ -95,9 +95,7 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
     receiver_rays rr = {.point = t->receiver_point + 3 * slot, .normal = t->receiver_normal + 3 * slot,
                         .factor = b->unoccluded[(size_t)r * n + j], .frames = sh->frames,
                         .frame_numbers = sh->active_frames, .frame_count = n, .first = 0,
-                        .unshadowed = sh->patch != UINT32_MAX
-                                          ? t->scene_meshes[ps->patches[sh->patch].mesh].desc.shoots_unshadowed
-                                          : sh->light->desc.casts_no_shadows};
+                        .unshadowed = sh->unshadowed};
     double offset = t->receiver_offset[slot], start[3];
     for (int a = 0; a < 3; a++)
         start[a] = rr.point[a] + offset * rr.normal[a];
