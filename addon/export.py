@@ -508,6 +508,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
             world_track.sample(depsgraph)
             yield frame_index + 1
     finally:
+        world_track.close()
         render_evaluation.restore()
         scene.frame_set(saved_frame, subframe=saved_subframe)
     instances.warn(scene_data)
@@ -539,6 +540,7 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
     world_light = world_track.finish()
     if world_light is not None:
         scene_data.distant_sets.append(world_light)
+    scene_data.lights += world_track.suns()
     _warn_about_inside_out(scene_data)
     if not any(m.write_back for m in scene_data.meshes):
         raise BakeError("nothing to bake: no mesh object renders in frames %d..%d" % (frames[0], frames[-1]))

@@ -8,20 +8,23 @@ total is kept exactly; for a uniform world of radiance L each has irradiance L 4
 and their sum over any receiver's hemisphere is pi L within 0.02 % (docs/ACCURACY.md). Each light
 casts a hard shadow, so a window throws DIRECTIONS overlapping images of itself: a soft patch.
 
-Supported: a Background (or Emission) node at the World Output, its Color a value or an
+Read node by node: a Background (or Emission) node at the World Output, its Color a value or an
 Environment Texture (equirectangular, still image, its Vector unlinked or from a Mapping node that
 only rotates), its Strength a value; the colour and strength may be animated. No nodes: the
-world's colour. Anything else is left out with a warning that says so.
+world's colour. Any other world (a Sky Texture, a Mix Shader, a gradient, ...) is rendered by Cycles
+into an equirectangular image in each frame where its values change, and a Sky Texture's sun disc
+becomes a sun light (world_render.py). Left out with a warning: a world with a Light Path node
+(what it gives light may differ from what a camera sees), an environment image without pixels.
 """
 import math
 from typing import Callable, List, Optional
 
 import numpy as np
 
-from . import images, textures
+from . import images, textures, world_render
 from .blender_versions import uses_nodes
 from .materials import linked_node
-from .scene_data import DistantLightSet, collapse_constant
+from .scene_data import DistantLightSet, LightData, collapse_constant
 
 DIRECTIONS = 2048
 _MAX_IMAGE_WIDTH = 256  # an environment image is averaged down to this before it is split in cells
@@ -99,9 +102,14 @@ def _mapping_rotation(node) -> Optional[np.ndarray]:
     return rotation if node.vector_type == 'POINT' else rotation.T
 
 
+class _Unreadable(Exception):
+    """A world whose light the add-on does not read node by node: Cycles renders it."""
+
+
 class WorldTrack:
-    """The scene's world over the frame range: a colour per frame, and the world's power per cell
-    for a unit colour (the cells' share of a uniform world, or of its environment image)."""
+    """The scene's world over the frame range: the power per cell in each frame (a colour per frame
+    times the cells' share of a uniform world or of its environment image, or a rendering of the
+    world, world_render.py) and the suns of its sun discs."""
 
     def __init__(self, scene, warn: Callable[[str], None]):
         self.world = scene.world
@@ -111,11 +119,18 @@ class WorldTrack:
         self._cell_power = None    # (DIRECTIONS, 3), None: the world gives no light to the bake
         self._node = None          # the Background node whose colour and strength are read per frame
         self._image_color = False  # the node's Color comes from the environment image
+        self._rendered = False     # Cycles renders the world (world_render.py) in each frame it changes
+        self._renderer = None
+        self._frame_power: List[np.ndarray] = []  # rendered: (DIRECTIONS, 3) per frame
+        self._frame_suns: List[list] = []         # rendered: WorldRenderer.suns() per frame
+        self._last_state = None
         if self.world is not None:
             self._choose_source()
 
     @property
     def light_count(self) -> int:
+        if self._rendered:
+            return DIRECTIONS + len(world_render.sun_discs(self.world))
         return DIRECTIONS if self._cell_power is not None else 0
 
     def _left_out(self, why: str) -> None:
@@ -130,16 +145,25 @@ class WorldTrack:
         if not uses_nodes(world) or world.node_tree is None:
             self._cell_power = uniform
             return
+        if any(node.bl_idname == 'ShaderNodeLightPath' for node in world.node_tree.nodes):
+            self._left_out("it has a Light Path node, so the light it gives may not be what a camera sees of it")
+            return
         output = world.node_tree.get_output_node('CYCLES')
         background = linked_node(output.inputs["Surface"]) if output is not None else None
         if background is None:
             return  # no shader at the output: Cycles' world is black
-        if background.bl_idname not in ('ShaderNodeBackground', 'ShaderNodeEmission'):
-            self._left_out("its surface is a '%s' node; only a Background node is read" % background.name)
-            return
-        if linked_node(background.inputs["Strength"]) is not None:
-            self._left_out("the Strength of '%s' is linked; only a value is read" % background.name)
-            return
+        try:
+            self._read_nodes(background, uniform)
+        except _Unreadable:
+            self._node, self._cell_power, self._image_color = None, None, False
+            self._rendered = True
+
+    def _read_nodes(self, background, uniform: np.ndarray) -> None:
+        """A Background node of a value or an Environment Texture, its Strength a value; raises
+        _Unreadable for anything else."""
+        if background.bl_idname not in ('ShaderNodeBackground', 'ShaderNodeEmission') \
+                or linked_node(background.inputs["Strength"]) is not None:
+            raise _Unreadable
         texture = linked_node(background.inputs["Color"])
         self._node = background
         if texture is None:
@@ -150,23 +174,19 @@ class WorldTrack:
 
     def _environment_power(self, texture) -> Optional[np.ndarray]:
         if texture.bl_idname != 'ShaderNodeTexEnvironment':
-            self._left_out("the Color of '%s' comes from a '%s' node; only a value or an Environment Texture "
-                           "is read" % (self._node.name, texture.name))
-            return None
+            raise _Unreadable
         image = texture.image
         if image is None:
             return np.zeros((DIRECTIONS, 3))  # Cycles reads an unset image as black
         if texture.projection != 'EQUIRECTANGULAR' or not images.is_still(image):
-            self._left_out("'%s' is not a still equirectangular image" % texture.name)
-            return None
+            raise _Unreadable
         rotation = np.eye(3)
         vector = linked_node(texture.inputs["Vector"])
         if vector is not None:
             rotation = _mapping_rotation(vector) if vector.bl_idname == 'ShaderNodeMapping' else None
             source = linked_node(vector.inputs["Vector"]) if rotation is not None else None
             if rotation is None or (source is not None and source.bl_idname != 'ShaderNodeTexCoord'):
-                self._left_out("the Vector of '%s' is not a Mapping node that only rotates" % texture.name)
-                return None
+                raise _Unreadable
         stored = images.stored_rgb(image)
         if stored is None:
             self._left_out("the image '%s' of '%s' has no pixels (is its file missing?)" % (image.name, texture.name))
@@ -179,10 +199,13 @@ class WorldTrack:
         return image_cell_power(rgb, rotation, self._cells)
 
     def sample(self, depsgraph) -> None:
-        """Reads the colour of one frame (the evaluated world, so keyframes and drivers apply)."""
+        """Reads the light of one frame (the evaluated world, so keyframes and drivers apply)."""
+        evaluated_world = self.world.evaluated_get(depsgraph) if self.world is not None else None
+        if self._rendered:
+            self._sample_rendered(evaluated_world, depsgraph.scene.frame_current)
+            return
         if self._cell_power is None:
             return
-        evaluated_world = self.world.evaluated_get(depsgraph)
         if self._node is None:
             self._colors.append(np.array(evaluated_world.color[:3], dtype=np.float64))
             return
@@ -191,15 +214,60 @@ class WorldTrack:
         color = np.ones(3) if self._image_color else np.array(node.inputs["Color"].default_value[:3])
         self._colors.append(color * strength)
 
+    def _sample_rendered(self, evaluated_world, frame: int) -> None:
+        """Renders the world when its values differ from the frame before (always for an image
+        sequence or a movie)."""
+        state = world_render.world_state(evaluated_world)
+        if not self._frame_power or state is None or state != self._last_state:
+            try:
+                if self._renderer is None:
+                    self._renderer = world_render.WorldRenderer(self.world)
+                power = image_cell_power(self._renderer.sky(frame), np.eye(3), self._cells)
+                suns = self._renderer.suns(frame, evaluated_world)
+            except RuntimeError as error:  # Cycles would not render (another render is running, say)
+                self._left_out("Cycles could not render it (%s)" % str(error).strip())
+                self._rendered, self._frame_power, self._frame_suns = False, [], []
+                self.close()
+                return
+        else:
+            power, suns = self._frame_power[-1], self._frame_suns[-1]
+        self._last_state = state
+        self._frame_power.append(power)
+        self._frame_suns.append(suns)
+
+    def close(self) -> None:
+        """Removes what rendering the world made (nothing else changed); safe to call twice."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
     def finish(self) -> Optional[DistantLightSet]:
         """The cells that give light in some frame, as one set of suns travelling from the sky into
         the scene; None when the world gives none."""
-        if self._cell_power is None or not self._colors:
+        if self._rendered and self._frame_power:
+            power = np.stack(self._frame_power)  # (F, DIRECTIONS, 3)
+        elif self._cell_power is not None and self._colors:
+            power = np.stack(self._colors)[:, None, :] * self._cell_power[None, :, :]
+        else:
             return None
-        colors = np.stack(self._colors)  # (F, 3)
-        intensity = np.maximum(colors[:, None, :] * self._cell_power[None, :, :], 0.0).astype(np.float32)
+        intensity = np.maximum(power, 0.0).astype(np.float32)
         lit = intensity.any(axis=(0, 2))
         if not lit.any():
             return None
         return DistantLightSet(name="world '%s'" % self.world.name, directions=(-self._cells[lit]).astype(np.float32),
                                intensity=collapse_constant(np.ascontiguousarray(intensity[:, lit])))
+
+    def suns(self) -> List[LightData]:
+        """A sun light for each sun disc of a rendered world that shines in some frame."""
+        lights = []
+        for index in range(len(self._frame_suns[0]) if self._frame_suns else 0):
+            name = self._frame_suns[0][index][0]
+            towards = np.stack([suns[index][1] for suns in self._frame_suns])
+            intensity = np.maximum(np.stack([suns[index][2] for suns in self._frame_suns]), 0.0).astype(np.float32)
+            if not intensity.any():
+                continue
+            direction = collapse_constant((-towards).astype(np.float32))
+            lights.append(LightData(name="the sun of world '%s' ('%s')" % (self.world.name, name), type='SUN',
+                                    position=np.zeros(direction.shape, dtype=np.float32), direction=direction,
+                                    intensity=collapse_constant(intensity)))
+        return lights

@@ -260,6 +260,21 @@ def lit_room(step=0.2, omit=()):
     return white
 
 
+def window_room(step):
+    """The world fixtures' 3 x 3 x 2.5 m white room "Room" (Diffuse BSDF) with a window in its +x
+    wall, a white box "Block" on the floor and a gray ground "Ground" (a 12 m square just under the
+    floor) outside."""
+    white, gray = diffuse("White", WHITE), diffuse("Gray", (0.3, 0.3, 0.3))
+    room = MeshBuilder()
+    # Side (0, 1) is the +x wall; its opening is in its (y, z) coordinates.
+    room.box((-1.5, -1.5, 0.0), (1.5, 1.5, 2.5), step, inward=True, holes={(0, 1): (-0.75, 0.75, 0.75, 1.75)})
+    room.to_object("Room", [white])
+    box_object("Block", (-0.2, -0.3, 0.0), (0.4, 0.3, 0.5), 0.1, white)
+    ground = MeshBuilder()
+    ground.plane(2, -0.01, 1, subdivide(-6.0, 6.0, 1.0), subdivide(-6.0, 6.0, 1.0))
+    ground.to_object("Ground", [gray])
+
+
 def cornell_room():
     """The Cornell fixtures' 2 x 2 x 2 m room "Room", open at the front (-y): white, with a red left
     and a green right wall as per-face material slots. Returns the white material."""

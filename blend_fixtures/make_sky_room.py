@@ -8,21 +8,11 @@ square just under the floor) are lit by the sky too.
 import os
 import sys
 
-import bpy
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fixture_lib as fx  # noqa: E402
 
 scene = fx.new_scene(1, 2)
-white, gray = fx.diffuse("White", fx.WHITE), fx.diffuse("Gray", (0.3, 0.3, 0.3))
-room = fx.MeshBuilder()
-# Side (0, 1) is the +x wall; its opening is in its (y, z) coordinates.
-room.box((-1.5, -1.5, 0.0), (1.5, 1.5, 2.5), 0.25, inward=True, holes={(0, 1): (-0.75, 0.75, 0.75, 1.75)})
-room.to_object("Room", [white])
-fx.box_object("Block", (-0.2, -0.3, 0.0), (0.4, 0.3, 0.5), 0.1, white)
-ground = fx.MeshBuilder()
-ground.plane(2, -0.01, 1, fx.subdivide(-6.0, 6.0, 1.0), fx.subdivide(-6.0, 6.0, 1.0))
-ground.to_object("Ground", [gray])
+fx.window_room(0.25)
 
 background = scene.world.node_tree.nodes["Background"]
 background.inputs["Color"].default_value = (0.5, 0.7, 1.0, 1.0)

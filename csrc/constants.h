@@ -27,6 +27,9 @@
  * corners' values and one at each triangle's centroid) is as accurate (§9). */
 #define NEAR_FIELD 8.0
 #define FINE_SPLIT 3
+/* A face that a light's hard shadow edge crosses takes its light on LIGHT_EDGE_SPLIT^2 sub-triangles
+ * of each triangle, a shadow ray each: the edge is placed within a twelfth of the triangle. */
+#define LIGHT_EDGE_SPLIT 6
 /* Corner normals closer than this (after normalisation) share a receiver (§2). */
 #define NORMAL_TOLERANCE 1e-5
 /* The residual reduction's sums per mesh: unshot power and unshot radiance * area (3) (§10). */

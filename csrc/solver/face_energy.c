@@ -21,6 +21,22 @@
 #include "geometry.h"
 #include "solver.h"
 
+/* The points of the midpoint rule on split^2 sub-triangles of triangle v: their centroids. */
+#define FINE_POINTS (FINE_SPLIT * FINE_SPLIT)
+#define EDGE_POINTS (LIGHT_EDGE_SPLIT * LIGHT_EDGE_SPLIT)
+static void midpoint_points(const double v[9], int split, double (*points)[3])
+{
+    uint32_t count = 0;
+    for (int a = 0; a < split; a++)
+        for (int b = 0; a + b < split; b++)
+            for (int up = 0; up < (a + b + 1 < split ? 2 : 1); up++) {
+                double wa = (a + (up ? 2.0 : 1.0) / 3) / split, wb = (b + (up ? 2.0 : 1.0) / 3) / split;
+                for (int k = 0; k < 3; k++)
+                    points[count][k] = (1 - wa - wb) * v[k] + wa * v[3 + k] + wb * v[6 + k];
+                count++;
+            }
+}
+
 /* A face's unoccluded A_f F_fs by the midpoint rule on FINE_SPLIT^2 sub-triangles of each of its
  * triangles, each point's form factor the exact point-to-polygon one. */
 static double face_fine_energy(const mesh *m, uint32_t geo, const topology *t, const patch_set *ps,
@@ -28,23 +44,79 @@ static double face_fine_energy(const mesh *m, uint32_t geo, const topology *t, c
 {
     double sum = 0;
     for (uint32_t i = 0; i < fr->tri_count; i++) {
-        double v[9], normal[3];
+        double v[9], normal[3], points[FINE_POINTS][3];
         triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
         double area = triangle_normal(v, normal);
         double value = 0;
-        for (int a = 0; a < FINE_SPLIT; a++)
-            for (int b = 0; a + b < FINE_SPLIT; b++)
-                for (int up = 0; up < (a + b + 1 < FINE_SPLIT ? 2 : 1); up++) {
-                    double wa = (a + (up ? 2.0 : 1.0) / 3) / FINE_SPLIT, wb = (b + (up ? 2.0 : 1.0) / 3) / FINE_SPLIT;
-                    double p[3];
-                    for (int k = 0; k < 3; k++)
-                        p[k] = (1 - wa - wb) * v[k] + wa * v[3 + k] + wb * v[6 + k];
-                    value += ff_point_polygon(p, normal, sf->loop_points, ps->loop_sizes + shooter->first_loop,
-                                              shooter->loop_count, sf->plane_normal, sf->size, scratch);
-                }
-        sum += area * value / (FINE_SPLIT * FINE_SPLIT);
+        midpoint_points(v, FINE_SPLIT, points);
+        for (int k = 0; k < FINE_POINTS; k++)
+            value += ff_point_polygon(points[k], normal, sf->loop_points, ps->loop_sizes + shooter->first_loop,
+                                      shooter->loop_count, sf->plane_normal, sf->size, scratch);
+        sum += area * value / FINE_POINTS;
     }
     return sum;
+}
+
+/* Whether a light leaves some of a face's corners lit and others in its shadow in active frame j
+ * (corners it reaches unoccluded only): a hard shadow's edge crosses the face. */
+static bool light_edge_crosses(const topology *t, const shot *sh, const shot_buffers *b, const face_ref *fr,
+                               uint32_t j)
+{
+    const mesh_solver *ms = &t->meshes[fr->mesh];
+    uint32_t n = sh->active_count;
+    bool lit = false, dark = false;
+    if (sh->unshadowed || sh->light->desc.type == ANIMRAD_LIGHT_DISTANT_SET)
+        return false;
+    for (uint32_t k = 0; k < fr->corner_count; k++) {
+        uint32_t r = ms->corner_receiver[t->face_corners[fr->first_corner + k]];
+        if (r == ANIMRAD_NO_RECEIVER || !(b->unoccluded[(size_t)r * n + j] > 0))
+            continue;
+        const double *c = b->contrib + ((size_t)r * n + j) * 3;
+        bool seen = c[0] != 0 || c[1] != 0 || c[2] != 0;
+        lit |= seen;
+        dark |= !seen;
+    }
+    return lit && dark;
+}
+
+/* What a face takes from a light whose shadow's edge crosses it in active frame j: the light's
+ * factor times its visibility integrated over the face by the midpoint rule on LIGHT_EDGE_SPLIT^2
+ * sub-triangles of each triangle, each point with its own shadow ray, times the light's
+ * radiance. By its corners alone the lit part would end at a vertex: a sun's patch through a
+ * window whose edges run along mesh lines then loses or gains a row of faces of light. */
+static void face_light_energy(const mesh *m, uint32_t geo, const topology *t, const shot *sh, thread_state *own,
+                              const face_ref *fr, uint32_t j, double energy[3])
+{
+    uint32_t frame = sh->active_frames[j];
+    double face_area = 0, lit = 0, v[9], normal[3];
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
+        face_area += triangle_normal(v, normal);
+    }
+    set_single_frame(own, frame);
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        double points[EDGE_POINTS][3];
+        triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
+        double area = triangle_normal(v, normal);
+        midpoint_points(v, LIGHT_EDGE_SPLIT, points);
+        for (int k = 0; k < EDGE_POINTS; k++) {
+            double target[3], start[3];
+            double factor = light_factor(sh->light, frame, points[k], normal, t->sun_distance, target);
+            if (!(factor > 0))
+                continue;
+            double offset = visibility_ray_offset(t->vis, points[k], face_area);
+            for (int a = 0; a < 3; a++)
+                start[a] = points[k][a] + offset * normal[a];
+            float origin[3], end[1][3];
+            visibility_local_point(t->vis, start, origin);
+            visibility_local_point(t->vis, target, end[0]);
+            visibility_trace(t->vis, &own->query, origin, (const float(*)[3])end, 1, own->single_frame);
+            if (own->query.masks[frame >> 6] >> (frame & 63) & 1)
+                lit += area * factor / EDGE_POINTS;
+        }
+    }
+    for (int c = 0; c < 3; c++)
+        energy[c] = lit * sh->radiance[3 * (size_t)j + c];
 }
 
 /* A face's unoccluded A_f F_fs far from the shooter, by the triangle rule exact for quadratics:
@@ -140,6 +212,8 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
         double *energy = b->face_energy + ((size_t)face * n + j) * 3;
         for (int channel = 0; channel < 3; channel++)
             energy[channel] = seen[channel];
+        if (sh->patch == UINT32_MAX && light_edge_crosses(t, sh, b, fr, j))
+            face_light_energy(m, geo, t, sh, own, fr, j, energy);
         if (sh->patch == UINT32_MAX || !(unoccluded > 0) || (seen[0] == 0 && seen[1] == 0 && seen[2] == 0))
             continue;
         if (isnan(integrated) || !(shooter_static && ms->geo_frames == 1)) {
@@ -169,7 +243,10 @@ void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, sh
     }
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (t->face_count >= PARALLEL_MINIMUM)
     for (uint32_t face = 0; face < t->face_count; face++) {
-        bool uniform = face_uniform(t, sh, b, &t->faces[face]);
+        /* A light's shadow edge across a face is integrated frame by frame, each frame with its own
+         * rays (a one-frame scene of it takes the same). */
+        bool uniform = face_uniform(t, sh, b, &t->faces[face]) &&
+                       !(sh->patch == UINT32_MAX && light_edge_crosses(t, sh, b, &t->faces[face], 0));
         b->face_uniform[face] = uniform;
         face_energy_of(t, ps, sh, b, &ts[omp_get_thread_num()], face, uniform);
     }

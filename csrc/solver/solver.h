@@ -17,6 +17,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "constants.h"
 #include "internal.h"
@@ -269,6 +270,13 @@ static inline const float *patch_reflectance(const topology *t, const patch_set 
 {
     const patch_ref *pr = &ps->patches[patch];
     return mesh_reflectance(&t->scene_meshes[pr->mesh], frame) + 3 * (size_t)t->faces[ps->faces[pr->first_face]].local;
+}
+
+/* Sets own->single_frame to the mask of one frame. */
+static inline void set_single_frame(thread_state *own, uint32_t frame)
+{
+    memset(own->single_frame, 0, own->query.mask_words * sizeof *own->single_frame);
+    own->single_frame[frame >> 6] = (uint64_t)1 << (frame & 63);
 }
 
 static inline double unshot_power(const double *dl, double area)

@@ -48,12 +48,6 @@ void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, c
     }
 }
 
-static void set_single_frame(thread_state *own, uint32_t frame)
-{
-    memset(own->single_frame, 0, own->query.mask_words * sizeof *own->single_frame);
-    own->single_frame[frame >> 6] = (uint64_t)1 << (frame & 63);
-}
-
 /* What a receiver gathers from a distant set in each of its frames: one ray per direction above
  * its horizon, each that gets through adding cos(theta) / pi times the direction's intensity in
  * the frame, summed in direction order (deterministic). */

@@ -154,3 +154,16 @@ def test_escape_cancels_and_leaves_the_scene_as_it_was(tmp_path):
 def test_loading_a_file_during_the_bake_ends_it_cleanly(tmp_path):
     result = run_interactive("reload", tmp_path)
     assert result["reloaded"] == {"running_bake": False, "solve_alive": False, "native_scene_freed": True}
+
+
+def test_interactive_bake_renders_a_sky_texture_world_from_its_timer(tmp_path):
+    """blend_fixtures/sun_room.blend: Cycles renders the world (and its sun disc) in the modal
+    timer, in a scene of its own that goes again with everything it made."""
+    result = run_interactive("finish", tmp_path, fixture="sun_room")
+    assert result["observed"]["outcome"] == ["FINISHED"]
+    _icon, message, warnings = result["last_outcome"]
+    assert message.startswith("Baked 2 frames in ") and not [w for w in warnings if "world" in w], (message, warnings)
+    summary = result["values"]["Room"]["radiosity_0001"]
+    assert summary["count"] > 0 and summary["finite"] and max(summary["max"]) > 1.0, summary
+    assert result["after"]["data_objects"] == result["before"]["data_objects"]
+    assert result["after_remove"] == result["before"], "Remove Bake must give back the file and the viewports"

@@ -7,6 +7,11 @@
   rewired): blend_fixtures/sky_room.blend (a room lit by a uniform sky through a window, and the
   ground outside) and blend_fixtures/environment.blend (an open scene under a rotated environment
   image), at interior corners, converged bakes.
+- A world Cycles renders (addon/world_render.py): a uniform one reads as when read node by node;
+  a Sky Texture's sky and sun disc light an open plane as they light it in Cycles (its diffuse
+  bake), in each frame of a climbing sun; blend_fixtures/sun_room.blend (the sky room under a Sky
+  Texture whose sun shines in through the window) against Cycles at interior corners. Rendering
+  leaves no data-block behind but Blender's Render Result.
 - A world the bake cannot read is left out with a warning naming it; one whose Diffuse ray
   visibility is off gives no light, as in Cycles; a scene lit by its world alone bakes.
 """
@@ -18,6 +23,8 @@ import blender_run
 from test_cycles_crosscheck import interior_crosscheck
 
 QUADRATURE = 3e-4  # addon/world.py: 2048 directions sum to pi within 0.02 % over any hemisphere
+RENDERED = 5e-4    # measured 1.3e-4: the rendered image's pixels binned into the directions' cells
+SKY_AGAINST_CYCLES = 3e-3  # measured 0.02 % and 0.07 % (Cycles' noise at 512 samples about 0.1 %)
 OURS = ("--tolerance", "1e-4", "--no-viewing")
 INTERIOR_MARGIN = 0.1
 # Measured (docs/ACCURACY.md): the bars sit just above, so any further error fails. The room, lit
@@ -26,7 +33,10 @@ CASES = {
     "sky_room": {"objects": ("Room", "Block", "Ground"), "frames": (1, 2), "samples": 4096,
                  "rms": 0.02, "bias": 0.016},
     "environment": {"objects": ("Ground", "Cube"), "frames": (1,), "samples": 1024, "rms": 0.005, "bias": 0.002},
+    "sun_room": {"objects": ("Room", "Block", "Ground"), "frames": (1, 2), "samples": 4096,
+                 "rms": 0.05, "bias": 0.036},
 }
+DOUBLES = {"sky_room"}  # its sky's strength doubles from frame 1 to 2: so does every value
 NOISE_BAR = 0.012
 
 
@@ -39,9 +49,30 @@ def test_a_uniform_world_gives_an_open_plane_albedo_times_its_radiance_on_both_s
             assert values == pytest.approx(np.broadcast_to(expected, values.shape), rel=QUADRATURE), (side, frame)
 
 
+def test_a_uniform_world_cycles_renders_reads_as_the_one_read_node_by_node():
+    result = blender_run.run_script("world_light", "rendered")
+    assert not result["warnings"], result["warnings"]
+    for frame, strength in enumerate(result["strengths"]):
+        expected = result["albedo"] * strength * np.array(result["color"])
+        for side in ("front", "back"):
+            values = np.array(result[side][frame])
+            assert values == pytest.approx(np.broadcast_to(expected, values.shape), rel=RENDERED), (side, frame)
+    result["after"]["images"] = [name for name in result["after"]["images"] if name != "Render Result"]
+    assert result["after"] == result["before"]
+
+
+def test_a_sky_texture_and_its_sun_light_an_open_plane_as_in_cycles():
+    result = blender_run.run_script("world_light", "sky")
+    assert not result["warnings"], result["warnings"]
+    for frame in result["frames"]:
+        assert frame["ours"] == pytest.approx(frame["cycles"], rel=SKY_AGAINST_CYCLES), frame
+    first, second = (np.array(frame["ours"]) for frame in result["frames"])
+    assert second[2] > 1.2 * first[2]  # the higher sun: bluer and brighter
+
+
 def test_a_world_the_bake_cannot_read_is_left_out_with_a_warning():
     cases = blender_run.run_script("world_light", "left-out")
-    for name in ("sky texture", "linked strength", "mix shader"):
+    for name in ("light path",):
         warnings = [w for w in cases[name]["warnings"] if "world 'Sky'" in w]
         assert len(warnings) == 1 and "left out of the bake" in warnings[0], (name, cases[name]["warnings"])
     off = cases["diffuse rays off"]
@@ -69,6 +100,6 @@ def test_world_light_matches_cycles_at_interior_corners(tmp_path, fixture):
         assert noise <= NOISE_BAR, f"the Cycles reference is too noisy: {100 * noise:.2f} %"
         assert relative_rms <= case["rms"], f"relative RMS {100 * relative_rms:.2f} %, bias {100 * bias:+.2f} %"
         assert abs(bias) <= case["bias"], f"bias {100 * bias:+.2f} %, relative RMS {100 * relative_rms:.2f} %"
-    if len(case["frames"]) == 2:  # the sky's strength doubles: so does every value
+    if fixture in DOUBLES:
         for name in case["objects"]:
             assert ours[(name, "radiosity_0002")] == pytest.approx(2.0 * ours[(name, "radiosity_0001")], rel=1e-5)

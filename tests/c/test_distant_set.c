@@ -1,8 +1,10 @@
 /* A distant set (ANIMRAD_LIGHT_DISTANT_SET, a world split into directions) is its directions as
  * suns shot at once: a floor with a box on it, lit by five directions whose intensities change
- * per frame (one is dark in frame 1), reads what it reads under the same five suns, to float
+ * per frame (one is dark in frame 1), gathers what it gathers from the same five suns, to float
  * rounding (the set sums its directions in one shot, the suns in five), in one light shot; and
- * bitwise the same for one and two threads. */
+ * reads bitwise the same for one and two threads. The surfaces reflect nothing: what a face
+ * takes differs where a shadow's edge crosses it (a sun integrates it over the face,
+ * docs/ALGORITHM.md §9; a set's directions take their corners'). */
 #include <string.h>
 
 #include "test_util.h"
@@ -27,8 +29,8 @@ static animrad_scene *build(test_mesh *floor, test_mesh *box, int as_set)
     const double lo[3] = {-0.5, -0.5, 0}, hi[3] = {0.5, 0.5, 1};
     memset(floor, 0, sizeof *floor);
     memset(box, 0, sizeof *box);
-    test_mesh_add_grid(floor, origin, u, v, 8, 0.5f, 0.0f);
-    test_mesh_add_solid_box(box, lo, hi, 2, 0.7f, 0.0f);
+    test_mesh_add_grid(floor, origin, u, v, 8, 0.0f, 0.0f);
+    test_mesh_add_solid_box(box, lo, hi, 2, 0.0f, 0.0f);
     animrad_scene *scene = test_scene_create(FRAMES);
     test_add_test_mesh(scene, floor, "floor");
     test_add_test_mesh(scene, box, "box");
@@ -77,12 +79,12 @@ int main(void)
     solve(set_two_threads, 2);
     CHECK(sun_stats.light_shots == DIRECTIONS && set_stats.light_shots == 1);
     for (uint32_t f = 0; f < FRAMES; f++) {
-        test_check_frames_match(set, f, suns, f, 1e-5, 1e-9);
-        test_check_frames_match(set, f, set_two_threads, f, 0, 0);
+        test_check_values_match(test_corner_incoming, set, f, suns, f, 1e-5, 1e-9);
+        test_check_values_match(test_corner_incoming, set, f, set_two_threads, f, 0, 0);
     }
     /* Not trivially equal: the frames differ, and the box's shadow darkens part of the floor. */
     size_t count = 0;
-    float *first = test_corner_radiance(set, 0, 0, &count), *second = test_corner_radiance(set, 0, 1, NULL);
+    float *first = test_corner_incoming(set, 0, 0, &count), *second = test_corner_incoming(set, 0, 1, NULL);
     CHECK(first && second && count > 0);
     if (first && second) {
         float lowest = first[0], highest = first[0];

@@ -218,8 +218,10 @@ void test_solve_sequence(animrad_scene *scene, const animrad_options *options, c
     test_solve_experimental(scene, options, &experimental);
 }
 
-float *test_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
-                            size_t *out_count)
+/* A mesh's corner values read by get (radiance or incoming light), named in a failure's message. */
+static float *corner_values(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, size_t *out_count,
+                            animrad_result (*get)(animrad_scene *, uint32_t, uint32_t, float *, size_t),
+                            const char *name)
 {
     animrad_mesh_desc desc;
     size_t count = 0;
@@ -227,9 +229,9 @@ float *test_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t 
         count = 3 * (size_t)desc.corner_count;
     float *rgb = grow(NULL, count ? count : 1, sizeof(float));
     memset(rgb, 0, (count ? count : 1) * sizeof(float));
-    animrad_result result = animrad_get_corner_radiance(scene, mesh_index, frame, rgb, count);
+    animrad_result result = get(scene, mesh_index, frame, rgb, count);
     if (result != ANIMRAD_OK) {
-        fprintf(stderr, "get_corner_radiance(mesh %u, frame %u) returned %s: %s\n", mesh_index, frame,
+        fprintf(stderr, "%s(mesh %u, frame %u) returned %s: %s\n", name, mesh_index, frame,
                 animrad_result_string(result), animrad_scene_last_error(scene));
         test_failures++;
     }
@@ -238,15 +240,32 @@ float *test_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t 
     return rgb;
 }
 
+float *test_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
+                            size_t *out_count)
+{
+    return corner_values(scene, mesh_index, frame, out_count, animrad_get_corner_radiance, "get_corner_radiance");
+}
+
+float *test_corner_incoming(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, size_t *out_count)
+{
+    return corner_values(scene, mesh_index, frame, out_count, animrad_get_corner_incoming, "get_corner_incoming");
+}
+
 void test_check_frames_match(animrad_scene *a, uint32_t frame_a, animrad_scene *b,
+                             uint32_t frame_b, double relative, double absolute)
+{
+    test_check_values_match(test_corner_radiance, a, frame_a, b, frame_b, relative, absolute);
+}
+
+void test_check_values_match(test_corner_reader read, animrad_scene *a, uint32_t frame_a, animrad_scene *b,
                              uint32_t frame_b, double relative, double absolute)
 {
     uint32_t mesh_count = animrad_scene_mesh_count(a);
     CHECK(mesh_count == animrad_scene_mesh_count(b));
     for (uint32_t mesh = 0; mesh < mesh_count; mesh++) {
         size_t count_a, count_b;
-        float *rgb_a = test_corner_radiance(a, mesh, frame_a, &count_a);
-        float *rgb_b = test_corner_radiance(b, mesh, frame_b, &count_b);
+        float *rgb_a = read(a, mesh, frame_a, &count_a);
+        float *rgb_b = read(b, mesh, frame_b, &count_b);
         CHECK(count_a == count_b);
         size_t mismatches = 0;
         for (size_t k = 0; k < count_a && k < count_b; k++) {

@@ -94,10 +94,17 @@ void test_solve_sequence(animrad_scene *scene, const animrad_options *options, c
 /* Corner radiance of a mesh in a frame (corner_count * 3 floats, malloc'd; *out_count may be NULL). */
 float *test_corner_radiance(animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
                             size_t *out_count);
+/* The same for the incoming light (animrad_get_corner_incoming). */
+float *test_corner_incoming(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, size_t *out_count);
+typedef float *(*test_corner_reader)(animrad_scene *scene, uint32_t mesh_index, uint32_t frame,
+                                     size_t *out_count);
 
 /* Checks that every mesh of scene a in frame_a reads what the same mesh of scene b reads in
  * frame_b: bitwise when relative is 0, else within relative * max(|a|, |b|) + absolute. */
 void test_check_frames_match(animrad_scene *a, uint32_t frame_a, animrad_scene *b,
+                             uint32_t frame_b, double relative, double absolute);
+/* The same for the values read by read (test_corner_radiance or test_corner_incoming). */
+void test_check_values_match(test_corner_reader read, animrad_scene *a, uint32_t frame_a, animrad_scene *b,
                              uint32_t frame_b, double relative, double absolute);
 
 /* The scene of the solver comparisons: mesh 0 a room (inward box [0,4]x[0,4]x[0,3], wall_n x wall_n

@@ -10,12 +10,17 @@ RADIOSITY_PREFIX = "radiosity_"
 ADDON_PACKAGE = "animated_radiosity"
 
 
+def repository():
+    """The repository's root folder."""
+    import os
+    return os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+
+
 def load_addon(before_register=None):
     """Registers addon/ from the repository exactly as bake.py does (bake.py imported, not run)."""
     import importlib.util
     import os
-    repository = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-    spec = importlib.util.spec_from_file_location("bake", os.path.join(repository, "bake.py"))
+    spec = importlib.util.spec_from_file_location("bake", os.path.join(repository(), "bake.py"))
     bake = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bake)
     return bake.load_addon(before_register)
