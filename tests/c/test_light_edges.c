@@ -4,8 +4,9 @@
  * a quarter of the way into a column of faces: 7 m^2 of the floor are lit. After the sun's shot
  * the unshot power is rho * 3 channels * 7 m^2 / pi, within the sub-triangle rule's error; by the
  * floor's lit corners alone it would be 6 m^2, 14 % less. With the sun moving over two frames
- * (the edge at x = 0.25, then through the faces' middle), each frame reads bitwise what a scene
- * of that frame alone reads. */
+ * (the edge at x = 0.25, then at x = 0.5) on a floor of 40 x 40 faces, each frame reads bitwise
+ * what a scene of that frame alone reads replaying the same shots, and two threads (enough
+ * receivers to share the work) read bitwise what one reads. */
 #include <math.h>
 #include <stdlib.h>
 
@@ -16,13 +17,14 @@
 #define LIT_AREA 7.0
 /* The midpoint rule on 3 x 3 sub-triangles resolves the edge to a third of a triangle's width. */
 #define LIT_AREA_TOLERANCE 0.2
+#define REPLAY_SHOTS 200
 
-static animrad_scene *build(test_mesh *floor, test_mesh *plate, uint32_t frames)
+static animrad_scene *build(test_mesh *floor, test_mesh *plate, uint32_t frames, uint32_t floor_faces)
 {
     const double floor_origin[3] = {-2, -2, 0}, floor_u[3] = {4, 0, 0}, floor_v[3] = {0, 4, 0};
     /* Facing down (u x v = -z): the sun reaches only its back, the floor's light its front. */
     const double plate_origin[3] = {-3, -3, 1}, plate_u[3] = {0, 6, 0}, plate_v[3] = {3.25, 0, 0};
-    test_mesh_add_grid(floor, floor_origin, floor_u, floor_v, 4, (float)FLOOR_REFLECTANCE, 0.0f);
+    test_mesh_add_grid(floor, floor_origin, floor_u, floor_v, floor_faces, (float)FLOOR_REFLECTANCE, 0.0f);
     test_mesh_add_grid(plate, plate_origin, plate_u, plate_v, 1, 0.5f, 0.0f);
     animrad_scene *scene = test_scene_create(frames);
     test_add_test_mesh(scene, floor, "floor");
@@ -48,7 +50,7 @@ static void solve(animrad_scene *scene)
 int main(void)
 {
     test_mesh floor = {0}, plate = {0}, floor2 = {0}, plate2 = {0};
-    animrad_scene *one = build(&floor, &plate, 1);
+    animrad_scene *one = build(&floor, &plate, 1, 4);
     solve(one);
     size_t count = 0;
     animrad_shot_record *history = test_history(one, &count);
@@ -62,14 +64,26 @@ int main(void)
     }
     free(history);
 
-    animrad_scene *two = build(&floor2, &plate2, 2);
-    solve(two);
+    animrad_scene *two = build(&floor2, &plate2, 2, 40);
+    animrad_options replay = test_replay_options();
+    replay.max_shots = REPLAY_SHOTS;
+    test_solve(two, &replay);
+    size_t length = 0;
+    uint64_t *sequence = test_shooter_sequence(two, UINT32_MAX, &length);
     for (uint32_t f = 0; f < 2; f++) {
         animrad_scene *alone = test_scene_frames(two, &f, 1);
-        solve(alone);
+        test_solve_replay(alone, sequence, length);
         test_check_frames_match(two, f, alone, 0, 0, 0);
         animrad_scene_destroy(alone);
     }
+    free(sequence);
+    const uint32_t frames[2] = {0, 1};
+    animrad_scene *threaded = test_scene_frames(two, frames, 2);
+    replay.threads = 2;
+    test_solve(threaded, &replay);
+    for (uint32_t f = 0; f < 2; f++)
+        test_check_frames_match(two, f, threaded, f, 0, 0);
+    animrad_scene_destroy(threaded);
     animrad_scene_destroy(one);
     animrad_scene_destroy(two);
     test_mesh_free(&floor);
