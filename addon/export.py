@@ -176,15 +176,18 @@ class _MeshTrack:
         self.corner_count = len(mesh.loops)
         # Apart from the mesh where its corners are not the object's, or where other objects share
         # it (linked duplicates): each object's bake is its own.
-        if self.writes_back and (len(self.obj.data.loops) != self.corner_count or self.obj.data.users > 1):
+        # A mesh linked from a library cannot take attributes: its object's bake is kept beside it too.
+        if self.writes_back and (len(self.obj.data.loops) != self.corner_count or self.obj.data.users > 1
+                                 or self.obj.data.library is not None):
             self.evaluated_surface = EvaluatedSurface(
                 positions=_floats(mesh.vertices, "co", len(mesh.vertices) * 3).reshape(-1, 3),
                 corner_vertices=loop_vertices, face_sizes=_ints(mesh.polygons, "loop_total", len(mesh.polygons)))
 
     @property
     def writes_back(self) -> bool:
-        """Whether the results are stored: a mesh object's own; an instance's data is shared."""
-        return self.obj.type == 'MESH' and self.instancer is None
+        """Whether the results are stored: a mesh object's own; an instance's data is shared, and an
+        object linked from a library cannot take the display modifier."""
+        return self.obj.type == 'MESH' and self.instancer is None and self.obj.library is None
 
     def counts(self, depsgraph) -> dict:
         """Sizes for the memory estimate (animrad_mesh_counts), from the object as evaluated in the
@@ -440,12 +443,22 @@ def _warn_about_inside_out(scene_data: SceneData) -> None:
                             % mesh.name)
 
 
-def _write_target_problems(tracks: List[_MeshTrack], meshes: List[MeshData]) -> List[str]:
-    """Results are stored with the mesh data (or beside it, for shared data): it must be editable."""
-    exported = {m.name for m in meshes if m.write_back}
-    return ["object '%s': its mesh '%s' is linked from a library and cannot store the bake; make it local "
-            "(Object > Relations > Make Local)" % (track.name, track.obj.data.name)
-            for track in tracks if track.name in exported and track.obj.data.library is not None]
+def _warn_about_linked(tracks: List[_MeshTrack], scene_data: SceneData) -> None:
+    """What a library's data keeps of the bake: a local object's linked mesh keeps it beside it (a
+    carrier), a linked object none."""
+    for track in tracks:
+        obj = track.obj
+        if track.instancer is not None or obj.type != 'MESH' or track.problem is not None:
+            continue
+        if obj.library is not None:
+            scene_data.warn("object '%s' is linked from %s: it lights and shadows the bake but cannot keep its own "
+                            "light; make a library override of it (Object > Library Override > Make) to bake it too"
+                            % (track.name, obj.library.filepath))
+        elif obj.data.library is not None:
+            scene_data.warn("object '%s': its mesh '%s' is linked from %s, so its bake is kept beside the mesh and "
+                            "shown in Material Preview and renders (where its materials can be edited, or with "
+                            "the material override), not in Solid mode" % (track.name, obj.data.name,
+                                                                            obj.data.library.filepath))
 
 
 def _refuse(problems: List[str]) -> None:
@@ -525,12 +538,13 @@ def gather(context, frames: List[int], check_memory=None) -> Generator[int, None
                                 "and block light" % track.name)
             if track.two_sided:
                 scene_data.meshes.append(back_side(mesh))
-            if not mesh.write_back and track.instancer is None:
+            if not mesh.write_back and track.instancer is None and track.obj.library is None:
                 scene_data.warn("object '%s' is a %s: it takes part in the bake but gets no attributes "
                                 "(convert it to a mesh to keep its result)" % (track.name, track.obj.type.lower()))
         elif track.empty and track.name not in instances.per_instancer:
             scene_data.warn("object '%s' has no faces and is left out of the bake" % track.name)
-    _refuse(problems + _write_target_problems(tracks, scene_data.meshes))
+    _refuse(problems)
+    _warn_about_linked(tracks, scene_data)
     for track in light_tracks:
         light = track.finish()
         if isinstance(light, MeshData):

@@ -462,7 +462,8 @@ def _editable(material, warnings: List[str]) -> bool:
 
 def _show_light_in_materials(transaction, objects, textured: Set[str], warnings: List[str]) -> None:
     for obj in objects:
-        _fill_slots(transaction, obj)
+        if obj.data.library is None:  # a linked mesh's slots are the library's
+            _fill_slots(transaction, obj)
     used = dict.fromkeys(slot.material for obj in objects for slot in obj.material_slots)  # in order, once each
     materials = [material for material in used if material is not None and _editable(material, warnings)]
     if not materials:
@@ -572,9 +573,9 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[
     """Writes each display layer's attributes (layers: layer name -> (frames, corners, 3)); returns
     the carrier made for them where the object's modifiers give it other corners than its mesh, or
     its mesh is shared (the mesh then holds only the display attributes, written once: written
-    holds the meshes done), else None."""
+    holds the meshes done) or linked from a library (it then holds nothing), else None."""
     mesh = obj.data
-    if mesh.name_full in written:
+    if mesh.name_full in written or mesh.library is not None:  # a linked mesh cannot take attributes
         carrier = carriers.new_carrier(obj, surface, _per_frame(frames, layers))
         transaction.created_carriers.append(carrier)
         return carrier
@@ -701,9 +702,16 @@ def write_results(scene, frames: List[int], results: Dict[str, Dict[str, np.ndar
 
 def is_baked(obj) -> bool:
     """Whether the object holds a bake (cheap: panels poll it on every redraw): its display modifier
-    and the display attribute (a linked duplicate's mesh keeps it for another object's bake)."""
-    return obj.type == 'MESH' and obj.modifiers.get(DISPLAY_MODIFIER_NAME) is not None \
-        and obj.data.attributes.get(DISPLAY_ATTRIBUTE) is not None
+    and the display attribute (a linked duplicate's mesh keeps it for another object's bake), or, for
+    a mesh linked from a library, which holds nothing, the modifier's carrier."""
+    if obj.type != 'MESH':
+        return False
+    modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
+    if modifier is None:
+        return False
+    if obj.data.library is not None:
+        return modifier.type == 'NODES' and carriers.carrier_in(modifier) is not None
+    return obj.data.attributes.get(DISPLAY_ATTRIBUTE) is not None
 
 
 def file_has_bake() -> bool:
@@ -715,7 +723,7 @@ def remove_bake(objects) -> int:
     made for them, and the light group from their materials that no other baked object uses (each
     material's links as they were). What no longer has users goes too. Returns how many objects
     had a bake."""
-    objects = [obj for obj in objects if is_baked(obj) and obj.data.library is None]  # linked: read-only
+    objects = [obj for obj in objects if is_baked(obj)]
     for obj in objects:
         modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
         if modifier is not None and modifier.type == 'NODES':
@@ -723,7 +731,7 @@ def remove_bake(objects) -> int:
             obj.modifiers.remove(modifier)
             if carrier is not None:
                 carriers.remove(carrier)
-    for mesh in {obj.data for obj in objects}:
+    for mesh in {obj.data for obj in objects if obj.data.library is None}:  # a linked mesh holds nothing
         if any(user.data == mesh and user.modifiers.get(DISPLAY_MODIFIER_NAME) is not None
                for user in bpy.data.objects):
             continue  # a linked duplicate keeps its bake: the mesh's display attributes are its too
