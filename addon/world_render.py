@@ -14,7 +14,9 @@ Render Result image, as after any render).
 """
 import math
 import os
+import sys
 import tempfile
+from contextlib import contextmanager
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -42,6 +44,22 @@ def sun_direction(node) -> np.ndarray:
     elevation, rotation = node.sun_elevation, node.sun_rotation
     return np.array([math.cos(elevation) * math.sin(rotation), math.cos(elevation) * math.cos(rotation),
                      math.sin(elevation)])
+
+
+@contextmanager
+def _render_log_discarded():
+    """Cycles prints its progress for every render on standard output (dozens of lines): the user's
+    console and the headless bake's output keep only the bake's own lines. Errors still go to
+    standard error."""
+    sys.stdout.flush()
+    saved, discard = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(discard, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(discard)
 
 
 class WorldRenderer:
@@ -127,7 +145,8 @@ class WorldRenderer:
         scene.render.resolution_x, scene.render.resolution_y = width, height
         scene.cycles.samples = samples
         scene.render.filepath = os.path.join(self._folder.name, "world.exr")
-        bpy.ops.render.render(write_still=True, scene=scene.name)
+        with _render_log_discarded():
+            bpy.ops.render.render(write_still=True, scene=scene.name)
         image = bpy.data.images.load(scene.render.filepath, check_existing=False)
         try:
             pixels = np.empty(width * height * 4, dtype=np.float32)
