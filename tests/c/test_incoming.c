@@ -12,14 +12,6 @@
 
 #define PI 3.14159265358979323846
 
-static float *incoming(animrad_scene *scene, uint32_t mesh_index, uint32_t frame, uint32_t corners)
-{
-    float *out = malloc((size_t)corners * 3 * sizeof *out);
-    CHECK(out != NULL);
-    CHECK_OK(animrad_get_corner_incoming(scene, mesh_index, frame, out, (size_t)corners * 3));
-    return out;
-}
-
 static void lone_floor_under_a_sun(void)
 {
     const double origin[3] = {-1, -1, 0}, u[3] = {2, 0, 0}, v[3] = {0, 2, 0};
@@ -34,7 +26,7 @@ static void lone_floor_under_a_sun(void)
     float probe[3];
     CHECK(animrad_get_corner_incoming(scene, 0, 0, probe, 3) == ANIMRAD_ERROR_STATE);
     test_solve(scene, NULL);
-    float *in = incoming(scene, 0, 0, floor.corner_count);
+    float *in = test_corner_incoming(scene, 0, 0, NULL);
     double cos_theta = 0.8 / sqrt(0.6 * 0.6 + 0.8 * 0.8);
     for (uint32_t k = 0; k < floor.corner_count; k++)
         for (int c = 0; c < 3; c++)
@@ -52,7 +44,7 @@ static void check_radiance_from_incoming(animrad_scene *scene, const test_mesh *
         const test_mesh *m = &meshes[i];
         size_t n;
         float *radiance = test_corner_radiance(scene, i, 0, &n);
-        float *in = incoming(scene, i, 0, m->corner_count);
+        float *in = test_corner_incoming(scene, i, 0, NULL);
         for (uint32_t t = 0; t < m->triangle_count; t++) {
             uint32_t face = m->triangle_faces[t];
             for (int v = 0; v < 3; v++) {
