@@ -201,7 +201,7 @@ def flicker_ratio(error_time):
 
 EXTRA_FRAMES_SCENES = {
     "extra_frames": ("door scene", "1 frame: frame 1 of door.blend; other counts: the fixture's generator with "
-                     "FRAMES = N (bench/make_door_variant.py: the door still swings 90 degrees over all frames and "
+                     "FRAMES = N (bench/make_variant.py: the door still swings 90 degrees over all frames and "
                      "the TV changes color every frame)."),
     "extra_frames_synthetic": ("synthetic door room", "bench_solver's room of 6 x 40 x 40 quads with a door panel "
                                "sliding through the middle of the room over the frames (bench_solver --write-scene)."),

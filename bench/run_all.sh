@@ -49,8 +49,8 @@ export_scene() {
 # variant NAME STEP FRAMES: the door fixture's generator at another grid step / frame count.
 variant() {
   [ -f "$SCENES/$1.animrad" ] && return 0
-  logged "$SCENES/$1.blend.log" blender -b --factory-startup --python-exit-code 1 -P bench/make_door_variant.py \
-    -- --step "$2" --frames "$3" "$SCENES/$1.blend"
+  logged "$SCENES/$1.blend.log" blender -b --factory-startup --python-exit-code 1 -P bench/make_variant.py \
+    -- door STEP="$2" FRAMES="$3" "$SCENES/$1.blend"
   export_scene "$SCENES/$1.blend" "$SCENES/$1.animrad"
 }
 synthetic() { # synthetic FRAMES: bench_solver's door room with a sliding door

@@ -260,10 +260,10 @@ def lit_room(step=0.2, omit=()):
     return white
 
 
-def window_room(step):
-    """The world fixtures' 3 x 3 x 2.5 m white room "Room" (Diffuse BSDF) with a window in its +x
-    wall, a white box "Block" on the floor and a gray ground "Ground" (a 12 m square just under the
-    floor) outside."""
+def window_room(step, ground_step=1.0):
+    """The world fixtures' 3 x 3 x 2.5 m white room "Room" (Diffuse BSDF, faces of about step) with
+    a window in its +x wall, a white box "Block" on the floor and a gray ground "Ground" (a 12 m
+    square of ground_step faces just under the floor) outside."""
     white, gray = diffuse("White", WHITE), diffuse("Gray", (0.3, 0.3, 0.3))
     room = MeshBuilder()
     # Side (0, 1) is the +x wall; its opening is in its (y, z) coordinates.
@@ -271,7 +271,7 @@ def window_room(step):
     room.to_object("Room", [white])
     box_object("Block", (-0.2, -0.3, 0.0), (0.4, 0.3, 0.5), 0.1, white)
     ground = MeshBuilder()
-    ground.plane(2, -0.01, 1, subdivide(-6.0, 6.0, 1.0), subdivide(-6.0, 6.0, 1.0))
+    ground.plane(2, -0.01, 1, subdivide(-6.0, 6.0, ground_step), subdivide(-6.0, 6.0, ground_step))
     ground.to_object("Ground", [gray])
 
 

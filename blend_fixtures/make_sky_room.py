@@ -11,8 +11,11 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fixture_lib as fx  # noqa: E402
 
+ROOM_STEP = 0.25  # m: the room's faces
+GROUND_STEP = 1.0  # m: the ground's faces
+
 scene = fx.new_scene(1, 2)
-fx.window_room(0.25)
+fx.window_room(ROOM_STEP, GROUND_STEP)
 
 background = scene.world.node_tree.nodes["Background"]
 background.inputs["Color"].default_value = (0.5, 0.7, 1.0, 1.0)

@@ -15,8 +15,11 @@ import fixture_lib as fx  # noqa: E402
 SUN_ELEVATIONS = {1: 35.0, 2: 45.0}  # degrees, per frame
 SUN_ROTATION = 90.0  # degrees: the sun stands over +x, in front of the window
 
+ROOM_STEP = 0.25  # m: the room's faces
+GROUND_STEP = 1.0  # m: the ground's faces
+
 scene = fx.new_scene(1, 2)
-fx.window_room(0.25)
+fx.window_room(ROOM_STEP, GROUND_STEP)
 
 tree = scene.world.node_tree
 sky = tree.nodes.new("ShaderNodeTexSky")

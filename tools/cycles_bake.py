@@ -330,6 +330,17 @@ def load(path):
         return values, frames, extras
 
 
+def figures(ours, references):
+    """(relative RMS, bias, reference noise) of ours against the mean of two references (arrays of
+    the same shape)."""
+    reference = 0.5 * (references[0] + references[1])
+    norm = np.linalg.norm(reference)
+    relative_rms = np.linalg.norm(ours - reference) / norm
+    bias = (ours - reference).sum() / reference.sum()
+    noise = np.linalg.norm(references[0] - references[1]) / norm / 2.0
+    return float(relative_rms), float(bias), float(noise)
+
+
 def _frame_range(text):
     first, _, last = text.partition(":")
     return list(range(int(first), int(last or first) + 1))

@@ -33,21 +33,10 @@ RMS_BAR, BIAS_BAR = 0.08, 0.075
 NOISE_BAR = 0.02  # the reference must be well below the RMS bar for the comparison to mean anything
 
 
-def crosscheck_figures(ours, references):
-    """(relative RMS, bias, reference noise) of ours against the mean of two references (arrays of
-    the same shape)."""
-    reference = 0.5 * (references[0] + references[1])
-    norm = np.linalg.norm(reference)
-    relative_rms = np.linalg.norm(ours - reference) / norm
-    bias = (ours - reference).sum() / reference.sum()
-    noise = np.linalg.norm(references[0] - references[1]) / norm / 2.0
-    return float(relative_rms), float(bias), float(noise)
-
-
 def interior_crosscheck(baked, folder, objects, frames, samples, margin):
     """Cycles as the user has it (tools/cycles_bake.py, materials as authored, two seeds) against the
     bake stored in baked, at the objects' interior corners (margin): per frame, (frame, corners,
-    relative RMS, bias, Cycles noise) from crosscheck_figures; and the bake's values per
+    relative RMS, bias, Cycles noise) from cycles_bake.figures; and the bake's values per
     (object, attribute)."""
     attributes = ["radiosity_%04d" % frame for frame in frames]
     runs = []
@@ -65,7 +54,7 @@ def interior_crosscheck(baked, folder, objects, frames, samples, margin):
         ours = np.concatenate([extras[(name, attribute)][extras[(name, "interior")]] for name in objects])
         references = [np.concatenate([values[name][index][extras[(name, "interior")]] for name in objects])
                       for values, _, _ in runs]
-        figures.append((frames[index], len(ours), *crosscheck_figures(ours, references)))
+        figures.append((frames[index], len(ours), *cycles_bake.figures(ours, references)))
     return figures, {(name, attribute): extras[(name, attribute)] for name in objects for attribute in attributes}
 
 
@@ -91,7 +80,7 @@ def test_converged_cornell_bake_matches_cycles_at_interior_corners(tmp_path):
     assert all(frames == [1] for _, frames, _ in runs)
     ours = np.concatenate([extras[(name, ATTRIBUTE)][interior[name]] for name in OBJECTS])
     references = [np.concatenate([values[name][0][interior[name]] for name in OBJECTS]) for values, _, _ in runs]
-    relative_rms, bias, noise = crosscheck_figures(ours, references)
+    relative_rms, bias, noise = cycles_bake.figures(ours, references)
     print(f"Cycles cross-check: {len(ours)} interior corners, relative RMS {100 * relative_rms:.2f} %, "
           f"bias {100 * bias:+.2f} %, Cycles noise {100 * noise:.2f} % ({CYCLES_SAMPLES} samples, 2 seeds)")
     assert noise <= NOISE_BAR, f"the Cycles reference is too noisy: {100 * noise:.2f} %"

@@ -19,7 +19,6 @@ import numpy as np
 import pytest
 
 import blender_run
-from test_cycles_crosscheck import crosscheck_figures
 from test_modifiers import stored
 
 sys.path.insert(0, str(blender_run.REPO / "tools"))
@@ -84,7 +83,7 @@ def test_the_floor_lights_the_room_with_the_colours_where_they_lie(tmp_path):
     figures = {}
     for label, blend in (("per face", baked), ("image average", baked_average)):
         _report, values = stored(blend, tmp_path)
-        figures[label] = crosscheck_figures(values["Room/radiosity_0001"][interior], references)
+        figures[label] = cycles_bake.figures(values["Room/radiosity_0001"][interior], references)
         print("textured room, %s: %d interior corners, relative RMS %.2f %%, bias %+.2f %%, Cycles noise %.2f %%"
               % (label, interior.sum(), 100 * figures[label][0], 100 * figures[label][1], 100 * figures[label][2]))
     relative_rms, bias, noise = figures["per face"]
@@ -135,7 +134,7 @@ def test_the_display_multiplies_the_texture_per_pixel(tmp_path):
     red = np.repeat(red, 2, axis=0)[2:-2, 2:-2]  # 32 texel rows drawn over 64 pixel-pair rows
     green_ratio = np.median(shown[red][:, 1]) / np.median(shown[~red][:, 1])
     assert green_ratio == pytest.approx(RED[1] / WHITE[1], rel=0.1), "the checker is not in the display"
-    figures = {label: crosscheck_figures(values, references)
+    figures = {label: cycles_bake.figures(values, references)
                for label, values in (("texture per pixel", shown), ("face means", means_only))}
     for label, (relative_rms, bias, noise) in figures.items():
         print("checker rug, %s: %d texels, relative RMS %.2f %%, bias %+.2f %%, Cycles noise %.2f %%"

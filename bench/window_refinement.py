@@ -1,0 +1,129 @@
+"""Where the window rooms' deficit against Cycles comes from: the same room baked at finer faces and
+more samples, each against Cycles as the user has it (docs/ACCURACY.md, cases 17 and 21).
+
+/usr/bin/python3 bench/window_refinement.py --out OUT [--fixture sky_room] [--frame 1] \
+    [--variants 0.25:1:16,0.25:1:64,0.25:0.25:64,0.125:0.25:64] [--cycles-samples 4096]
+
+Each variant ROOM_STEP:GROUND_STEP:SAMPLES is the fixture's generator with its room's faces of
+ROOM_STEP and its ground's of GROUND_STEP (bench/make_variant.py), baked by bake.py with SAMPLES
+visibility rays (tolerance 1e-4 at 16 samples, 1e-5 above, so the solve's own error stays below the
+figures) and by Cycles (tools/cycles_bake.py, materials as authored, two seeds, interior margin
+0.1, as tests/blender/test_world.py). Prints, per variant, relative RMS and bias of each object and
+the bias of each of the room's surfaces at its interior corners; writes OUT/window_refinement.json.
+Every step is cached in OUT/VARIANT/ (delete it to measure again). Blender: $BLENDER or blender.
+"""
+import argparse
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+import benchlib
+
+sys.path.insert(0, os.path.join(benchlib.REPOSITORY, "tools"))
+import cycles_bake  # noqa: E402  (its load() and figures() need numpy only)
+
+BLENDER = os.environ.get("BLENDER", "blender")
+OBJECTS = ("Room", "Block", "Ground")
+SEEDS = (0, 1)
+INTERIOR_MARGIN = 0.1
+# The room's surfaces by their normal (its faces point inwards; the window is in the +x wall). Its
+# floor has no interior corners: the ground is 1 cm under it.
+SURFACES = {"ceiling": (0, 0, -1), "window wall": (-1, 0, 0), "back wall": (1, 0, 0),
+            "side walls": None}
+CORNERS_SCRIPT = """
+import bpy, numpy as np, sys
+obj = bpy.data.objects["Room"]
+mesh = obj.data
+points = np.array([obj.matrix_world @ mesh.vertices[loop.vertex_index].co for loop in mesh.loops])
+normals = np.array([(obj.matrix_world.to_3x3() @ polygon.normal).normalized()
+                    for polygon in mesh.polygons for _ in polygon.loop_indices])
+np.savez(sys.argv[-1], points=points, normals=normals)
+"""
+
+
+def blender(*arguments, blend=None):
+    command = [BLENDER, "-b"] + ([str(blend)] if blend else ["--factory-startup"]) + \
+        ["--python-exit-code", "1"] + [str(a) for a in arguments]
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+
+
+def cycles_run(blend, frame, samples, seed, output, bounces=cycles_bake.DEFAULT_BOUNCES):
+    if not os.path.exists(output):
+        blender("-P", os.path.join(benchlib.REPOSITORY, "tools", "cycles_bake.py"), "--",
+                "--objects", ",".join(OBJECTS), "--frames", "%d:%d" % (frame, frame), "--samples", samples,
+                "--seed", seed, "--bounces", bounces, "--keep-principled", "--interior-margin", INTERIOR_MARGIN,
+                "--attributes", "radiosity_%04d" % frame, "--output", output, blend=blend)
+    return cycles_bake.load(output)
+
+
+def variant(args, room_step, ground_step, samples):
+    folder = os.path.join(args.out, "%s_room%g_ground%g_s%d" % (args.fixture, room_step, ground_step, samples))
+    os.makedirs(folder, exist_ok=True)
+    source, baked = os.path.join(folder, "scene.blend"), os.path.join(folder, "baked.blend")
+    if not os.path.exists(source):
+        blender("-P", os.path.join(benchlib.REPOSITORY, "bench", "make_variant.py"), "--", args.fixture,
+                "ROOM_STEP=%r" % room_step, "GROUND_STEP=%r" % ground_step, source)
+    if not os.path.exists(baked):
+        tolerance = "1e-4" if samples <= 16 else "1e-5"
+        blender("-P", os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--output", baked, "--no-viewing",
+                "--frames", "%d:%d" % (args.frame, args.frame), "--tolerance", tolerance, "--samples", samples,
+                blend=source)
+    corners = os.path.join(folder, "room_corners.npz")
+    if not os.path.exists(corners):
+        script = os.path.join(folder, "room_corners.py")
+        with open(script, "w", encoding="utf-8") as file:
+            file.write(CORNERS_SCRIPT)
+        blender("-P", script, "--", corners, blend=source)
+    # Our values come with the first reference (cycles_bake.py reads them from the baked file).
+    runs = [cycles_run(baked, args.frame, args.cycles_samples, seed, os.path.join(folder, "cycles_%d.npz" % seed))
+            for seed in SEEDS]
+    extras = runs[0][2]
+    attribute = "radiosity_%04d" % args.frame
+    result = {"room_step": room_step, "ground_step": ground_step, "samples": samples, "objects": {}, "room": {}}
+    for name in OBJECTS:
+        interior = extras[(name, "interior")]
+        ours = extras[(name, attribute)][interior]
+        references = [values[name][0][interior] for values, _, _ in runs]
+        rms, bias, noise = cycles_bake.figures(ours, references)
+        result["objects"][name] = {"corners": int(interior.sum()), "rms": rms, "bias": bias, "noise": noise}
+    with np.load(corners) as data:
+        normals = data["normals"]
+    interior = extras[("Room", "interior")]
+    for surface, normal in SURFACES.items():
+        if normal is None:
+            chosen = np.abs(np.abs(normals[:, 1]) - 1) < 1e-3
+        else:
+            chosen = np.all(np.abs(normals - np.array(normal)) < 1e-3, axis=1)
+        chosen &= interior
+        if chosen.any():
+            ours = extras[("Room", attribute)][chosen]
+            references = [values["Room"][0][chosen] for values, _, _ in runs]
+            result["room"][surface] = cycles_bake.figures(ours, references)[1]
+    return result
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--fixture", default="sky_room", choices=("sky_room", "sun_room"))
+    parser.add_argument("--frame", type=int, default=1)
+    parser.add_argument("--variants", default="0.25:1:16,0.25:1:64,0.25:0.25:64,0.125:0.25:64")
+    parser.add_argument("--cycles-samples", type=int, default=4096)
+    args = parser.parse_args()
+    results = []
+    for text in args.variants.split(","):
+        room_step, ground_step, samples = text.split(":")
+        result = variant(args, float(room_step), float(ground_step), int(samples))
+        results.append(result)
+        line = ", ".join("%s %+.2f %% (RMS %.2f %%)" % (name, 100 * o["bias"], 100 * o["rms"])
+                         for name, o in result["objects"].items())
+        room = ", ".join("%s %+.2f %%" % (surface, 100 * bias) for surface, bias in result["room"].items())
+        print("room %g m, ground %g m, %d samples: %s; room by surface: %s"
+              % (result["room_step"], result["ground_step"], result["samples"], line, room), flush=True)
+    benchlib.save_json(args.out, "window_refinement", {"fixture": args.fixture, "frame": args.frame,
+                                                       "cycles_samples": args.cycles_samples, "variants": results})
+
+
+main()
