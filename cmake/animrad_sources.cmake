@@ -14,6 +14,7 @@ set(ANIMRAD_SOURCE_FILES
   csrc/scene_file_read.c
   csrc/solver/topology.c
   csrc/solver/receivers.c
+  csrc/solver/contact.c
   csrc/solver/patches.c
   csrc/solver/patch_tree.c
   csrc/solver/samples.c

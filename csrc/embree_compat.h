@@ -5,6 +5,7 @@
  * - Embree 3 hands an RTCIntersectContext to the query; Embree 4 takes the query options in
  *   RTCOccludedArguments, which point to its RTCRayQueryContext.
  * - The coherent-rays hint moved from the context flags to the arguments' flags.
+ * - rtcIntersect1 takes the context before the ray in Embree 3, arguments after it in Embree 4.
  * Ray packets are in the default feature mask of Embree 4's arguments.
  */
 #ifndef ANIMRAD_EMBREE_COMPAT_H
@@ -48,6 +49,18 @@ static inline void embree_occluded16(const int *valid, RTCScene scene, embree_qu
     rtcOccluded16(valid, scene, rays, &query->arguments);
 #else
     rtcOccluded16(valid, scene, &query->context, rays);
+#endif
+}
+
+/* The first hit of one ray (rayhit's hit fields are written; geomID RTC_INVALID_GEOMETRY_ID: none). */
+static inline void embree_intersect1(RTCScene scene, struct RTCRayHit *rayhit)
+{
+#if ANIMRAD_EMBREE_MAJOR == 4
+    rtcIntersect1(scene, rayhit, NULL);
+#else
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    rtcIntersect1(scene, &context, rayhit);
 #endif
 }
 

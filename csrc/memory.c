@@ -115,8 +115,12 @@ static void add_topology(byte_count *c, const animrad_mesh_counts *m, uint64_t f
     uint64_t C = m->corner_count, N = m->face_count, T = m->triangle_count;
     add_bytes(c, C, ELEMENT(mesh_solver, corner_receiver) + ELEMENT(mesh_solver, corner_face) +
                         ELEMENT(topology, face_corners) + geo * ELEMENT(mesh_solver, corner_area), 1);
-    add_bytes(c, N, ELEMENT(topology, faces) + ELEMENT(topology, face_rho_max) + geo * ELEMENT(mesh_solver, face_area),
+    add_bytes(c, N, ELEMENT(topology, faces) + ELEMENT(topology, face_rho_max) + ELEMENT(topology, face_open) +
+                        ELEMENT(topology, face_open_row) + geo * ELEMENT(mesh_solver, face_area),
               1);
+    /* Open shares per frame: a moving mesh's faces (static faces near moving ones are not known yet). */
+    if (geo > 1)
+        add_bytes(c, N, frames, ELEMENT(topology, face_open_frames));
     add_bytes(c, T, ELEMENT(topology, face_tris), 1);
     add_bytes(c, C, ELEMENT(topology, receivers) + ELEMENT(topology, receiver_corners) +
                         ELEMENT(topology, receiver_slot_first) + ELEMENT(topology, receiver_static), 1);

@@ -33,12 +33,15 @@ typedef struct box {
 typedef struct frame_scene {
     RTCScene scene;
     box bounds;
+    uint32_t *mesh_of; /* geometry ID -> mesh index */
+    uint32_t geometries;
 } frame_scene;
 
 struct visibility {
     RTCDevice device;
     RTCScene static_scene;
     bool has_static;
+    uint32_t *static_mesh; /* the static scene's geometry IDs -> mesh index */
     uint32_t frame_count;
     frame_scene *frames; /* frame_count, NULL without dynamic meshes */
     box dynamic_bounds;  /* around every frame's box */
@@ -162,11 +165,16 @@ animrad_result visibility_build(const mesh *meshes, uint32_t mesh_count, uint32_
     }
     v->static_scene = new_scene(v->device);
     bool ok = v->static_scene != NULL;
+    v->static_mesh = calloc(mesh_count > 0 ? mesh_count : 1, sizeof *v->static_mesh);
+    ok = ok && v->static_mesh != NULL;
+    uint32_t static_geometries = 0;
     for (uint32_t i = 0; ok && i < mesh_count; i++) {
         const mesh *m = &meshes[i];
         if (m->info.is_static) {
-            if (occludes(m))
+            if (occludes(m)) {
                 ok = attach_mesh(v, v->static_scene, m, 0, NULL);
+                v->static_mesh[static_geometries++] = i; /* Embree numbers geometries as attached */
+            }
             v->has_static = true;
         } else if (!v->frames) {
             v->frame_count = frame_count;
@@ -186,9 +194,13 @@ animrad_result visibility_build(const mesh *meshes, uint32_t mesh_count, uint32_
             const mesh *m = &meshes[i];
             if (m->info.is_static || !mesh_present(m, f) || !occludes(m))
                 continue;
-            if (!fs->scene)
+            if (!fs->scene) {
                 fs->scene = new_scene(v->device);
-            ok = fs->scene && attach_mesh(v, fs->scene, m, f, &fs->bounds);
+                fs->mesh_of = calloc(mesh_count, sizeof *fs->mesh_of);
+            }
+            ok = fs->scene && fs->mesh_of && attach_mesh(v, fs->scene, m, f, &fs->bounds);
+            if (ok)
+                fs->mesh_of[fs->geometries++] = i; /* Embree numbers geometries as attached */
         }
         if (!ok || !fs->scene)
             continue;
@@ -243,11 +255,58 @@ void visibility_destroy(visibility *v)
     for (uint32_t f = 0; v->frames && f < v->frame_count; f++) {
         if (v->frames[f].scene)
             rtcReleaseScene(v->frames[f].scene);
+        free(v->frames[f].mesh_of);
     }
     free(v->frames);
+    free(v->static_mesh);
     if (v->device)
         rtcReleaseDevice(v->device);
     free(v);
+}
+
+bool visibility_next_hit(const visibility *v, uint32_t frame, const float origin[3], const float direction[3],
+                         float after, uint32_t *mesh_index, float *distance, bool *back)
+{
+    RTCScene scene = v->static_scene;
+    const uint32_t *mesh_of = v->static_mesh;
+    if (frame != VISIBILITY_STATIC) {
+        if (!v->frames || frame >= v->frame_count || !v->frames[frame].scene)
+            return false;
+        scene = v->frames[frame].scene;
+        mesh_of = v->frames[frame].mesh_of;
+    }
+    struct RTCRayHit rayhit;
+    memset(&rayhit, 0, sizeof rayhit);
+    rayhit.ray.org_x = origin[0];
+    rayhit.ray.org_y = origin[1];
+    rayhit.ray.org_z = origin[2];
+    rayhit.ray.dir_x = direction[0];
+    rayhit.ray.dir_y = direction[1];
+    rayhit.ray.dir_z = direction[2];
+    rayhit.ray.tnear = after;
+    rayhit.ray.tfar = INFINITY;
+    rayhit.ray.mask = ~0u;
+    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    embree_intersect1(scene, &rayhit);
+    if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+        return false;
+    *mesh_index = mesh_of[rayhit.hit.geomID];
+    *distance = rayhit.ray.tfar;
+    /* Embree's geometric normal points out of the side whose vertices run counter-clockwise, as
+     * the library's triangle_normal does. */
+    *back = rayhit.hit.Ng_x * direction[0] + rayhit.hit.Ng_y * direction[1] + rayhit.hit.Ng_z * direction[2] > 0;
+    return true;
+}
+
+bool visibility_frame_box(const visibility *v, uint32_t frame, double lo[3], double hi[3])
+{
+    if (!v->frames || frame >= v->frame_count || !v->frames[frame].scene)
+        return false;
+    for (int a = 0; a < 3; a++) {
+        lo[a] = v->frames[frame].bounds.lo[a] + v->origin[a];
+        hi[a] = v->frames[frame].bounds.hi[a] + v->origin[a];
+    }
+    return true;
 }
 
 animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count)

@@ -2,6 +2,7 @@
 #ifndef ANIMRAD_VISIBILITY_H
 #define ANIMRAD_VISIBILITY_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "internal.h"
@@ -45,6 +46,19 @@ double visibility_ray_offset(const visibility *v, const double x[3], double area
 
 /* The scene's bounding box over every frame, as built (zero for a scene without vertices). */
 void visibility_bounds(const visibility *v, double lo[3], double hi[3]);
+
+/* The scene of visibility_next_hit: the static meshes, or a frame's copies of the moving ones. */
+#define VISIBILITY_STATIC UINT32_MAX
+
+/* The nearest surface farther than `after` along the ray from origin in the unit direction, in the
+ * static scene (frame VISIBILITY_STATIC) or in frame's scene of moving meshes: true with the index
+ * of its mesh in the meshes given to visibility_build, its distance and whether the ray meets the
+ * side its triangle's winding turns away (the back); false when there is none. */
+bool visibility_next_hit(const visibility *v, uint32_t frame, const float origin[3], const float direction[3],
+                         float after, uint32_t *mesh_index, float *distance, bool *back);
+
+/* The box around frame's moving meshes (padded, world coordinates): false when none is there. */
+bool visibility_frame_box(const visibility *v, uint32_t frame, double lo[3], double hi[3]);
 
 animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count);
 void visibility_query_free(visibility_query *q);

@@ -21,21 +21,8 @@
 #include "geometry.h"
 #include "solver.h"
 
-/* The points of the midpoint rule on split^2 sub-triangles of triangle v: their centroids. */
 #define FINE_POINTS (FINE_SPLIT * FINE_SPLIT)
 #define EDGE_POINTS (LIGHT_EDGE_SPLIT * LIGHT_EDGE_SPLIT)
-static void midpoint_points(const double v[9], int split, double (*points)[3])
-{
-    uint32_t count = 0;
-    for (int a = 0; a < split; a++)
-        for (int b = 0; a + b < split; b++)
-            for (int up = 0; up < (a + b + 1 < split ? 2 : 1); up++) {
-                double wa = (a + (up ? 2.0 : 1.0) / 3) / split, wb = (b + (up ? 2.0 : 1.0) / 3) / split;
-                for (int k = 0; k < 3; k++)
-                    points[count][k] = (1 - wa - wb) * v[k] + wa * v[3 + k] + wb * v[6 + k];
-                count++;
-            }
-}
 
 /* A face's unoccluded A_f F_fs by the midpoint rule on FINE_SPLIT^2 sub-triangles of each of its
  * triangles, each point's form factor the exact point-to-polygon one. */

@@ -55,3 +55,16 @@ void samples_build(const topology *t, const patch_set *ps, uint32_t samples, uin
         }
     }
 }
+
+void midpoint_points(const double v[9], int split, double (*points)[3])
+{
+    uint32_t count = 0;
+    for (int a = 0; a < split; a++)
+        for (int b = 0; a + b < split; b++)
+            for (int up = 0; up < (a + b + 1 < split ? 2 : 1); up++) {
+                double wa = (a + (up ? 2.0 : 1.0) / 3) / split, wb = (b + (up ? 2.0 : 1.0) / 3) / split;
+                for (int k = 0; k < 3; k++)
+                    points[count][k] = (1 - wa - wb) * v[k] + wa * v[3 + k] + wb * v[6 + k];
+                count++;
+            }
+}

@@ -182,9 +182,10 @@ static void take_patch_unshot(solve_run *run, uint32_t patch, uint32_t j, uint32
         double *centroid = b->node_centroid + ((size_t)i * n + j) * 9;
         const double *center = sf->node_center + 3 * (size_t)i;
         if (nodes[i].left == 0) {
-            take_unshot(run, patch, s->patches.faces[pr->first_face + nodes[i].first], frame, radiance);
+            uint32_t face = s->patches.faces[pr->first_face + nodes[i].first];
+            take_unshot(run, patch, face, frame, radiance);
             for (int c = 0; c < 3; c++) {
-                power[c] += sf->node_area[i] * fabs(radiance[c]);
+                power[c] += sf->node_area[i] * face_open_share(&s->topology, face, frame) * fabs(radiance[c]);
                 memcpy(centroid + 3 * c, center, 3 * sizeof *centroid);
             }
             continue;

@@ -24,6 +24,7 @@
 #include "visibility.h"
 
 #define ANIMRAD_NO_RECEIVER UINT32_MAX
+#define ANIMRAD_NO_ROW UINT32_MAX
 
 /* ---------------------------------------------------------------------------------------------
  * Topology (fixed after solver_build)
@@ -57,6 +58,11 @@ typedef struct topology {
     uint32_t face_count, receiver_count;
     face_ref *faces;
     double *face_rho_max; /* per face: its largest reflectance over channels and frames */
+    /* Per face, the share of its area that nothing rests on or encloses (§9a): face_open, or where it
+     * may change between frames (face_open_row not ANIMRAD_NO_ROW) that row of face_open_frames. */
+    double *face_open;
+    uint32_t *face_open_row;
+    double *face_open_frames; /* rows * frames */
     uint32_t *face_tris, *face_corners;
     receiver_ref *receivers;
     uint32_t *receiver_corners;
@@ -260,6 +266,19 @@ static inline double face_area(const topology *t, uint32_t face, uint32_t frame)
     return ms->face_area[(size_t)(ms->geo_frames > 1 ? frame : 0) * t->scene_meshes[fr->mesh].desc.face_count + fr->local];
 }
 
+/* The share of a face's area that light reaches and leaves in a frame (§9a). */
+static inline double face_open_share(const topology *t, uint32_t face, uint32_t frame)
+{
+    uint32_t row = t->face_open_row[face];
+    return row == ANIMRAD_NO_ROW ? t->face_open[face] : t->face_open_frames[(size_t)row * t->frames + frame];
+}
+
+/* The area a face takes and sends light through: what rests on it or encloses it covers the rest. */
+static inline double face_open_area(const topology *t, uint32_t face, uint32_t frame)
+{
+    return face_area(t, face, frame) * face_open_share(t, face, frame);
+}
+
 static inline double patch_area(const topology *t, const patch_set *ps, uint32_t patch, uint32_t frame)
 {
     return ps->area[ps->area_first[patch] + (t->meshes[ps->patches[patch].mesh].geo_frames > 1 ? frame : 0)];
@@ -296,6 +315,9 @@ void topology_free(topology *t);
 
 /* Groups corners into receivers (§2, §3) and computes their geometry per geo frame. */
 bool receivers_build(topology *t);
+/* Each face's open share (§9a), per frame where its mesh moves or moving meshes come near it.
+ * False when out of memory. */
+bool contact_build(topology *t, uint32_t threads);
 
 /* Groups the faces into patches of at most limit faces (§4). False when out of memory (the set is
  * then freed). */
@@ -318,6 +340,8 @@ uint32_t shooter_frames(const topology *t);
 
 /* The stratified samples of every face (§6), in patch_set.faces order. */
 void samples_build(const topology *t, const patch_set *ps, uint32_t samples, uint32_t seed, sample_ref *out);
+/* The points of the midpoint rule on split^2 sub-triangles of triangle v: their centroids. */
+void midpoint_points(const double v[9], int split, double (*points)[3]);
 
 /* The form factor from a receiver at p (normal n) to a light in a frame, and the ray target (§7);
  * for a distant set the sum of its directions' (its gather traces them one by one). */

@@ -102,7 +102,7 @@ static void set_emission(solver *s)
         for (uint32_t f = 0; f < t->frames; f++) {
             double *dl = st->unshot + ((size_t)face * frames + f) * 3;
             const float *emission = mesh_emission(m, f);
-            double area = fr->tri_count ? face_area(t, face, f) : 0;
+            double area = fr->tri_count ? face_open_area(t, face, f) : 0;
             bool present = mesh_present(m, f) && area > 0;
             for (int c = 0; c < 3; c++)
                 dl[c] = present && emission ? emission[3 * (size_t)fr->local + c] : 0;

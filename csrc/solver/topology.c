@@ -153,7 +153,7 @@ animrad_result topology_build(topology *t, const animrad_scene *scene, uint32_t 
     bool ok = t->meshes != NULL;
     for (uint32_t i = 0; ok && i < t->mesh_count; i++)
         ok = build_mesh_areas(&t->scene_meshes[i], t->frames, &t->meshes[i]);
-    ok = ok && build_faces(t) && receivers_build(t) && build_face_reflectance(t);
+    ok = ok && build_faces(t) && receivers_build(t) && build_face_reflectance(t) && contact_build(t, threads);
     if (!ok) {
         animrad_format(error, error_size, "out of memory (or more than 2^32 faces, triangles or corners in all "
                                           "meshes) while building receivers and faces");
@@ -175,6 +175,9 @@ void topology_free(topology *t)
     free(t->meshes);
     free(t->faces);
     free(t->face_rho_max);
+    free(t->face_open);
+    free(t->face_open_row);
+    free(t->face_open_frames);
     free(t->face_tris);
     free(t->face_corners);
     free(t->receivers);

@@ -28,7 +28,7 @@ static bool transfer_patch(const topology *t, const patch_set *ps, const shot *s
         double power = 0, *partial = partial_of_chunk + (size_t)frame * PARTIAL_SUMS;
         for (uint32_t q = 0; q < pr->face_count; q++) {
             uint32_t face = ps->faces[pr->first_face + q];
-            double area = t->faces[face].tri_count ? face_area(t, face, frame) : 0;
+            double area = t->faces[face].tri_count ? face_open_area(t, face, frame) : 0;
             double *dl = st->unshot + ((size_t)face * frames + frame) * 3;
             const double *energy = b->face_energy + ((size_t)face * n + (b->face_uniform[face] ? 0 : j)) * 3;
             if (area > 0 && present && (energy[0] != 0 || energy[1] != 0 || energy[2] != 0)) {
