@@ -31,10 +31,10 @@ INTERIOR_MARGIN = 0.1
 # through its window, needs the most samples for Cycles' noise to stay below 1 %.
 CASES = {
     "sky_room": {"objects": ("Room", "Block", "Ground"), "frames": (1, 2), "samples": 4096,
-                 "rms": 0.02, "bias": 0.016},
+                 "rms": 0.015, "bias": 0.008},
     "environment": {"objects": ("Ground", "Cube"), "frames": (1,), "samples": 1024, "rms": 0.005, "bias": 0.002},
     "sun_room": {"objects": ("Room", "Block", "Ground"), "frames": (1, 2), "samples": 4096,
-                 "rms": 0.05, "bias": 0.036},
+                 "rms": 0.028, "bias": 0.018},
 }
 DOUBLES = {"sky_room"}  # its sky's strength doubles from frame 1 to 2: so does every value
 NOISE_BAR = 0.012

@@ -129,15 +129,7 @@ static void check_moving_box(void)
     animrad_options replay = test_replay_options();
     replay.max_shots = 60;
     test_solve(scene, &replay);
-    size_t length = 0;
-    uint64_t *sequence = test_shooter_sequence(scene, UINT32_MAX, &length);
-    for (uint32_t f = 0; f < 2; f++) {
-        animrad_scene *alone = test_scene_frames(scene, &f, 1);
-        test_solve_replay(alone, sequence, length);
-        test_check_frames_match(scene, f, alone, 0, 0, 0);
-        animrad_scene_destroy(alone);
-    }
-    free(sequence);
+    test_check_frames_replayed(scene);
     free(positions);
     free(normals);
     animrad_scene_destroy(scene);

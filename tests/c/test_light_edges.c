@@ -68,15 +68,7 @@ int main(void)
     animrad_options replay = test_replay_options();
     replay.max_shots = REPLAY_SHOTS;
     test_solve(two, &replay);
-    size_t length = 0;
-    uint64_t *sequence = test_shooter_sequence(two, UINT32_MAX, &length);
-    for (uint32_t f = 0; f < 2; f++) {
-        animrad_scene *alone = test_scene_frames(two, &f, 1);
-        test_solve_replay(alone, sequence, length);
-        test_check_frames_match(two, f, alone, 0, 0, 0);
-        animrad_scene_destroy(alone);
-    }
-    free(sequence);
+    test_check_frames_replayed(two);
     const uint32_t frames[2] = {0, 1};
     animrad_scene *threaded = test_scene_frames(two, frames, 2);
     replay.threads = 2;

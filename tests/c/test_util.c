@@ -521,6 +521,19 @@ void test_solve_replay(animrad_scene *scene, const uint64_t *sequence, size_t le
     CHECK(stats.shots == length);
 }
 
+void test_check_frames_replayed(animrad_scene *scene)
+{
+    size_t length = 0;
+    uint64_t *sequence = test_shooter_sequence(scene, UINT32_MAX, &length);
+    for (uint32_t f = 0; f < animrad_scene_frame_count(scene); f++) {
+        animrad_scene *alone = test_scene_frames(scene, &f, 1);
+        test_solve_replay(alone, sequence, length);
+        test_check_frames_match(scene, f, alone, 0, 0, 0);
+        animrad_scene_destroy(alone);
+    }
+    free(sequence);
+}
+
 size_t test_nonfinite_values(animrad_scene *scene)
 {
     size_t nonfinite = 0;

@@ -152,6 +152,9 @@ animrad_options test_replay_options(void);
 
 /* Solves replaying exactly these shooters (one thread), checking that every one was shot. */
 void test_solve_replay(animrad_scene *scene, const uint64_t *sequence, size_t length);
+/* Checks that every frame of scene's last solve (made with test_replay_options) reads bitwise what
+ * a scene of that frame alone reads replaying the same shots. */
+void test_check_frames_replayed(animrad_scene *scene);
 
 /* The number of non-finite corner values over every mesh and frame of a solved scene. */
 size_t test_nonfinite_values(animrad_scene *scene);
