@@ -31,9 +31,9 @@
  * of each triangle, a shadow ray each: the edge is placed within a twelfth of the triangle. */
 #define LIGHT_EDGE_SPLIT 6
 /* A face's open share is measured at the centroids of CONTACT_SPLIT^2 sub-triangles of each
- * triangle; a point under a surface closer than CONTACT_GAP times the square root of its face's area
- * counts as covered, as one inside a closed mesh does (§9a). */
-#define CONTACT_SPLIT 6
+ * triangle (one packet of rays); a point under a surface closer than CONTACT_GAP times the square
+ * root of its face's area counts as covered, as one inside a closed mesh does (§9a). */
+#define CONTACT_SPLIT 4
 #define CONTACT_GAP 0.02
 /* Corner normals closer than this (after normalisation) share a receiver (§2). */
 #define NORMAL_TOLERANCE 1e-5

@@ -5,7 +5,8 @@
  * - Embree 3 hands an RTCIntersectContext to the query; Embree 4 takes the query options in
  *   RTCOccludedArguments, which point to its RTCRayQueryContext.
  * - The coherent-rays hint moved from the context flags to the arguments' flags.
- * - rtcIntersect1 takes the context before the ray in Embree 3, arguments after it in Embree 4.
+ * - rtcIntersect1 and rtcIntersect16 take the context before the rays in Embree 3, arguments after
+ *   them in Embree 4.
  * Ray packets are in the default feature mask of Embree 4's arguments.
  */
 #ifndef ANIMRAD_EMBREE_COMPAT_H
@@ -49,6 +50,18 @@ static inline void embree_occluded16(const int *valid, RTCScene scene, embree_qu
     rtcOccluded16(valid, scene, rays, &query->arguments);
 #else
     rtcOccluded16(valid, scene, &query->context, rays);
+#endif
+}
+
+/* The first hits of a packet of rays (the valid lanes; geomID RTC_INVALID_GEOMETRY_ID: none). */
+static inline void embree_intersect16(const int *valid, RTCScene scene, struct RTCRayHit16 *rayhits)
+{
+#if ANIMRAD_EMBREE_MAJOR == 4
+    rtcIntersect16(valid, scene, rayhits, NULL);
+#else
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    rtcIntersect16(valid, scene, &context, rayhits);
 #endif
 }
 

@@ -264,17 +264,26 @@ void visibility_destroy(visibility *v)
     free(v);
 }
 
+/* The scene and its geometry -> mesh map for visibility_next_hit's frame argument (NULL: none). */
+static RTCScene hit_scene(const visibility *v, uint32_t frame, const uint32_t **mesh_of)
+{
+    if (frame == VISIBILITY_STATIC) {
+        *mesh_of = v->static_mesh;
+        return v->static_scene;
+    }
+    if (!v->frames || frame >= v->frame_count || !v->frames[frame].scene)
+        return NULL;
+    *mesh_of = v->frames[frame].mesh_of;
+    return v->frames[frame].scene;
+}
+
 bool visibility_next_hit(const visibility *v, uint32_t frame, const float origin[3], const float direction[3],
                          float after, uint32_t *mesh_index, float *distance, bool *back)
 {
-    RTCScene scene = v->static_scene;
-    const uint32_t *mesh_of = v->static_mesh;
-    if (frame != VISIBILITY_STATIC) {
-        if (!v->frames || frame >= v->frame_count || !v->frames[frame].scene)
-            return false;
-        scene = v->frames[frame].scene;
-        mesh_of = v->frames[frame].mesh_of;
-    }
+    const uint32_t *mesh_of;
+    RTCScene scene = hit_scene(v, frame, &mesh_of);
+    if (!scene)
+        return false;
     struct RTCRayHit rayhit;
     memset(&rayhit, 0, sizeof rayhit);
     rayhit.ray.org_x = origin[0];
@@ -298,13 +307,58 @@ bool visibility_next_hit(const visibility *v, uint32_t frame, const float origin
     return true;
 }
 
+void visibility_first_hits(const visibility *v, uint32_t frame, const float (*origins)[3], const float direction[3],
+                           uint32_t count, visibility_hit *hits)
+{
+    const uint32_t *mesh_of;
+    RTCScene scene = hit_scene(v, frame, &mesh_of);
+    memset(hits, 0, count * sizeof *hits);
+    if (!scene)
+        return;
+    struct RTCRayHit16 rays __attribute__((aligned(64)));
+    int valid[VISIBILITY_PACKET] __attribute__((aligned(64)));
+    memset(&rays, 0, sizeof rays);
+    for (uint32_t i = 0; i < VISIBILITY_PACKET; i++) {
+        valid[i] = i < count ? -1 : 0;
+        uint32_t k = i < count ? i : 0;
+        rays.ray.org_x[i] = origins[k][0];
+        rays.ray.org_y[i] = origins[k][1];
+        rays.ray.org_z[i] = origins[k][2];
+        rays.ray.dir_x[i] = direction[0];
+        rays.ray.dir_y[i] = direction[1];
+        rays.ray.dir_z[i] = direction[2];
+        rays.ray.tnear[i] = 0;
+        rays.ray.tfar[i] = INFINITY;
+        rays.ray.mask[i] = ~0u;
+        rays.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    embree_intersect16(valid, scene, &rays);
+    for (uint32_t i = 0; i < count; i++) {
+        if (rays.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID)
+            continue;
+        hits[i].found = true;
+        hits[i].mesh = mesh_of[rays.hit.geomID[i]];
+        hits[i].distance = rays.ray.tfar[i];
+        /* Embree's geometric normal points out of the side whose vertices run counter-clockwise, as
+         * the library's triangle_normal does. */
+        hits[i].back = rays.hit.Ng_x[i] * direction[0] + rays.hit.Ng_y[i] * direction[1] +
+                           rays.hit.Ng_z[i] * direction[2] > 0;
+    }
+}
+
 bool visibility_frame_box(const visibility *v, uint32_t frame, double lo[3], double hi[3])
 {
-    if (!v->frames || frame >= v->frame_count || !v->frames[frame].scene)
+    const box *b = &v->dynamic_bounds;
+    if (frame != VISIBILITY_STATIC) {
+        if (!v->frames || frame >= v->frame_count || !v->frames[frame].scene)
+            return false;
+        b = &v->frames[frame].bounds;
+    } else if (!(b->lo[0] <= b->hi[0])) {
         return false;
+    }
     for (int a = 0; a < 3; a++) {
-        lo[a] = v->frames[frame].bounds.lo[a] + v->origin[a];
-        hi[a] = v->frames[frame].bounds.hi[a] + v->origin[a];
+        lo[a] = b->lo[a] + v->origin[a];
+        hi[a] = b->hi[a] + v->origin[a];
     }
     return true;
 }

@@ -57,7 +57,21 @@ void visibility_bounds(const visibility *v, double lo[3], double hi[3]);
 bool visibility_next_hit(const visibility *v, uint32_t frame, const float origin[3], const float direction[3],
                          float after, uint32_t *mesh_index, float *distance, bool *back);
 
-/* The box around frame's moving meshes (padded, world coordinates): false when none is there. */
+/* A ray's first surface (visibility_first_hits). */
+typedef struct visibility_hit {
+    bool found;
+    bool back;        /* the ray meets the side its triangle's winding turns away */
+    uint32_t mesh;    /* index in the meshes given to visibility_build */
+    float distance;
+} visibility_hit;
+
+/* The first surfaces of count (1..VISIBILITY_PACKET) rays from origins along one unit direction,
+ * traced together, in the static scene or frame's scene of moving meshes (as visibility_next_hit). */
+void visibility_first_hits(const visibility *v, uint32_t frame, const float (*origins)[3], const float direction[3],
+                           uint32_t count, visibility_hit *hits);
+
+/* The box around frame's moving meshes (padded, world coordinates; VISIBILITY_STATIC: around every
+ * frame's): false when none is there. */
 bool visibility_frame_box(const visibility *v, uint32_t frame, double lo[3], double hi[3]);
 
 animrad_result visibility_query_init(visibility_query *q, uint32_t frame_count);

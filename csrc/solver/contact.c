@@ -22,6 +22,7 @@
 #include "solver.h"
 
 #define CONTACT_POINTS (CONTACT_SPLIT * CONTACT_SPLIT)
+_Static_assert(CONTACT_POINTS <= VISIBILITY_PACKET, "a triangle's probes are one packet");
 
 static int compare_u64(const void *a, const void *b)
 {
@@ -106,46 +107,61 @@ static bool mesh_closed(const mesh *m, bool *ok)
 /* A probe looks at this many surfaces at most (beyond: open). */
 #define CONTACT_MAX_HITS 64
 
-/* Whether the probe from origin along direction is covered by the meshes of one scene (the static
- * one, or a frame's moving meshes): its first hit is nearer than gap, or it starts inside a closed
- * mesh: along the probe it meets that mesh's surfaces from the back once more than from the front
- * (its winding number; a closed room, whose faces point in, counts -1 inside and 0 outside). Both
- * are properties of each mesh apart, so they hold of two scenes together exactly when they hold of
- * one of them: a one-frame scene, where every mesh is static, reads the same. */
+/* Whether a probe from origin along direction whose first surface in one scene (the static one, or
+ * a frame's moving meshes) is `first` is covered there: that surface is nearer than gap, or it is
+ * the back of a closed mesh that the probe starts inside: along the probe it meets that mesh's
+ * surfaces from the back once more than from the front (its winding number; a closed room, whose
+ * faces point in, counts -1 inside and 0 outside, and its outer side is the back). Only then is
+ * the rest of the probe traced. */
 static bool probe_covered(const topology *t, const bool *closed, uint32_t scene, const float origin[3],
-                          const float direction[3], double gap)
+                          const float direction[3], double gap, const visibility_hit *first)
 {
-    uint32_t met[CONTACT_MAX_HITS], met_count = 0, mesh_index;
-    int winding[CONTACT_MAX_HITS];
-    float after = 0, distance;
-    bool back;
-    for (uint32_t hit = 0;; hit++) {
-        if (hit == CONTACT_MAX_HITS)
-            return false; /* too many surfaces to tell: open */
-        if (!visibility_next_hit(t->vis, scene, origin, direction, after, &mesh_index, &distance, &back))
-            break;
-        if (hit == 0 && distance <= gap)
-            return true;
-        uint32_t k = 0;
-        while (k < met_count && met[k] != mesh_index)
-            k++;
-        if (k == met_count) {
-            met[met_count] = mesh_index;
-            winding[met_count++] = 0;
-        }
-        winding[k] += back ? 1 : -1;
+    if (!first->found)
+        return false;
+    if (first->distance <= gap)
+        return true;
+    if (!closed[first->mesh] || !first->back)
+        return false;
+    int winding = 1;
+    float distance = first->distance;
+    for (uint32_t hit = 1; hit < CONTACT_MAX_HITS; hit++) {
         /* Past this surface (a ray through a shared edge meets its triangles once). */
-        after = distance + 4 * FLT_EPSILON * fmaxf(1.0f, distance);
+        float after = distance + 4 * FLT_EPSILON * fmaxf(1.0f, distance);
+        uint32_t mesh_index;
+        bool back;
+        if (!visibility_next_hit(t->vis, scene, origin, direction, after, &mesh_index, &distance, &back))
+            return winding > 0;
+        if (mesh_index == first->mesh)
+            winding += back ? 1 : -1;
     }
-    for (uint32_t k = 0; k < met_count; k++)
-        if (closed[met[k]] && winding[k] > 0)
-            return true;
-    return false;
+    return false; /* too many surfaces to tell: open */
+}
+
+/* The probes' starts: the points lifted off their face by the ray offset, in the ray tracer's
+ * coordinates. */
+static void probe_origins(const topology *t, double (*points)[3], const double normal[3], double face_area,
+                          float (*origins)[3])
+{
+    for (int k = 0; k < CONTACT_POINTS; k++) {
+        double offset = visibility_ray_offset(t->vis, points[k], face_area), start[3];
+        for (int a = 0; a < 3; a++)
+            start[a] = points[k][a] + offset * normal[a];
+        visibility_local_point(t->vis, start, origins[k]);
+    }
+}
+
+static bool within(const double p[3], const double lo[3], const double hi[3], double grow)
+{
+    for (int a = 0; a < 3; a++)
+        if (p[a] < lo[a] - grow || p[a] > hi[a] + grow)
+            return false;
+    return true;
 }
 
 /* The open share of face in one frame: each point's verdict in the static scene (kept in
  * static_covered across frames when given: 2 for not known yet), or'ed with its verdict in frame's
- * scene of moving meshes when with_moving. */
+ * scene of moving meshes when with_moving and the point is within the gap of their box (only there
+ * can they cover it). */
 static double face_open_in(const topology *t, const bool *closed, const face_ref *fr, uint32_t frame,
                            bool with_moving, uint8_t *static_covered)
 {
@@ -158,56 +174,80 @@ static double face_open_in(const topology *t, const bool *closed, const face_ref
     }
     if (!(face_area > 0))
         return 1;
-    double gap = CONTACT_GAP * sqrt(face_area);
+    double gap = CONTACT_GAP * sqrt(face_area), lo[3], hi[3];
+    bool any_covered = false;
+    with_moving = with_moving && visibility_frame_box(t->vis, frame, lo, hi);
     for (uint32_t i = 0; i < fr->tri_count; i++) {
         double points[CONTACT_POINTS][3];
         triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
         double area = triangle_normal(v, normal);
         midpoint_points(v, CONTACT_SPLIT, points);
-        float direction[3] = {(float)normal[0], (float)normal[1], (float)normal[2]};
-        for (int k = 0; k < CONTACT_POINTS; k++) {
-            double offset = visibility_ray_offset(t->vis, points[k], face_area), start[3];
-            for (int a = 0; a < 3; a++)
-                start[a] = points[k][a] + offset * normal[a];
-            float origin[3];
-            visibility_local_point(t->vis, start, origin);
-            uint8_t *known = static_covered ? &static_covered[i * CONTACT_POINTS + k] : NULL;
-            bool covered;
-            if (known && *known != 2) {
-                covered = *known;
-            } else {
-                covered = probe_covered(t, closed, VISIBILITY_STATIC, origin, direction, gap);
+        float direction[3] = {(float)normal[0], (float)normal[1], (float)normal[2]}, origins[CONTACT_POINTS][3];
+        bool have_origins = false, covered[CONTACT_POINTS];
+        uint8_t *known = static_covered ? static_covered + (size_t)i * CONTACT_POINTS : NULL;
+        visibility_hit hits[CONTACT_POINTS];
+        if (known && known[0] != 2) {
+            for (int k = 0; k < CONTACT_POINTS; k++)
+                covered[k] = known[k];
+        } else {
+            probe_origins(t, points, normal, face_area, origins);
+            have_origins = true;
+            visibility_first_hits(t->vis, VISIBILITY_STATIC, (const float(*)[3])origins, direction, CONTACT_POINTS, hits);
+            for (int k = 0; k < CONTACT_POINTS; k++) {
+                covered[k] = probe_covered(t, closed, VISIBILITY_STATIC, origins[k], direction, gap, &hits[k]);
                 if (known)
-                    *known = covered;
+                    known[k] = covered[k];
             }
-            if (!covered && with_moving)
-                covered = probe_covered(t, closed, frame, origin, direction, gap);
-            open += covered ? 0 : area / CONTACT_POINTS;
+        }
+        bool near = false;
+        for (int k = 0; k < CONTACT_POINTS && with_moving; k++)
+            near |= !covered[k] && within(points[k], lo, hi, gap);
+        if (near) {
+            if (!have_origins)
+                probe_origins(t, points, normal, face_area, origins);
+            visibility_first_hits(t->vis, frame, (const float(*)[3])origins, direction, CONTACT_POINTS, hits);
+            for (int k = 0; k < CONTACT_POINTS; k++)
+                covered[k] = covered[k] || probe_covered(t, closed, frame, origins[k], direction, gap, &hits[k]);
+        }
+        for (int k = 0; k < CONTACT_POINTS; k++) {
+            open += covered[k] ? 0 : area / CONTACT_POINTS;
+            any_covered |= covered[k];
         }
     }
     /* Exactly 1 when nothing covers it, so a scene without contacts solves bitwise as before. */
-    return open >= face_area ? 1 : open / face_area;
+    return any_covered ? fmin(1.0, open / face_area) : 1;
 }
 
-/* Whether frame's moving meshes come near face (its box, grown by the gap, meets theirs). */
-static bool moving_near(const topology *t, const face_ref *fr, uint32_t frame)
+/* A face's box in its first frame, and the gap round it. */
+static void face_box(const topology *t, const face_ref *fr, double lo[3], double hi[3], double *gap)
 {
-    double lo[3], hi[3], face_lo[3] = {INFINITY, INFINITY, INFINITY}, face_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    if (!visibility_frame_box(t->vis, frame, lo, hi))
-        return false;
     const mesh *m = &t->scene_meshes[fr->mesh];
     double v[9], normal[3], face_area = 0;
+    for (int a = 0; a < 3; a++) {
+        lo[a] = INFINITY;
+        hi[a] = -INFINITY;
+    }
     for (uint32_t i = 0; i < fr->tri_count; i++) {
         triangle_corners_double(m, 0, t->face_tris[fr->first_tri + i], v);
         face_area += triangle_normal(v, normal);
         for (int k = 0; k < 9; k++) {
-            face_lo[k % 3] = fmin(face_lo[k % 3], v[k]);
-            face_hi[k % 3] = fmax(face_hi[k % 3], v[k]);
+            lo[k % 3] = fmin(lo[k % 3], v[k]);
+            hi[k % 3] = fmax(hi[k % 3], v[k]);
         }
     }
-    double grow = CONTACT_GAP * sqrt(face_area);
+    *gap = CONTACT_GAP * sqrt(face_area);
+}
+
+/* Whether frame's moving meshes (VISIBILITY_STATIC: any frame's) come within the gap of a static
+ * face's box. */
+static bool moving_near(const topology *t, const face_ref *fr, uint32_t frame)
+{
+    double lo[3], hi[3], face_lo[3], face_hi[3], gap;
+    if (!visibility_frame_box(t->vis, frame, lo, hi))
+        return false;
+    face_box(t, fr, face_lo, face_hi, &gap);
     for (int a = 0; a < 3; a++)
-        if (face_hi[a] + grow < lo[a] || face_lo[a] - grow > hi[a])
+        if (face_hi[a] + gap < lo[a] || face_lo[a] - gap > hi[a])
             return false;
     return true;
 }
@@ -217,6 +257,8 @@ static bool open_varies(const topology *t, const face_ref *fr)
 {
     if (t->meshes[fr->mesh].geo_frames > 1 || !t->scene_meshes[fr->mesh].info.is_static)
         return true;
+    if (!moving_near(t, fr, VISIBILITY_STATIC))
+        return false;
     for (uint32_t f = 0; f < t->frames; f++)
         if (moving_near(t, fr, f))
             return true;
