@@ -277,6 +277,14 @@ static RTCScene hit_scene(const visibility *v, uint32_t frame, const uint32_t **
     return v->frames[frame].scene;
 }
 
+/* Whether a ray along direction meets a triangle with Embree's geometric normal (nx, ny, nz) from
+ * its back: that normal points out of the side whose vertices run counter-clockwise, as the
+ * library's triangle_normal does. */
+static bool meets_back(float nx, float ny, float nz, const float direction[3])
+{
+    return nx * direction[0] + ny * direction[1] + nz * direction[2] > 0;
+}
+
 bool visibility_next_hit(const visibility *v, uint32_t frame, const float origin[3], const float direction[3],
                          float after, uint32_t *mesh_index, float *distance, bool *back)
 {
@@ -301,9 +309,7 @@ bool visibility_next_hit(const visibility *v, uint32_t frame, const float origin
         return false;
     *mesh_index = mesh_of[rayhit.hit.geomID];
     *distance = rayhit.ray.tfar;
-    /* Embree's geometric normal points out of the side whose vertices run counter-clockwise, as
-     * the library's triangle_normal does. */
-    *back = rayhit.hit.Ng_x * direction[0] + rayhit.hit.Ng_y * direction[1] + rayhit.hit.Ng_z * direction[2] > 0;
+    *back = meets_back(rayhit.hit.Ng_x, rayhit.hit.Ng_y, rayhit.hit.Ng_z, direction);
     return true;
 }
 
@@ -339,10 +345,7 @@ void visibility_first_hits(const visibility *v, uint32_t frame, const float (*or
         hits[i].found = true;
         hits[i].mesh = mesh_of[rays.hit.geomID[i]];
         hits[i].distance = rays.ray.tfar[i];
-        /* Embree's geometric normal points out of the side whose vertices run counter-clockwise, as
-         * the library's triangle_normal does. */
-        hits[i].back = rays.hit.Ng_x[i] * direction[0] + rays.hit.Ng_y[i] * direction[1] +
-                           rays.hit.Ng_z[i] * direction[2] > 0;
+        hits[i].back = meets_back(rays.hit.Ng_x[i], rays.hit.Ng_y[i], rays.hit.Ng_z[i], direction);
     }
 }
 

@@ -158,23 +158,26 @@ static bool within(const double p[3], const double lo[3], const double hi[3], do
     return true;
 }
 
+/* Whether the mesh's faces may move between frames (then their open share is measured per frame). */
+static bool mesh_moves(const topology *t, uint32_t mesh_index)
+{
+    return t->meshes[mesh_index].geo_frames > 1 || !t->scene_meshes[mesh_index].info.is_static;
+}
+
 /* The open share of face in one frame: each point's verdict in the static scene (kept in
  * static_covered across frames when given: 2 for not known yet), or'ed with its verdict in frame's
  * scene of moving meshes when with_moving and the point is within the gap of their box (only there
  * can they cover it). */
-static double face_open_in(const topology *t, const bool *closed, const face_ref *fr, uint32_t frame,
-                           bool with_moving, uint8_t *static_covered)
+static double face_open_in(const topology *t, const bool *closed, uint32_t face, uint32_t frame, bool with_moving,
+                           uint8_t *static_covered)
 {
+    const face_ref *fr = &t->faces[face];
     const mesh *m = &t->scene_meshes[fr->mesh];
     uint32_t geo = t->meshes[fr->mesh].geo_frames > 1 ? frame : 0;
-    double face_area = 0, open = 0, v[9], normal[3];
-    for (uint32_t i = 0; i < fr->tri_count; i++) {
-        triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
-        face_area += triangle_normal(v, normal);
-    }
-    if (!(face_area > 0))
+    double whole = face_area(t, face, frame), open = 0, v[9], normal[3];
+    if (!(whole > 0))
         return 1;
-    double gap = CONTACT_GAP * sqrt(face_area), lo[3], hi[3];
+    double gap = CONTACT_GAP * sqrt(whole), lo[3], hi[3];
     bool any_covered = false;
     with_moving = with_moving && visibility_frame_box(t->vis, frame, lo, hi);
     for (uint32_t i = 0; i < fr->tri_count; i++) {
@@ -190,7 +193,7 @@ static double face_open_in(const topology *t, const bool *closed, const face_ref
             for (int k = 0; k < CONTACT_POINTS; k++)
                 covered[k] = known[k];
         } else {
-            probe_origins(t, points, normal, face_area, origins);
+            probe_origins(t, points, normal, whole, origins);
             have_origins = true;
             visibility_first_hits(t->vis, VISIBILITY_STATIC, (const float(*)[3])origins, direction, CONTACT_POINTS, hits);
             for (int k = 0; k < CONTACT_POINTS; k++) {
@@ -204,7 +207,7 @@ static double face_open_in(const topology *t, const bool *closed, const face_ref
             near |= !covered[k] && within(points[k], lo, hi, gap);
         if (near) {
             if (!have_origins)
-                probe_origins(t, points, normal, face_area, origins);
+                probe_origins(t, points, normal, whole, origins);
             visibility_first_hits(t->vis, frame, (const float(*)[3])origins, direction, CONTACT_POINTS, hits);
             for (int k = 0; k < CONTACT_POINTS; k++)
                 covered[k] = covered[k] || probe_covered(t, closed, frame, origins[k], direction, gap, &hits[k]);
@@ -215,52 +218,56 @@ static double face_open_in(const topology *t, const bool *closed, const face_ref
         }
     }
     /* Exactly 1 when nothing covers it, so a scene without contacts solves bitwise as before. */
-    return any_covered ? fmin(1.0, open / face_area) : 1;
+    return any_covered ? fmin(1.0, open / whole) : 1;
 }
 
-/* A face's box in its first frame, and the gap round it. */
-static void face_box(const topology *t, const face_ref *fr, double lo[3], double hi[3], double *gap)
+/* A static face's box grown by its gap: only moving meshes whose box comes into it can cover it. */
+typedef struct face_reach {
+    double lo[3], hi[3];
+} face_reach;
+
+static face_reach face_reach_of(const topology *t, uint32_t face)
 {
+    const face_ref *fr = &t->faces[face];
     const mesh *m = &t->scene_meshes[fr->mesh];
-    double v[9], normal[3], face_area = 0;
+    double gap = CONTACT_GAP * sqrt(face_area(t, face, 0)), v[9];
+    face_reach reach;
     for (int a = 0; a < 3; a++) {
-        lo[a] = INFINITY;
-        hi[a] = -INFINITY;
+        reach.lo[a] = INFINITY;
+        reach.hi[a] = -INFINITY;
     }
     for (uint32_t i = 0; i < fr->tri_count; i++) {
         triangle_corners_double(m, 0, t->face_tris[fr->first_tri + i], v);
-        face_area += triangle_normal(v, normal);
         for (int k = 0; k < 9; k++) {
-            lo[k % 3] = fmin(lo[k % 3], v[k]);
-            hi[k % 3] = fmax(hi[k % 3], v[k]);
+            reach.lo[k % 3] = fmin(reach.lo[k % 3], v[k] - gap);
+            reach.hi[k % 3] = fmax(reach.hi[k % 3], v[k] + gap);
         }
     }
-    *gap = CONTACT_GAP * sqrt(face_area);
+    return reach;
 }
 
-/* Whether frame's moving meshes (VISIBILITY_STATIC: any frame's) come within the gap of a static
- * face's box. */
-static bool moving_near(const topology *t, const face_ref *fr, uint32_t frame)
+/* Whether frame's moving meshes (VISIBILITY_STATIC: any frame's) come into a face's reach. */
+static bool moving_near(const topology *t, const face_reach *reach, uint32_t frame)
 {
-    double lo[3], hi[3], face_lo[3], face_hi[3], gap;
+    double lo[3], hi[3];
     if (!visibility_frame_box(t->vis, frame, lo, hi))
         return false;
-    face_box(t, fr, face_lo, face_hi, &gap);
     for (int a = 0; a < 3; a++)
-        if (face_hi[a] + gap < lo[a] || face_lo[a] - gap > hi[a])
+        if (reach->hi[a] < lo[a] || reach->lo[a] > hi[a])
             return false;
     return true;
 }
 
 /* Whether face's open share may differ between frames: its mesh moves, or moving meshes come near. */
-static bool open_varies(const topology *t, const face_ref *fr)
+static bool open_varies(const topology *t, uint32_t face)
 {
-    if (t->meshes[fr->mesh].geo_frames > 1 || !t->scene_meshes[fr->mesh].info.is_static)
+    if (mesh_moves(t, t->faces[face].mesh))
         return true;
-    if (!moving_near(t, fr, VISIBILITY_STATIC))
+    face_reach reach = face_reach_of(t, face);
+    if (!moving_near(t, &reach, VISIBILITY_STATIC))
         return false;
     for (uint32_t f = 0; f < t->frames; f++)
-        if (moving_near(t, fr, f))
+        if (moving_near(t, &reach, f))
             return true;
     return false;
 }
@@ -270,15 +277,16 @@ static void face_open_build(topology *t, const bool *closed, uint32_t face, uint
     const face_ref *fr = &t->faces[face];
     uint32_t row = t->face_open_row[face];
     if (row == ANIMRAD_NO_ROW) {
-        t->face_open[face] = face_open_in(t, closed, fr, 0, false, NULL);
+        t->face_open[face] = face_open_in(t, closed, face, 0, false, NULL);
         return;
     }
-    bool moves = t->meshes[fr->mesh].geo_frames > 1 || !t->scene_meshes[fr->mesh].info.is_static;
+    bool moves = mesh_moves(t, fr->mesh);
+    face_reach reach = moves ? (face_reach){.lo = {0}, .hi = {0}} : face_reach_of(t, face);
     for (uint32_t k = 0; k < fr->tri_count * CONTACT_POINTS; k++)
         static_covered[k] = 2; /* not known yet */
     for (uint32_t f = 0; f < t->frames; f++)
         t->face_open_frames[(size_t)row * t->frames + f] =
-            face_open_in(t, closed, fr, f, moves || moving_near(t, fr, f), moves ? NULL : static_covered);
+            face_open_in(t, closed, face, f, moves || moving_near(t, &reach, f), moves ? NULL : static_covered);
     t->face_open[face] = t->face_open_frames[(size_t)row * t->frames];
 }
 
@@ -293,7 +301,7 @@ bool contact_build(topology *t, uint32_t threads)
         closed[i] = mesh_closed(&t->scene_meshes[i], &ok);
     uint32_t rows = 0;
     for (uint32_t face = 0; ok && face < t->face_count; face++) {
-        t->face_open_row[face] = open_varies(t, &t->faces[face]) ? rows++ : ANIMRAD_NO_ROW;
+        t->face_open_row[face] = open_varies(t, face) ? rows++ : ANIMRAD_NO_ROW;
         largest_face = t->faces[face].tri_count > largest_face ? t->faces[face].tri_count : largest_face;
     }
     if (ok && rows > 0) {
