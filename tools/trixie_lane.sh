@@ -2,7 +2,8 @@
 # The second CI lane: Debian 13 "trixie" (Blender 4.3, Embree 4, numpy 2) in a chroot under
 # build-trixie/, next to the host's Debian 12 (Blender 3.4, Embree 3). Builds the chroot on first
 # use (debootstrap and apt from the Debian mirror, about 3 minutes) and reuses it after; copies the
-# working tree in, builds it there and runs the C tests and the Blender tests. The sanitizer build,
+# working tree in, builds it there and runs the C tests and the Blender tests (but the door's
+# library check, test_accuracy_door, which the host runs). The sanitizer build,
 # fuzzers and valgrind stay on the host lane (tests/run.sh). Then the host's add-on package (Embree 3
 # inside) bakes in the chroot's Blender, on a system without Embree 3, as on the host (tests/package).
 # Last, the host's and the chroot's animrad solve one scene file and the results must agree to float
@@ -10,6 +11,8 @@
 # Run as root after tools/setup.sh. Exits non-zero on a failure.
 #   BUILD          the host's release build, for the comparison [build]
 #   TRIXIE_MIRROR  the Debian mirror [http://deb.debian.org/debian]
+#   ANIMRAD_STORE_CYCLES=1  Cycles references baked in the lane are stored into the working tree's
+#                  tests/cycles_references/ (tests/blender/stored_cycles.py)
 set -eu
 cd "$(dirname "$0")/.."
 repo="$PWD"
@@ -65,7 +68,7 @@ tar -C "$repo" --exclude='./build*' --exclude=./.git --exclude=.pytest_cache --e
 
 mount -t proc proc "$root/proc"
 mount -t tmpfs -o mode=1777 tmpfs "$root/dev/shm"
-in_chroot sh -ec '
+in_chroot env ANIMRAD_STORE_CYCLES="${ANIMRAD_STORE_CYCLES:-}" sh -ec '
     cd /animrad
     jobs="$(nproc)"
     echo "== C tests (trixie: build/)"
@@ -73,8 +76,24 @@ in_chroot sh -ec '
     cmake --build build -j"$jobs"
     ctest --test-dir build --output-on-failure
     echo "== Blender tests (trixie)"
-    ANIMRAD_LIBRARY=/animrad/build/libanimrad.so python3 -m pytest -q -p no:cacheprovider tests/blender
+    # test_accuracy_door checks the library on an exported scene for ten minutes: the host runs it;
+    # here the C tests check the same equivalences and the lane ends comparing Embree 4 with 3.
+    ANIMRAD_LIBRARY=/animrad/build/libanimrad.so python3 -m pytest -q -p no:cacheprovider tests/blender \
+        --deselect tests/blender/test_accuracy_door.py
 '
+
+# Cycles references the tests stored for Blender 4.3 (ANIMRAD_STORE_CYCLES=1, tests/blender/stored_cycles.py)
+# go back into the working tree, to be committed with the host's.
+if [ "${ANIMRAD_STORE_CYCLES:-}" = 1 ] && [ -d "$src/tests/cycles_references" ]; then
+    mkdir -p "$repo/tests/cycles_references"
+    for stored in "$src/tests/cycles_references"/*.npz; do
+        [ -f "$stored" ] || continue
+        name="$(basename "$stored")"
+        [ -e "$repo/tests/cycles_references/$name" ] && continue
+        rm -f "$repo/tests/cycles_references/${name%-*}"-*.npz # the older one it replaces
+        cp "$stored" "$repo/tests/cycles_references/"
+    done
+fi
 
 echo "== The host's add-on package in Blender 4.3 on Debian 13, a system without Embree 3"
 foreign="$src/foreign"

@@ -30,11 +30,16 @@ MOVING_EMITTER = ("--tolerance", "0.01", "--samples", "8")
 
 
 @functools.lru_cache(maxsize=None)
-def blender_version():
-    """(major, minor) of the Blender the tests run."""
+def blender_release():
+    """The release the tests run, as `blender --version` names it ("3.4.1")."""
     output = subprocess.run([BLENDER, "-b", "--factory-startup", "--version"], capture_output=True, text=True,
                             timeout=TIMEOUT_SECONDS).stdout
-    major, minor = output.split("Blender ", 1)[1].split()[0].split(".")[:2]
+    return output.split("Blender ", 1)[1].split()[0]
+
+
+def blender_version():
+    """(major, minor) of the Blender the tests run."""
+    major, minor = blender_release().split(".")[:2]
     return int(major), int(minor)
 
 

@@ -13,16 +13,13 @@ whose image is red on one half and white on the other.
   Cycles renders the unbaked file, where the faces' means alone (the display before) do not.
 """
 
-import sys
-
 import numpy as np
 import pytest
 
 import blender_run
+import stored_cycles
+from stored_cycles import cycles_bake
 from test_modifiers import stored
-
-sys.path.insert(0, str(blender_run.REPO / "tools"))
-import cycles_bake  # noqa: E402  (load() needs numpy only)
 
 
 def decoded(byte):
@@ -69,16 +66,8 @@ def test_the_floor_lights_the_room_with_the_colours_where_they_lie(tmp_path):
     baked, baked_average = tmp_path / "textured_baked.blend", tmp_path / "averaged_baked.blend"
     blender_run.check(blender_run.bake(source, "--output", baked, *OURS))
     blender_run.check(blender_run.bake(averaged, "--output", baked_average, *OURS))
-    runs = []
-    for seed in (0, 1):
-        output = tmp_path / f"cycles_{seed}.npz"
-        blender_run.check(blender_run.blender(
-            "-P", blender_run.REPO / "tools" / "cycles_bake.py", "--", "--objects", "Room",
-            "--samples", CYCLES_SAMPLES, "--seed", seed, "--keep-principled", "--interior-margin", INTERIOR_MARGIN,
-            "--attributes", "radiosity_0001", "--output", output, blend=baked))
-        runs.append(cycles_bake.load(output))
-    extras = runs[0][2]
-    interior = extras[("Room", "interior")]
+    runs = stored_cycles.reference("textured", ("Room",), (1,), CYCLES_SAMPLES, INTERIOR_MARGIN, tmp_path)
+    interior = runs[0][2][("Room", "interior")]
     references = [values["Room"][0][interior] for values, _, _ in runs]
     figures = {}
     for label, blend in (("per face", baked), ("image average", baked_average)):

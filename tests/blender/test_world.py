@@ -92,8 +92,8 @@ def test_world_light_matches_cycles_at_interior_corners(tmp_path, fixture):
     case = CASES[fixture]
     baked = tmp_path / f"{fixture}_baked.blend"
     blender_run.check(blender_run.bake(blender_run.copy_fixture(fixture, tmp_path), "--output", baked, *OURS))
-    figures, ours = interior_crosscheck(baked, tmp_path, case["objects"], case["frames"], case["samples"],
-                                        INTERIOR_MARGIN)
+    figures, ours, _interior = interior_crosscheck(fixture, baked, tmp_path, case["objects"], case["frames"],
+                                                   case["samples"], INTERIOR_MARGIN)
     for frame, count, relative_rms, bias, noise in figures:
         print(f"{fixture} frame {frame}: {count} interior corners, relative RMS "
               f"{100 * relative_rms:.2f} %, bias {100 * bias:+.2f} %, Cycles noise {100 * noise:.2f} %")
