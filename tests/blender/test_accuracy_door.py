@@ -10,7 +10,7 @@ from pathlib import Path
 
 import blender_run
 
-TIMEOUT_SECONDS = 900
+TIMEOUT_SECONDS = 1800  # a hang guard: the program takes about 7 min on a busy 2-core machine
 
 
 def build_folder():
