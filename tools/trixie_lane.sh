@@ -68,6 +68,7 @@ tar -C "$repo" --exclude='./build*' --exclude=./.git --exclude=.pytest_cache --e
 
 mount -t proc proc "$root/proc"
 mount -t tmpfs -o mode=1777 tmpfs "$root/dev/shm"
+tests_status=0
 in_chroot env ANIMRAD_STORE_CYCLES="${ANIMRAD_STORE_CYCLES:-}" sh -ec '
     cd /animrad
     jobs="$(nproc)"
@@ -80,10 +81,10 @@ in_chroot env ANIMRAD_STORE_CYCLES="${ANIMRAD_STORE_CYCLES:-}" sh -ec '
     # here the C tests check the same equivalences and the lane ends comparing Embree 4 with 3.
     ANIMRAD_LIBRARY=/animrad/build/libanimrad.so python3 -m pytest -q -p no:cacheprovider tests/blender \
         --deselect tests/blender/test_accuracy_door.py
-'
+' || tests_status=$?
 
 # Cycles references the tests stored for Blender 4.3 (ANIMRAD_STORE_CYCLES=1, tests/blender/stored_cycles.py)
-# go back into the working tree, to be committed with the host's.
+# go back into the working tree, to be committed with the host's, even when a test failed.
 if [ "${ANIMRAD_STORE_CYCLES:-}" = 1 ] && [ -d "$src/tests/cycles_references" ]; then
     mkdir -p "$repo/tests/cycles_references"
     for stored in "$src/tests/cycles_references"/*.npz; do
@@ -94,6 +95,7 @@ if [ "${ANIMRAD_STORE_CYCLES:-}" = 1 ] && [ -d "$src/tests/cycles_references" ];
         cp "$stored" "$repo/tests/cycles_references/"
     done
 fi
+[ "$tests_status" -eq 0 ] || exit "$tests_status"
 
 echo "== The host's add-on package in Blender 4.3 on Debian 13, a system without Embree 3"
 foreign="$src/foreign"
