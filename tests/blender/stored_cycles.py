@@ -42,12 +42,17 @@ def _arguments(objects, frames, samples, seed, margin, lambertian):
             "--seed", seed, "--interior-margin", margin, *([] if lambertian else ["--keep-principled"])]
 
 
-def _path(fixture, arguments):
-    version = blender_run.blender_release()
-    fixture_bytes = (blender_run.FIXTURES / f"{fixture}.blend").read_bytes()
-    key = _digest(fixture_bytes, *(path.read_bytes() for path in TOOL_READS), version, *arguments)
+def _inputs(fixture):
+    """What a reference of FIXTURE depends on besides its arguments: the fixture's bytes, the tool's
+    and the Blender release (read once for both seeds)."""
+    return [(blender_run.FIXTURES / f"{fixture}.blend").read_bytes(), *(path.read_bytes() for path in TOOL_READS),
+            blender_run.blender_release()]
+
+
+def _path(fixture, inputs, arguments):
+    key = _digest(*inputs, *arguments)
     seed = arguments[arguments.index("--seed") + 1]
-    prefix = f"{fixture}-{_digest(*arguments)[:8]}-seed{seed}-blender{version}-"
+    prefix = f"{fixture}-{_digest(*arguments)[:8]}-seed{seed}-blender{blender_run.blender_release()}-"
     return STORE / f"{prefix}{key[:16]}.npz", prefix
 
 
@@ -57,10 +62,10 @@ def reference(fixture, objects, frames, samples, margin, folder, lambertian=Fals
     object's interior corners (margin) as (NAME, "interior"). Materials as authored, unless
     lambertian (Principled BSDFs rewired to Diffuse, cycles_bake.py). From the store when stored for
     exactly this input, else baked in folder."""
-    runs = []
+    runs, inputs = [], _inputs(fixture)
     for seed in SEEDS:
         arguments = _arguments(objects, frames, samples, seed, margin, lambertian)
-        stored, prefix = _path(fixture, arguments)
+        stored, prefix = _path(fixture, inputs, arguments)
         if stored.exists():
             print(f"Cycles reference: stored {stored.relative_to(blender_run.REPO)}")
             runs.append(cycles_bake.load(stored))

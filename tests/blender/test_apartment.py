@@ -25,7 +25,8 @@ def test_the_apartment_bakes_every_frame_as_cycles_renders_it(tmp_path):
     warnings = [line for line in process.stdout.splitlines() + process.stderr.splitlines()
                 if line.startswith("warning:")]
     assert len(warnings) == 2 and all("'Chair" in w and "instances" in w for w in warnings), warnings
-    figures, _ours, _interior = interior_crosscheck("apartment", baked, tmp_path, OBJECTS, FRAMES, CYCLES_SAMPLES, INTERIOR_MARGIN)
+    figures, _ours, _interior = interior_crosscheck("apartment", baked, tmp_path, OBJECTS, FRAMES, CYCLES_SAMPLES,
+                                                    INTERIOR_MARGIN)
     for frame, count, relative_rms, bias, noise in figures:
         print(f"apartment frame {frame}: {count} interior corners, relative RMS {100 * relative_rms:.2f} %, "
               f"bias {100 * bias:+.2f} %, Cycles noise {100 * noise:.2f} %")
