@@ -17,6 +17,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(ANIMRAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ANIMRAD_TESTS "Build the C tests" ON)
+option(ANIMRAD_MPI "Build the animrad CLI as an MPI program (mpirun -np N animrad SCENE)" OFF)
 
 include(cmake/animrad_embree.cmake)
 find_package(OpenMP REQUIRED COMPONENTS C)
@@ -41,7 +42,14 @@ set_target_properties(animrad PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${
 set_target_properties(animrad PROPERTIES BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
 target_link_options(animrad PRIVATE "LINKER:--disable-new-dtags")
 
-add_executable(animrad_cli csrc/cli/animrad_main.c)
+# The library links no MPI (the add-on loads it into Blender): only the CLI does, in the MPI build.
+if(ANIMRAD_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  add_executable(animrad_cli csrc/cli/animrad_main.c csrc/cli/processes_mpi.c)
+  target_link_libraries(animrad_cli PRIVATE MPI::MPI_C)
+else()
+  add_executable(animrad_cli csrc/cli/animrad_main.c csrc/cli/processes_alone.c)
+endif()
 set_target_properties(animrad_cli PROPERTIES OUTPUT_NAME animrad)
 target_link_libraries(animrad_cli PRIVATE animrad m)
 

@@ -11,7 +11,7 @@ from typing import Callable, Generator, List, Optional
 import bpy
 import numpy as np
 
-from . import export, native, preferences, progress, viewing, writeback
+from . import export, native, preferences, progress, results_file, viewing, writeback
 from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, DISPLAY_ATTRIBUTE, LAST_FRAME,
                             LIGHT_ATTRIBUTE)
 from .scene_data import BakeError, SceneData
@@ -36,6 +36,7 @@ class BakeSettings:
     material_override: bool  # the view layer renders the bake alone
     export_scene_path: Optional[str] = None  # also write the library's scene file
     export_only: bool = False                # stop after writing it
+    import_results_path: Optional[str] = None  # the results of a solve done elsewhere, instead of solving
 
 
 def frame_range_problem(start: int, end: int) -> Optional[str]:
@@ -106,6 +107,7 @@ class BakeJob:
         self._native: Optional[native.Scene] = None
         self._scene_data: Optional[SceneData] = None
         self._mesh_indices: List[int] = []
+        self._imported = None  # (radiance, incoming) per mesh from a results file, instead of a solve
 
     @property
     def frames(self) -> List[int]:
@@ -162,6 +164,8 @@ class BakeJob:
         frames = len(self.frames)
         solve, within_limits = native.estimate_memory(frames, counts, light_count, samples=s.samples,
                                                       threads=s.threads)
+        if s.import_results_path:  # solved elsewhere: only the export and the write-back are here
+            solve = 0
         return solve + sum(export.held_bytes(c, frames) for c in counts), within_limits
 
     def _check_memory(self, objects: dict, light_count: int) -> None:
@@ -235,6 +239,33 @@ class BakeJob:
         self.report.history = self._native.history().tolist()
         self._describe_meshes()  # receivers are known once the solve has built them
 
+    def import_results(self) -> None:
+        """Takes the results of a solve done elsewhere (settings.import_results_path, what `animrad
+        SCENE --results` wrote for the scene file the export wrote with --export-scene) instead of
+        solving: after export(), before write_back(). BakeError when the file is not a results file
+        or was solved for another scene or frames."""
+        path = self.settings.import_results_path
+        try:
+            frames, radiance, incoming = results_file.read(path)
+        except (OSError, results_file.ResultsFileError) as error:
+            raise BakeError("cannot import results: %s" % error) from None
+        corners = [mesh.corner_count for mesh in self._scene_data.meshes]
+        found = [int(r.shape[1]) for r in radiance]
+        if frames != len(self._scene_data.frames) or found != corners:
+            raise BakeError("%s holds results for %d frames of %d meshes with %d corners; this scene exports %d "
+                            "frames of %d meshes with %d corners: solve the scene file that bake.py --export-scene "
+                            "writes for the same frames, and import it into the file it was exported from"
+                            % (path, frames, len(found), sum(found), len(self._scene_data.frames), len(corners),
+                               sum(corners)))
+        self._imported = (radiance, incoming)
+
+    def _corner_values(self, index: int, incoming: bool) -> np.ndarray:
+        """(frames, corners, 3) radiance or incoming light of mesh index, solved here or imported."""
+        if self._imported is not None:
+            return np.array(self._imported[1 if incoming else 0][index], dtype=np.float32)
+        read = self._native.corner_incoming if incoming else self._native.corner_radiance
+        return np.stack([read(index, f) for f in range(len(self._scene_data.frames))])
+
     def write_back(self, context=None) -> None:
         """context: the caller's current one (default: the one the job started with)."""
         context = context or self.context
@@ -249,11 +280,9 @@ class BakeJob:
                 continue
             back = mesh.back_of is not None
             layers = results.setdefault(mesh.back_of if back else mesh.name, {})
-            layers[BACK_DISPLAY_ATTRIBUTE if back else DISPLAY_ATTRIBUTE] = \
-                np.stack([self._native.corner_radiance(index, f) for f in range(len(frames))])
+            layers[BACK_DISPLAY_ATTRIBUTE if back else DISPLAY_ATTRIBUTE] = self._corner_values(index, False)
             if mesh.textured_materials:
-                layers[BACK_LIGHT_ATTRIBUTE if back else LIGHT_ATTRIBUTE] = \
-                    np.stack([self._native.corner_incoming(index, f) for f in range(len(frames))])
+                layers[BACK_LIGHT_ATTRIBUTE if back else LIGHT_ATTRIBUTE] = self._corner_values(index, True)
                 textured.update(mesh.textured_materials)
         self.report.warnings += writeback.write_results(context.scene, frames, results, surfaces, textured)
         if self.settings.setup_viewing:

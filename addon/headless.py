@@ -12,6 +12,11 @@ With the add-on installed (Edit > Preferences > Add-ons > Install, enabled or no
 (the extension's folder is extensions/<repository>/animated_radiosity in Blender's user folder).
 
 From a clone of the repository, `-P bake.py` runs this with the repository's copy of the add-on.
+
+A solve can also run elsewhere, on a cluster: `--export-scene scene.animrad --export-only` writes
+the scene file, `mpirun -np N animrad scene.animrad --results results.bin` (or plain `animrad`)
+solves it, and `--import-results results.bin` (same --frames) writes those results into the .blend
+and saves it as a bake would.
 `-- --help` lists the options. While it solves it prints "bake: 63 % (1,350 shots, residual
 3.1e-02), about 40 s left" every few seconds, and "wrote FILE" for every file it writes.
 
@@ -116,12 +121,27 @@ def parse_arguments(argv, prog):
     parser.add_argument("--stats", metavar="FILE.json", help="write timings, shot counts and the history")
     parser.add_argument("--export-scene", metavar="FILE", help="also write the scene file for the animrad CLI")
     parser.add_argument("--export-only", action="store_true", help="with --export-scene: do not bake or save")
+    parser.add_argument("--import-results", metavar="RESULTS.bin",
+                        help="write the results of a solve done elsewhere instead of solving: what `animrad SCENE "
+                             "--results RESULTS.bin` wrote for the scene file --export-scene wrote from this .blend "
+                             "with the same --frames (on a cluster: mpirun -np N animrad ...)")
     parser.add_argument("--no-viewing", action="store_true",
                         help="leave Solid mode as it is (by default the file's current screen and Workbench "
                              "renders show the bake in Solid mode; the materials show it either way)")
     parser.add_argument("--material-override", action="store_true",
                         help="make the view layer render the baked light alone (a material override)")
     arguments = parser.parse_args(argv)
+    if arguments.import_results:
+        solver_options = [option for option, value in (
+            ("--tolerance", arguments.tolerance), ("--max-shots", arguments.max_shots),
+            ("--samples", arguments.samples), ("--mode", arguments.mode), ("--threads", arguments.threads),
+            ("--ambient/--no-ambient", arguments.ambient), ("--export-scene", arguments.export_scene))
+            if value is not None]
+        if solver_options:
+            raise UsageError("--import-results: the solve was done by animrad, so %s belong on its command line, "
+                             "not here" % ", ".join(solver_options))
+        if not os.path.isfile(arguments.import_results):
+            raise UsageError("--import-results: %s is not a file" % os.path.abspath(arguments.import_results))
     if arguments.export_only and not arguments.export_scene:
         raise UsageError("--export-only needs --export-scene")
     if arguments.export_only and arguments.output:
@@ -318,6 +338,7 @@ def _overrides(arguments):
         "export_scene_path": os.path.abspath(arguments.export_scene) if arguments.export_scene else None,
         "export_only": arguments.export_only, "setup_viewing": False if arguments.no_viewing else None,
         "material_override": True if arguments.material_override else None,
+        "import_results_path": os.path.abspath(arguments.import_results) if arguments.import_results else None,
     }
     if arguments.frames:
         overrides["frame_start"], overrides["frame_end"] = arguments.frames
@@ -334,7 +355,10 @@ def bake(arguments, addon, ctrl_c):
         job.export()
         if arguments.export_scene:
             print("wrote %s" % os.path.abspath(arguments.export_scene), flush=True)
-        if not arguments.export_only:
+        if arguments.import_results:
+            job.import_results()
+            print("read %s" % os.path.abspath(arguments.import_results), flush=True)
+        elif not arguments.export_only:
             ctrl_c.solving = job
             try:
                 job.solve()
@@ -360,6 +384,10 @@ def bake(arguments, addon, ctrl_c):
             json.dump(report.to_dict(), stats_file)
         print("wrote %s" % os.path.abspath(arguments.stats), flush=True)
     if arguments.export_only:
+        return 0
+    if arguments.import_results:
+        print("imported %d frames; export %.2f s, write %.2f s" % (report.frames, report.export_seconds,
+                                                                 report.write_seconds), flush=True)
         return 0
     print("baked %d frames: %d shots, %d rays, residual %.3g; export %.2f s, solve %.2f s, write %.2f s"
           % (report.frames, report.shots, report.rays, report.residual, report.export_seconds,

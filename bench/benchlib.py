@@ -8,6 +8,7 @@
 """
 import argparse
 import hashlib
+import importlib.util
 import json
 import os
 import re
@@ -20,6 +21,12 @@ import numpy as np
 
 REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 THREADS = 2
+
+# The add-on's reader of results files, loaded from its file (the add-on package needs bpy).
+_spec = importlib.util.spec_from_file_location("animrad_results_file",
+                                               os.path.join(REPOSITORY, "addon", "results_file.py"))
+_results_file = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_results_file)
 
 
 # --- files ------------------------------------------------------------------------------------
@@ -77,23 +84,12 @@ def read_scene(path):
     return {"frames": frames, "meshes": meshes, "lights": light_count}
 
 
-def read_results(path):
-    """animrad --results: per mesh, a float32 array (frames, corners, 3); ValueError unless the file
-    is a complete version 1 results file. Also tools/compare_results.py's reader."""
-    with open(path, "rb") as file:
-        raw = file.read()
-    if len(raw) < 20 or raw[:8] != b"ANIMRES\0":
-        raise ValueError("%s is not an animrad results file" % path)
-    version, frames, meshes = struct.unpack_from("<3I", raw, 8)
-    if version != 1:
-        raise ValueError("%s: results version %d, expected 1" % (path, version))
-    header = 20 + 4 * meshes
-    corners = np.frombuffer(raw, "<u4", meshes, 20).astype(np.int64) if len(raw) >= header else None
-    if corners is None or len(raw) != header + 12 * frames * corners.sum():
-        raise ValueError("%s: %d bytes, not the size its header gives (truncated?)" % (path, len(raw)))
-    data = np.frombuffer(raw, "<f4", offset=header)
-    starts = np.concatenate([[0], np.cumsum(corners * 3 * frames)])
-    return [data[starts[m]:starts[m + 1]].reshape(frames, int(corners[m]), 3) for m in range(meshes)]
+def read_results(path, incoming=False):
+    """animrad --results: per mesh, a float32 array (frames, corners, 3) of the outgoing radiance
+    (incoming: of the incoming light); ValueError unless the file is complete (addon/results_file.py
+    reads it, for bake.py --import-results too). Also tools/compare_results.py's reader."""
+    _frames, radiance, light = _results_file.read(path)
+    return light if incoming else radiance
 
 
 # --- measures ---------------------------------------------------------------------------------

@@ -27,6 +27,7 @@ set(ANIMRAD_SOURCE_FILES
   csrc/solver/transfer.c
   csrc/solver/components.c
   csrc/solver/shot.c
+  csrc/solver/share.c
   csrc/solver/solve_loops.c
   csrc/solver/solve.c
   csrc/api_info.c

@@ -5,8 +5,9 @@
 
 #define ANIMRAD_PI 3.14159265358979323846
 
-/* Faces summed together in the residual reduction: fixed, so sums do not depend on threads (§13). */
-#define REDUCTION_CHUNK 256u
+/* Patches summed together in the residual reduction: fixed, so sums do not depend on the threads or
+ * processes (§13, §13a); small enough to share a scene's work evenly between processes. */
+#define REDUCTION_CHUNK 32u
 /* Loops over fewer items run on the calling thread: waking the team costs more than they take
  * (and on a busy machine spinning workers slow everything down). Results do not depend on it. */
 #define PARALLEL_MINIMUM 1024u

@@ -147,7 +147,8 @@ static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_
     add_bytes(c, N, frames, 3 * ELEMENT(solve_state, unshot) + 3 * ELEMENT(shot_buffers, face_energy) +
                                 ELEMENT(solve_state, patch_power));
     add_bytes(c, N, ELEMENT(solve_state, max_power) + ELEMENT(shot_buffers, face_uniform), 1);
-    add_bytes(c, N / REDUCTION_CHUNK + 1, frames, PARTIAL_SUMS * ELEMENT(solve_state, partial));
+    add_bytes(c, N / REDUCTION_CHUNK + 1, frames,
+              PARTIAL_SUMS * ELEMENT(solve_state, partial) + 3 * ELEMENT(shot_buffers, chunk_reflected));
     add_bytes(c, N / REDUCTION_CHUNK + 1, ELEMENT(solve_state, chunk_took), 1);
     add_bytes(c, frames, PARTIAL_SUMS * ELEMENT(components, mesh_unshot) + ELEMENT(components, mesh_initial) +
                              4 * ELEMENT(components, mesh_area) + 3 * ELEMENT(components, mesh_ambient), 1);

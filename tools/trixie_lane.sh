@@ -18,7 +18,7 @@ cd "$(dirname "$0")/.."
 repo="$PWD"
 lane="$repo/build-trixie"
 root="$lane/root"
-packages="blender libembree-dev python3-numpy python3-pytest cmake gcc libc6-dev make xvfb xauth libgl1-mesa-dri e2fsprogs"
+packages="blender libembree-dev python3-numpy python3-pytest cmake gcc libc6-dev make xvfb xauth libgl1-mesa-dri e2fsprogs openmpi-bin libopenmpi-dev"
 mirror="${TRIXIE_MIRROR:-http://deb.debian.org/debian}"
 build="${BUILD:-build}"
 

@@ -3,12 +3,16 @@
  * profiling and benchmarks. Prints a summary; optionally writes the corner radiance of every
  * frame (results file, same document) and a JSON of the solve statistics and shot history.
  *
+ * Built with -DANIMRAD_MPI=ON, `mpirun -np N animrad SCENE` shares the solve between N processes
+ * (processes.h): the results are bitwise those of one process; the first process writes them.
+ *
  * Exit status: 0 solved, 1 solve, file or format error, 2 usage error.
  */
 #define _POSIX_C_SOURCE 200809L
 
 #include "animrad.h"
 #include "animrad_experimental.h"
+#include "processes.h"
 
 #include <errno.h>
 #include <math.h>
@@ -283,7 +287,7 @@ static int write_results_data(FILE *file, animrad_scene *scene, char *error, siz
 {
     static const char magic[8] = {'A', 'N', 'I', 'M', 'R', 'E', 'S', '\0'};
     uint32_t frames = animrad_scene_frame_count(scene), meshes = animrad_scene_mesh_count(scene);
-    int ok = fwrite(magic, 1, sizeof magic, file) == sizeof magic && put_u32(file, 1) && put_u32(file, frames) &&
+    int ok = fwrite(magic, 1, sizeof magic, file) == sizeof magic && put_u32(file, 2) && put_u32(file, frames) &&
              put_u32(file, meshes);
     uint32_t max_corners = 0;
     for (uint32_t m = 0; ok && m < meshes; m++) {
@@ -301,12 +305,14 @@ static int write_results_data(FILE *file, animrad_scene *scene, char *error, siz
         snprintf(error, error_capacity, "out of memory");
         return 0;
     }
-    for (uint32_t m = 0; ok && m < meshes; m++) {
+    /* The outgoing radiance, then the incoming light (what a textured display multiplies). */
+    for (uint32_t m = 0; ok && m < 2 * meshes; m++) {
         animrad_mesh_desc desc;
-        animrad_scene_get_mesh(scene, m, &desc);
+        animrad_scene_get_mesh(scene, m % meshes, &desc);
         size_t count = (size_t)desc.corner_count * 3;
         for (uint32_t f = 0; ok && f < frames; f++) {
-            animrad_result result = animrad_get_corner_radiance(scene, m, f, rgb, count);
+            animrad_result result = m < meshes ? animrad_get_corner_radiance(scene, m, f, rgb, count)
+                                               : animrad_get_corner_incoming(scene, m - meshes, f, rgb, count);
             if (result != ANIMRAD_OK) {
                 snprintf(error, error_capacity, "%s", animrad_scene_last_error(scene));
                 free(rgb);
@@ -396,6 +402,7 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     json_u64_field(file, "receivers", stats->receivers);
     json_u64_field(file, "faces", stats->faces);
     json_u64_field(file, "threads", stats->threads);
+    json_u64_field(file, "processes", args->experimental.distribution ? args->experimental.distribution->size : 1);
     fprintf(file, "  \"cancelled\": %s,\n  \"warnings\": [", stats->cancelled ? "true" : "false");
     for (uint32_t i = 0; i < animrad_scene_warning_count(scene); i++) {
         fputs(i ? ",\n    " : "\n    ", file);
@@ -493,9 +500,10 @@ static void print_summary(const cli_arguments *args, const animrad_scene *scene,
            (unsigned long long)stats->rays, (unsigned long long)stats->dynamic_rays,
            (unsigned long long)experimental_stats->filter_calls, (unsigned long long)stats->form_factors);
     printf("seconds    read %.3f, build %.3f (BVHs %.3f), visibility %.3f, form factors %.3f, bookkeeping %.3f, "
-           "total %.3f (%u threads)\n",
+           "total %.3f (%u threads, %u processes)\n",
            seconds_read, stats->seconds_build, stats->seconds_bvh, stats->seconds_visibility, stats->seconds_form_factors,
-           stats->seconds_bookkeeping, stats->seconds_total, stats->threads);
+           stats->seconds_bookkeeping, stats->seconds_total, stats->threads,
+           args->experimental.distribution ? args->experimental.distribution->size : 1);
     printf("rays/s     %.4g over the solve, %.4g in ray queries\n",
            stats->seconds_total > 0 ? (double)stats->rays / stats->seconds_total : 0.0,
            stats->seconds_visibility > 0 ? (double)stats->rays / stats->seconds_visibility : 0.0);
@@ -559,18 +567,25 @@ static int solve_and_report(const cli_arguments *args, animrad_scene *scene, dou
 
 int main(int argc, char **argv)
 {
+    if (!processes_start(&argc, &argv))
+        return EXIT_ERROR;
     cli_arguments args;
     int status = parse_arguments(argc, argv, &args);
     if (status != EXIT_SOLVED)
-        return status < 0 ? EXIT_SOLVED : status;
+        return processes_finish(status < 0 ? EXIT_SOLVED : status);
+    args.experimental.distribution = processes_distribution();
+    if (processes_rank() != 0) { /* the first process prints and writes for all */
+        args.quiet = 1;
+        args.results_path = args.stats_path = NULL;
+    }
 
     double start = now_seconds();
     animrad_scene *scene = NULL;
     char message[1024];
     animrad_result result = animrad_scene_read_file(args.scene_path, &scene, message, sizeof message);
     if (result != ANIMRAD_OK)
-        return fail("%s (%s)", message, animrad_result_string(result));
+        return processes_finish(fail("%s (%s)", message, animrad_result_string(result)));
     status = solve_and_report(&args, scene, now_seconds() - start);
     animrad_scene_destroy(scene);
-    return status;
+    return processes_finish(status);
 }

@@ -13,6 +13,31 @@
 extern "C" {
 #endif
 
+/* A solve shared by several processes, an MPI job for example (docs/ALGORITHM.md §13a). Every
+ * process reads the same scene and calls animrad_solve_experimental with the same options and the
+ * same size, each with its own rank. Each process traces and transfers for its own share of the
+ * faces and receivers; the shooter order, the results, the residuals and the shot history come out
+ * the same on every process and bitwise the same as one process's with the same options, whatever
+ * the size. The counters of animrad_get_stats are the sums over the processes; times are each
+ * process's own.
+ *
+ * The library links no message-passing library: the caller supplies the two exchanges below
+ * (csrc/cli/animrad_mpi.c wraps MPI_Allgatherv and MPI_Bcast). The library calls them on every
+ * process in the same order, from the thread that called the solve; each returns once the exchange
+ * is complete. An exchange cannot fail here: an MPI error ends the job by MPI's own handler. A
+ * progress function asked to cancel on any process cancels the solve on all of them. */
+typedef struct animrad_distribution {
+    uint32_t rank, size; /* this process, of size processes: size >= 1, rank < size */
+    void *user_data;     /* passed to both functions */
+    /* In place: data holds part_first[size] doubles, process k's part from part_first[k] to
+     * part_first[k + 1]; on return every process's data holds every part as its owner wrote it. */
+    void (*allgather)(void *user_data, double *data, const size_t *part_first);
+    /* Copies bytes bytes at data from process root to every other process's data. */
+    void (*broadcast)(void *user_data, void *data, size_t bytes, uint32_t root);
+} animrad_distribution;
+
+#define ANIMRAD_MAX_PROCESSES 4096u
+
 /* Initialise with animrad_experimental_options_init() (all off), then set fields. */
 typedef struct animrad_experimental_options {
     uint32_t struct_size; /* sizeof(animrad_experimental_options), set by the init function */
@@ -25,6 +50,9 @@ typedef struct animrad_experimental_options {
      * animrad_face_id), ignoring max_shots and tolerance. Used to compare solves. */
     const uint64_t *shooter_sequence;
     uint64_t shooter_sequence_length;
+    /* The processes sharing this solve; NULL: this process solves alone. Checked: size in
+     * 1 .. ANIMRAD_MAX_PROCESSES, rank < size, both functions set (ANIMRAD_ERROR_INVALID_ARGUMENT). */
+    const animrad_distribution *distribution;
 } animrad_experimental_options;
 
 #define ANIMRAD_DEFAULT_OPENING 0.15

@@ -219,17 +219,20 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
 void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,
                       uint32_t threads)
 {
-    uint32_t n = sh->active_count;
-#pragma omp parallel for schedule(static) num_threads(threads) if (t->receiver_count >= PARALLEL_MINIMUM)
-    for (uint32_t r = 0; r < t->receiver_count; r++) {
+    uint32_t n = sh->active_count, receivers = share_receiver_count(sh->share, t);
+    uint32_t faces = share_face_count(sh->share, t);
+#pragma omp parallel for schedule(static) num_threads(threads) if (receivers >= PARALLEL_MINIMUM)
+    for (uint32_t i = 0; i < receivers; i++) {
+        uint32_t r = share_receiver(sh->share, i);
         const double *contrib = b->contrib + (size_t)r * n * 3, *unoccluded = b->unoccluded + (size_t)r * n;
         bool uniform = true;
         for (uint32_t j = 1; j < n && uniform; j++)
             uniform = memcmp(contrib + 3 * (size_t)j, contrib, 3 * sizeof *contrib) == 0 && unoccluded[j] == unoccluded[0];
         b->receiver_uniform[r] = uniform;
     }
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (t->face_count >= PARALLEL_MINIMUM)
-    for (uint32_t face = 0; face < t->face_count; face++) {
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (faces >= PARALLEL_MINIMUM)
+    for (uint32_t i = 0; i < faces; i++) {
+        uint32_t face = share_face(sh->share, i);
         /* A light's shadow edge across a face is integrated frame by frame, each frame with its own
          * rays (a one-frame scene of it takes the same). */
         bool uniform = face_uniform(t, sh, b, &t->faces[face]) &&
@@ -244,21 +247,37 @@ void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, sh
  * the sub-triangle quadrature's error, at most 0.4 % on a closed box of 3x3 faces a wall), that
  * frame's transfer is scaled down, so the residual always shrinks. What a patch sends is the sum
  * of its faces' |radiance| * area, which bounds what any sum of their shares can carry. Summed in
- * face order: deterministic. */
-void bound_energy(const topology *t, const shot *sh, const shot_buffers *b, double *scale)
+ * patch order within a chunk, then in chunk order: deterministic, and the same sums whichever
+ * process owns a chunk (§13a). */
+void bound_energy(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, work_share *w,
+                  double *scale)
 {
     uint32_t n = sh->active_count;
     for (uint32_t j = 0; j < n; j++)
         scale[j] = 1;
     if (sh->patch == UINT32_MAX)
         return;
+    for (uint32_t chunk = w->rank_chunk[w->rank]; chunk < w->rank_chunk[w->rank + 1]; chunk++) {
+        double *reflected = b->chunk_reflected + (size_t)chunk * n * 3;
+        memset(reflected, 0, (size_t)n * 3 * sizeof *reflected);
+        uint32_t first = ps->patches[ps->chunk_first[chunk]].first_face;
+        uint32_t end = ps->chunk_first[chunk + 1] < ps->count ? ps->patches[ps->chunk_first[chunk + 1]].first_face
+                                                              : t->face_count;
+        for (uint32_t q = first; q < end; q++) {
+            uint32_t face = ps->faces[q];
+            for (uint32_t j = 0; j < n; j++) {
+                const double *energy = b->face_energy + ((size_t)face * n + (b->face_uniform[face] ? 0 : j)) * 3;
+                for (int c = 0; c < 3; c++)
+                    reflected[3 * j + c] += t->face_rho_max[face] * fabs(energy[c]);
+            }
+        }
+    }
+    work_share_chunk_terms(w, b->chunk_reflected, (size_t)n * 3);
     for (uint32_t j = 0; j < n; j++) {
         double reflected[3] = {0, 0, 0};
-        for (uint32_t face = 0; face < t->face_count; face++) {
-            const double *energy = b->face_energy + ((size_t)face * n + (b->face_uniform[face] ? 0 : j)) * 3;
+        for (uint32_t chunk = 0; chunk < ps->chunk_count; chunk++)
             for (int c = 0; c < 3; c++)
-                reflected[c] += t->face_rho_max[face] * fabs(energy[c]);
-        }
+                reflected[c] += b->chunk_reflected[((size_t)chunk * n + j) * 3 + c];
         for (int c = 0; c < 3; c++) {
             double bound = ANIMRAD_MAX_REFLECTANCE * b->shot_power[3 * (size_t)j + c];
             if (reflected[c] > bound)

@@ -13,8 +13,10 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
 {
     uint32_t n = sh->active_count;
     const patch_ref *shooter = sh->patch != UINT32_MAX ? &ps->patches[sh->patch] : NULL;
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (t->receiver_count >= PARALLEL_MINIMUM)
-    for (uint32_t r = 0; r < t->receiver_count; r++) {
+    uint32_t count = share_receiver_count(sh->share, t);
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (count >= PARALLEL_MINIMUM)
+    for (uint32_t i = 0; i < count; i++) {
+        uint32_t r = share_receiver(sh->share, i);
         thread_state *own = &ts[omp_get_thread_num()];
         const mesh *m = &t->scene_meshes[t->receivers[r].mesh];
         double *unoccluded = b->unoccluded + (size_t)r * n;

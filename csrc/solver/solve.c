@@ -44,7 +44,8 @@ static animrad_result copy_settings(animrad_scene *scene, const animrad_options 
                             .patch_faces = o.patch_faces, .opening = x.opening, .ambient = o.ambient != 0,
                             .overshoot = x.overshoot != 0,
                             .sequence = x.shooter_sequence, .sequence_length = x.shooter_sequence_length,
-                            .progress = o.progress, .progress_user_data = o.progress_user_data};
+                            .progress = o.progress, .progress_user_data = o.progress_user_data,
+                            .distribution = x.distribution};
     return ANIMRAD_OK;
 }
 
@@ -73,6 +74,15 @@ static animrad_result check_settings(animrad_scene *scene, const solve_settings 
     }
     if (o->samples > ANIMRAD_MAX_SAMPLES) {
         animrad_set_error(scene, "options: %u samples is more than the maximum %u", o->samples, ANIMRAD_MAX_SAMPLES);
+        return ANIMRAD_ERROR_INVALID_ARGUMENT;
+    }
+    const animrad_distribution *d = o->distribution;
+    if (d && (d->size == 0 || d->size > ANIMRAD_MAX_PROCESSES || d->rank >= d->size || !d->allgather ||
+              !d->broadcast)) {
+        animrad_set_error(scene,
+                          "experimental options: distribution of rank %u in %u processes (at most %u) with %s "
+                          "exchange functions",
+                          d->rank, d->size, ANIMRAD_MAX_PROCESSES, d->allgather && d->broadcast ? "both" : "missing");
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
     if (o->sequence_length > 0 && !o->sequence) {
@@ -216,13 +226,29 @@ static animrad_result run_solve(solve_run *run)
         animrad_set_error(run->scene, "out of memory for the worker threads");
         result = ANIMRAD_ERROR_OUT_OF_MEMORY;
     }
+    if (ok && !work_share_build(&run->share, &run->s->topology, &run->s->patches, run->settings.distribution)) {
+        animrad_set_error(run->scene, "out of memory for this process's share of the solve");
+        result = ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
     run->scene->stats.seconds_build = animrad_now_seconds() - run->start;
     if (result == ANIMRAD_OK) {
         shoot_lights(run);
         result = run->settings.mode == ANIMRAD_MODE_SIMULTANEOUS ? solve_simultaneous(run) : solve_per_frame(run);
     }
+    animrad_stats *stats = &run->scene->stats;
     for (uint32_t t = 0; run->threads && t < run->thread_count; t++)
-        thread_state_finish(&run->threads[t], &run->scene->stats, &run->scene->experimental_stats);
+        thread_state_finish(&run->threads[t], stats, &run->scene->experimental_stats);
+    if (result == ANIMRAD_OK || result == ANIMRAD_ERROR_CANCELLED) {
+        work_share_gathered(&run->share, &run->s->topology, &run->s->state, run->s->shot.contrib);
+        uint64_t counters[COUNTERS] = {stats->rays, stats->dynamic_rays, stats->form_factors,
+                                       run->scene->experimental_stats.filter_calls};
+        work_share_counters(&run->share, counters);
+        stats->rays = counters[0];
+        stats->dynamic_rays = counters[1];
+        stats->form_factors = counters[2];
+        run->scene->experimental_stats.filter_calls = counters[3];
+    }
+    work_share_free(&run->share);
     free(run->threads);
     return result;
 }

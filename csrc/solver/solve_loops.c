@@ -65,13 +65,15 @@ static animrad_result after_shot(solve_run *run, uint32_t patch, uint32_t frame,
         animrad_set_error(scene, "out of memory for the shot history");
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
     }
-    if (!o->progress)
-        return ANIMRAD_OK;
-    double fraction = progress_shots;
-    if (o->tolerance > 0 && relative > 0)
-        fraction = fmax(fraction, log(relative) / log(o->tolerance));
-    fraction = fmin(1.0, fmax(0.0, fraction));
-    if (o->progress(o->progress_user_data, fraction, scene->stats.shots, largest) != 0) {
+    bool cancel = false;
+    if (o->progress) {
+        double fraction = progress_shots;
+        if (o->tolerance > 0 && relative > 0)
+            fraction = fmax(fraction, log(relative) / log(o->tolerance));
+        fraction = fmin(1.0, fmax(0.0, fraction));
+        cancel = o->progress(o->progress_user_data, fraction, scene->stats.shots, largest) != 0;
+    }
+    if (work_share_cancel(&run->share, cancel)) {
         animrad_set_error(scene, "cancelled after %llu shots", (unsigned long long)scene->stats.shots);
         return ANIMRAD_ERROR_CANCELLED;
     }
@@ -95,13 +97,15 @@ static animrad_result replay(solve_run *run, const uint32_t *all)
 
 /* The paper's eq. 1: the patch with the largest unshot power in any frame (frame UINT32_MAX) or
  * in one frame (the per-frame solve), weighed by its component's light while parts of the scene
- * are still independent; ties to the first. UINT32_MAX when nothing is left to shoot. */
-static uint32_t next_shooter(const solver *s, uint32_t frame)
+ * are still independent; ties to the first. UINT32_MAX when nothing is left to shoot. Each
+ * process scans its own patches, then the processes' best are compared (§13a). */
+static uint32_t next_shooter(solve_run *run, uint32_t frame)
 {
+    const solver *s = run->s;
     const topology *t = &s->topology;
     uint32_t best = UINT32_MAX;
     double best_power = 0;
-    for (uint32_t patch = 0; patch < s->patches.count; patch++) {
+    for (uint32_t patch = run->share.patch_first; patch < run->share.patch_end; patch++) {
         double power = frame == UINT32_MAX ? s->state.max_power[patch]
                                            : s->state.patch_power[(size_t)patch * t->frames + frame];
         power *= s->components.weight[s->patches.patches[patch].mesh];
@@ -110,6 +114,7 @@ static uint32_t next_shooter(const solver *s, uint32_t frame)
             best = patch;
         }
     }
+    work_share_best_shooter(&run->share, &best, &best_power);
     return best;
 }
 
@@ -135,7 +140,7 @@ animrad_result solve_simultaneous(solve_run *run)
             break;
         if (o->tolerance > 0 && largest_relative_residual(s) <= o->tolerance)
             break;
-        uint32_t best = next_shooter(s, UINT32_MAX);
+        uint32_t best = next_shooter(run, UINT32_MAX);
         if (best == UINT32_MAX)
             break;
         shoot_patch(run, best, all, s->topology.frames);
@@ -159,7 +164,7 @@ animrad_result solve_per_frame(solve_run *run)
             if (o->tolerance > 0 && s->state.relative[frame] <= o->tolerance)
                 break;
             components_frame_weights(&s->components, &s->topology, frame);
-            uint32_t best = next_shooter(s, frame);
+            uint32_t best = next_shooter(run, frame);
             if (best == UINT32_MAX)
                 break;
             shoot_patch(run, best, &frame, 1);

@@ -5,7 +5,8 @@
  *   - patch_set: the shooting patches for one options.patch_faces (patches.c);
  *   - solve_state: radiosities and residuals of one solve (state.c, transfer.c);
  *   - components: the independent parts of the scene and their sums (components.c);
- *   - shot_buffers: what the passes of one shot write (shot.c and the passes).
+ *   - shot_buffers: what the passes of one shot write (shot.c and the passes);
+ *   - work_share: what this process works on when several share the solve (share.c).
  * The passes take the parts they only read as const and the buffers they write, so what each may
  * change, and so what makes it deterministic (§13), shows in its signature. Included only by the
  * solver's files and by csrc/memory.c, which sizes its estimate from these structs.
@@ -183,9 +184,47 @@ typedef struct shot_buffers {
     double *node_centroid;   /* largest patch's nodes * frames * 9: per channel, the centre of its power */
     double *shot_power;      /* frames * 3: sum over the shooter's faces of area * |radiance| */
     double *scale;           /* frames: energy bound per active frame */
+    double *chunk_reflected; /* chunk count * frames * 3: the energy bound's sum per chunk */
     shooter_frame *shooter;  /* shooter_frames */
     uint32_t shooter_frames; /* frames when any mesh moves, else 1 */
 } shot_buffers;
+
+/* This process's share of a solve (§13a): the patches of consecutive reduction chunks, their faces,
+ * the receivers their corners use. One process alone owns everything (the lists are NULL). */
+typedef struct work_share {
+    const animrad_distribution *distribution; /* NULL: alone */
+    uint32_t rank, size;
+    uint32_t *rank_chunk, *rank_patch; /* size + 1: process k owns chunks and patches from [k] to [k + 1] */
+    uint32_t patch_first, patch_end;   /* this process's */
+    uint32_t face_count, receiver_count;
+    uint32_t *faces;         /* the owned patches' faces, in patch order */
+    uint32_t *receivers;     /* the receivers traced here, ascending: the faces' corners' and the home ones */
+    uint32_t *receiver_home; /* receiver_count of the scene: the process its gathered light is read from */
+    uint32_t *rank_row;      /* size + 1: k, one row per process */
+    uint32_t *scratch_rows;  /* size + 1 */
+    size_t *scratch_first;   /* size + 1: the parts of an exchange, in doubles */
+    double *scratch;         /* the exchanges per shot */
+} work_share;
+
+/* The counters summed over the processes at the end: rays, dynamic rays, form factors, filter calls. */
+enum { COUNTERS = 4 };
+
+static inline uint32_t share_receiver_count(const work_share *w, const topology *t)
+{
+    return w->receivers ? w->receiver_count : t->receiver_count;
+}
+static inline uint32_t share_receiver(const work_share *w, uint32_t i)
+{
+    return w->receivers ? w->receivers[i] : i;
+}
+static inline uint32_t share_face_count(const work_share *w, const topology *t)
+{
+    return w->faces ? w->face_count : t->face_count;
+}
+static inline uint32_t share_face(const work_share *w, uint32_t i)
+{
+    return w->faces ? w->faces[i] : i;
+}
 
 struct solver {
     topology topology;
@@ -208,6 +247,7 @@ typedef struct shot {
     const double *node_radiance; /* a patch's: node_count * active_count * 3, the nodes' radiance */
     const double *node_centroid; /* node_count * active_count * 9: per channel, their power's centre */
     double opening;         /* a node is one source where its radius < opening * distance (§10a) */
+    const work_share *share; /* the receivers and faces this process works on */
 } shot;
 
 /* Per worker thread: scratch of the passes, sized for the solve. */
@@ -237,6 +277,7 @@ typedef struct solve_settings {
     uint64_t sequence_length;
     animrad_progress_fn progress;
     void *progress_user_data;
+    const animrad_distribution *distribution;
 } solve_settings;
 
 /* One call of animrad_solve: the solver, its settings, the worker threads and the counters. */
@@ -246,6 +287,7 @@ typedef struct solve_run {
     thread_state *threads;
     uint32_t thread_count;
     solve_settings settings;
+    work_share share;
     double start;
 } solve_run;
 
@@ -383,12 +425,15 @@ void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state 
 /* Pass 3: the power each face takes from the shot, per active frame (§9). */
 void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,
                       uint32_t threads);
-/* The energy bound: scale[j] <= 1 so no frame's transfer reflects more than the shooter sent (§9). */
-void bound_energy(const topology *t, const shot *sh, const shot_buffers *b, double *scale);
+/* The energy bound: scale[j] <= 1 so no frame's transfer reflects more than the shooter sent (§9);
+ * summed per chunk (the owned ones here), the chunks exchanged, then in chunk order. */
+void bound_energy(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, work_share *w,
+                  double *scale);
 
-/* Transfers the shot and refreshes the residual reduction (§10). */
+/* Transfers the shot into this process's receivers and chunks, exchanges the chunks' sums and
+ * refreshes the residual reduction (§10). */
 void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot_buffers *b, solve_state *st,
-              components *c, uint32_t threads, bool update_max_power, bool monotone);
+              components *c, work_share *w, uint32_t threads, bool update_max_power, bool monotone);
 
 /* Components (§11, §12). */
 void components_reset(components *c, uint32_t mesh_count);
@@ -406,6 +451,24 @@ static inline double ambient_term(const components *c, uint32_t frames, uint32_t
 void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_t frame_count);
 void shoot_light(solve_run *run, const light *l);
 void refresh_residuals(solve_run *run);
+
+/* Several processes (share.c, §13a). Build and free this process's share; then, called on every
+ * process in the same order: the best shooter of all from each one's (*best, *best_power); a
+ * broadcast from root; each chunk's terms (rows of width doubles, the owners' filled in) to all;
+ * the chunks' partial sums and took-light flags to all; whether any process cancels; at the end
+ * every receiver's gathered light from its home, and the counters summed. Each does nothing for
+ * one process alone. */
+bool work_share_build(work_share *w, const topology *t, const patch_set *ps, const animrad_distribution *d);
+void work_share_free(work_share *w);
+uint32_t work_share_patch_owner(const work_share *w, uint32_t patch);
+void work_share_best_shooter(work_share *w, uint32_t *best, double *best_power);
+void work_share_broadcast(work_share *w, void *data, size_t bytes, uint32_t root);
+void work_share_chunk_terms(work_share *w, double *terms, size_t width);
+void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps, solve_state *st);
+bool work_share_cancel(work_share *w, bool cancel);
+/* rows: receiver_count * frames * 3 doubles of scratch. */
+void work_share_gathered(work_share *w, const topology *t, solve_state *st, double *rows);
+void work_share_counters(work_share *w, uint64_t counters[COUNTERS]);
 
 /* The solve loops (solve_loops.c, §5) and the largest over frames of the relative residual. */
 animrad_result solve_simultaneous(solve_run *run);

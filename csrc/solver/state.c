@@ -69,6 +69,7 @@ static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patc
     ALLOCATE(b->node_centroid, nodes * frames * 9)
     ALLOCATE(b->shot_power, frames * 3)
     ALLOCATE(b->scale, frames)
+    ALLOCATE(b->chunk_reflected, (size_t)ps->chunk_count * frames * 3)
     b->shooter_frames = shooter_frames(t);
     ALLOCATE(b->shooter, b->shooter_frames)
     size_t points = (size_t)ps->max_faces * samples * 3;

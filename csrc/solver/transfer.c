@@ -2,7 +2,7 @@
  * The transfer of a shot and the residual (docs/ALGORITHM.md §10): receivers gather what the
  * visibility pass gave them, faces gain reflected unshot radiance from what they took, and each
  * frame's unshot power is summed in fixed chunks, in order, so it does not depend on the thread
- * count (§13).
+ * count (§13) nor on which process owns a chunk (§13a).
  */
 #include <math.h>
 #include <omp.h>
@@ -77,11 +77,12 @@ static void reduce_residuals(const topology *t, const patch_set *ps, const shot 
 /* monotone says that no unshot value of a patch other than the shooter decreased (no
  * overshooting), so its largest power over frames can only have grown in the active frames. */
 void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot_buffers *b, solve_state *st,
-              components *c, uint32_t threads, bool update_max_power, bool monotone)
+              components *c, work_share *w, uint32_t threads, bool update_max_power, bool monotone)
 {
-    uint32_t n = sh->active_count, frames = t->frames;
-#pragma omp parallel for schedule(static) num_threads(threads) if (t->receiver_count >= PARALLEL_MINIMUM)
-    for (uint32_t r = 0; r < t->receiver_count; r++) {
+    uint32_t n = sh->active_count, frames = t->frames, receivers = share_receiver_count(w, t);
+#pragma omp parallel for schedule(static) num_threads(threads) if (receivers >= PARALLEL_MINIMUM)
+    for (uint32_t i = 0; i < receivers; i++) {
+        uint32_t r = share_receiver(w, i);
         const double *contrib = b->contrib + (size_t)r * n * 3;
         for (uint32_t j = 0; j < n; j++) {
             double *g = st->gathered + ((size_t)r * frames + sh->active_frames[j]) * 3;
@@ -89,9 +90,9 @@ void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot
                 g[k] += b->scale[j] * contrib[3 * (size_t)j + k];
         }
     }
-    uint32_t chunks = ps->chunk_count;
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (ps->count >= PARALLEL_MINIMUM / 16)
-    for (uint32_t chunk = 0; chunk < chunks; chunk++) {
+    uint32_t first_chunk = w->rank_chunk[w->rank], end_chunk = w->rank_chunk[w->rank + 1];
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (w->patch_end - w->patch_first >= PARALLEL_MINIMUM / 16)
+    for (uint32_t chunk = first_chunk; chunk < end_chunk; chunk++) {
         double *partial = st->partial + (size_t)chunk * frames * PARTIAL_SUMS;
         bool took = false;
         for (uint32_t j = 0; j < n; j++)
@@ -112,5 +113,6 @@ void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot
         }
         st->chunk_took[chunk] = took;
     }
+    work_share_chunk_sums(w, t, ps, st);
     reduce_residuals(t, ps, sh, st, c);
 }

@@ -126,8 +126,10 @@ void visibility_pass(const topology *t, const patch_set *ps, const solve_state *
                      thread_state *ts, uint32_t threads)
 {
     uint32_t n = sh->active_count;
-#pragma omp parallel for schedule(dynamic, 32) num_threads(threads) if (t->receiver_count >= PARALLEL_MINIMUM)
-    for (uint32_t r = 0; r < t->receiver_count; r++) {
+    uint32_t count = share_receiver_count(sh->share, t);
+#pragma omp parallel for schedule(dynamic, 32) num_threads(threads) if (count >= PARALLEL_MINIMUM)
+    for (uint32_t i = 0; i < count; i++) {
+        uint32_t r = share_receiver(sh->share, i);
         thread_state *own = &ts[omp_get_thread_num()];
         const double *unoccluded = b->unoccluded + (size_t)r * n;
         bool once = t->receiver_static[r] && sh->shooter_static;

@@ -105,6 +105,13 @@ def file_digest(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def build_folder():
+    """Where the library under test was built (ANIMRAD_LIBRARY's folder, else build/): its CLI and
+    C test programs are beside it."""
+    library = os.environ.get("ANIMRAD_LIBRARY")
+    return Path(library).parent if library else REPO / "build"
+
+
 def copy_fixture(name, folder):
     """A copy of blend_fixtures/<name>.blend in folder: tests never bake the committed files."""
     folder.mkdir(parents=True, exist_ok=True)

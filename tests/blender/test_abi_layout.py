@@ -18,16 +18,10 @@ import blender_run
 ADDON = blender_run.REPO / "addon"
 
 
-def build_folder():
-    """Where the library under test was built (ANIMRAD_LIBRARY's folder, else build/)."""
-    library = os.environ.get("ANIMRAD_LIBRARY")
-    return Path(library).parent if library else blender_run.REPO / "build"
-
-
 @pytest.fixture()
 def native(monkeypatch):
     """A fresh addon/native.py (nothing cached between tests), loading the library under test."""
-    monkeypatch.setenv("ANIMRAD_LIBRARY", str(build_folder() / "libanimrad.so"))
+    monkeypatch.setenv("ANIMRAD_LIBRARY", str(blender_run.build_folder() / "libanimrad.so"))
     package = "animrad_addon_under_test"
     spec = importlib.util.spec_from_file_location(package, ADDON / "__init__.py",
                                                   submodule_search_locations=[str(ADDON)])
@@ -38,7 +32,7 @@ def native(monkeypatch):
 
 
 def c_layout():
-    program = build_folder() / "abi_layout"
+    program = blender_run.build_folder() / "abi_layout"
     assert program.exists(), f"{program} is missing: build the C tests (cmake --build)"
     return json.loads(subprocess.run([str(program)], check=True, capture_output=True, text=True).stdout)
 
@@ -65,7 +59,7 @@ def test_library_of_another_version_is_refused(native, monkeypatch):
     with pytest.raises(native.RadiosityError) as refused:
         native.load_library()
     message = str(refused.value)
-    assert str(build_folder() / "libanimrad.so") in message
+    assert str(blender_run.build_folder() / "libanimrad.so") in message
     assert "version 0.5.0" in message and "needs 0.1.x" in message
 
 
@@ -77,4 +71,4 @@ def test_library_of_another_layout_is_refused(native, monkeypatch):
         native.load_library()
     message = str(refused.value)
     assert "animrad_stats" in message and str(ctypes.sizeof(native._Stats)) in message
-    assert str(ctypes.sizeof(Shorter)) in message and str(build_folder() / "libanimrad.so") in message
+    assert str(ctypes.sizeof(Shorter)) in message and str(blender_run.build_folder() / "libanimrad.so") in message

@@ -4,7 +4,6 @@ blend_fixtures/door.blend (all 40 frames) to a scene file, and the C program tes
 of a simultaneous solve equals its one-frame replay, and that simultaneous and per-frame solves run
 to convergence agree."""
 
-import os
 import subprocess
 from pathlib import Path
 
@@ -13,14 +12,8 @@ import blender_run
 TIMEOUT_SECONDS = 1800  # a hang guard: the program takes about 7 min on a busy 2-core machine
 
 
-def build_folder():
-    """Where the library under test was built (ANIMRAD_LIBRARY's folder, else build/)."""
-    library = os.environ.get("ANIMRAD_LIBRARY")
-    return Path(library).parent if library else blender_run.REPO / "build"
-
-
 def test_door_frames_equal_one_frame_replays_and_both_modes_converge_together(tmp_path):
-    program = build_folder() / "test_accuracy_door"
+    program = blender_run.build_folder() / "test_accuracy_door"
     assert program.exists(), f"{program} is missing: build the C tests (cmake --build)"
     source = blender_run.copy_fixture("door", tmp_path)
     scene = tmp_path / "door.animrad"

@@ -46,3 +46,17 @@ set_tests_properties(test_accuracy_door PROPERTIES DISABLED TRUE)
 # The public structs' layout as JSON, for tests/blender/test_abi_layout.py (not a ctest test).
 add_executable(abi_layout abi_layout.c)
 target_include_directories(abi_layout PRIVATE ${PROJECT_SOURCE_DIR}/csrc/include)
+
+# A solve shared by 1, 2 and 3 MPI processes against one process alone, bitwise (test_mpi.sh). The
+# MPI build of the CLI is built here for the test whenever MPI is installed; without it the test
+# reports itself skipped (tools/setup.sh installs Open MPI).
+find_package(MPI QUIET COMPONENTS C)
+if(MPI_C_FOUND)
+  add_executable(animrad_cli_mpi ${PROJECT_SOURCE_DIR}/csrc/cli/animrad_main.c ${PROJECT_SOURCE_DIR}/csrc/cli/processes_mpi.c)
+  target_link_libraries(animrad_cli_mpi PRIVATE animrad MPI::MPI_C m)
+  add_test(NAME test_mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:bench_solver>
+           $<TARGET_FILE:animrad_cli> $<TARGET_FILE:animrad_cli_mpi> ${MPIEXEC_EXECUTABLE})
+else()
+  add_test(NAME test_mpi COMMAND sh -c "echo 'test_mpi: skipped, MPI is not installed (sh tools/setup.sh installs Open MPI)'; exit 77")
+endif()
+set_tests_properties(test_mpi PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,0 +1,24 @@
+/* animrad without MPI: one process, no exchanges (processes.h). */
+#include "processes.h"
+
+int processes_start(int *argc, char ***argv)
+{
+    (void)argc;
+    (void)argv;
+    return 1;
+}
+
+const animrad_distribution *processes_distribution(void)
+{
+    return NULL;
+}
+
+uint32_t processes_rank(void)
+{
+    return 0;
+}
+
+int processes_finish(int status)
+{
+    return status;
+}

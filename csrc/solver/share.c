@@ -1,0 +1,247 @@
+/*
+ * A solve shared by several processes (docs/ALGORITHM.md §13a). Each process owns consecutive
+ * reduction chunks (§10) and so their patches and faces; it computes the form factors and
+ * visibility of every receiver its faces' corners use, and the transfer of its chunks. What crosses
+ * between processes is what every process needs and only one has: the chunks' partial sums and
+ * energy bound terms (summed everywhere in chunk order, as one process sums them), each process's
+ * best shooter, the shooter's unshot radiance, and at the end each receiver's gathered light from
+ * the process it belongs to. So every value is computed by one process in the same way, and the
+ * results do not depend on the number of processes.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "solver.h"
+#include "util.h"
+
+/* The process owning chunks from rank_chunk[k] on: the chunks cut where the faces' corners (what
+ * the passes work through) pass k / size of the scene's. */
+static void split_chunks(work_share *w, const topology *t, const patch_set *ps)
+{
+    uint64_t total = 0, done = 0;
+    for (uint32_t face = 0; face < t->face_count; face++)
+        total += t->faces[face].corner_count;
+    uint32_t rank = 1;
+    w->rank_chunk[0] = 0;
+    for (uint32_t chunk = 0; chunk < ps->chunk_count; chunk++) {
+        while (rank < w->size && done * w->size >= total * rank)
+            w->rank_chunk[rank++] = chunk;
+        for (uint32_t patch = ps->chunk_first[chunk]; patch < ps->chunk_first[chunk + 1]; patch++)
+            for (uint32_t q = 0; q < ps->patches[patch].face_count; q++)
+                done += t->faces[ps->faces[ps->patches[patch].first_face + q]].corner_count;
+    }
+    while (rank <= w->size)
+        w->rank_chunk[rank++] = ps->chunk_count;
+}
+
+/* The process a receiver's gathered light is read from: the owner of the first face through one of
+ * its corners, rank 0 for a receiver no face uses. */
+static uint32_t receiver_home(const topology *t, const uint32_t *face_rank, uint32_t r)
+{
+    const receiver_ref *rr = &t->receivers[r];
+    const mesh_solver *ms = &t->meshes[rr->mesh];
+    for (uint32_t k = 0; k < rr->corner_count; k++) {
+        uint32_t face = ms->corner_face[t->receiver_corners[rr->first_corner + k]];
+        if (face != UINT32_MAX)
+            return face_rank[ms->first_face + face];
+    }
+    return 0;
+}
+
+bool work_share_build(work_share *w, const topology *t, const patch_set *ps, const animrad_distribution *d)
+{
+    memset(w, 0, sizeof *w);
+    w->distribution = d;
+    w->size = d ? d->size : 1;
+    w->rank = d ? d->rank : 0;
+    w->rank_chunk = animrad_calloc((size_t)w->size + 1, sizeof *w->rank_chunk);
+    w->rank_patch = animrad_calloc((size_t)w->size + 1, sizeof *w->rank_patch);
+    w->scratch_first = animrad_calloc((size_t)w->size + 1, sizeof *w->scratch_first);
+    w->rank_row = animrad_calloc((size_t)w->size + 1, sizeof *w->rank_row);
+    w->scratch_rows = animrad_calloc((size_t)w->size + 1, sizeof *w->scratch_rows);
+    if (!w->rank_chunk || !w->rank_patch || !w->scratch_first || !w->rank_row || !w->scratch_rows)
+        return false;
+    for (uint32_t k = 0; k <= w->size; k++)
+        w->rank_row[k] = k;
+    split_chunks(w, t, ps);
+    for (uint32_t k = 0; k <= w->size; k++)
+        w->rank_patch[k] = ps->chunk_first[w->rank_chunk[k]];
+    w->patch_first = w->rank_patch[w->rank];
+    w->patch_end = w->rank_patch[w->rank + 1];
+    if (!d)
+        return true;
+    uint32_t *face_rank = animrad_calloc(t->face_count, sizeof *face_rank);
+    uint8_t *traced = animrad_calloc(t->receiver_count, 1);
+    w->receiver_home = animrad_calloc(t->receiver_count, sizeof *w->receiver_home);
+    bool ok = face_rank && traced && w->receiver_home;
+    for (uint32_t k = 0; ok && k < w->size; k++)
+        for (uint32_t patch = w->rank_patch[k]; patch < w->rank_patch[k + 1]; patch++)
+            for (uint32_t q = 0; q < ps->patches[patch].face_count; q++)
+                face_rank[ps->faces[ps->patches[patch].first_face + q]] = k;
+    for (uint32_t r = 0; ok && r < t->receiver_count; r++) {
+        w->receiver_home[r] = receiver_home(t, face_rank, r);
+        traced[r] = w->receiver_home[r] == w->rank;
+    }
+    uint32_t faces = 0;
+    for (uint32_t patch = w->patch_first; ok && patch < w->patch_end; patch++)
+        faces += ps->patches[patch].face_count;
+    w->faces = ok ? animrad_calloc(faces ? faces : 1, sizeof *w->faces) : NULL;
+    ok = ok && w->faces;
+    for (uint32_t patch = w->patch_first; ok && patch < w->patch_end; patch++)
+        for (uint32_t q = 0; q < ps->patches[patch].face_count; q++) {
+            uint32_t face = ps->faces[ps->patches[patch].first_face + q];
+            const face_ref *fr = &t->faces[face];
+            const mesh_solver *ms = &t->meshes[fr->mesh];
+            w->faces[w->face_count++] = face;
+            for (uint32_t k = 0; k < fr->corner_count; k++) {
+                uint32_t r = ms->corner_receiver[t->face_corners[fr->first_corner + k]];
+                if (r != ANIMRAD_NO_RECEIVER)
+                    traced[r] = 1;
+            }
+        }
+    for (uint32_t r = 0; ok && r < t->receiver_count; r++)
+        w->receiver_count += traced[r];
+    w->receivers = ok ? animrad_calloc(w->receiver_count ? w->receiver_count : 1, sizeof *w->receivers) : NULL;
+    ok = ok && w->receivers;
+    for (uint32_t r = 0, i = 0; ok && r < t->receiver_count; r++)
+        if (traced[r])
+            w->receivers[i++] = r;
+    /* The chunks' partial sums and flags, or the counters (the gathered light at the end goes
+     * through the shot's contributions, which are as large and free by then). */
+    size_t largest = (size_t)ps->chunk_count * ((size_t)t->frames * PARTIAL_SUMS + 1);
+    if (largest < (size_t)w->size * COUNTERS)
+        largest = (size_t)w->size * COUNTERS;
+    w->scratch = ok ? animrad_calloc(largest, sizeof *w->scratch) : NULL;
+    ok = ok && w->scratch;
+    free(face_rank);
+    free(traced);
+    return ok;
+}
+
+void work_share_free(work_share *w)
+{
+    free(w->rank_chunk);
+    free(w->rank_patch);
+    free(w->scratch_first);
+    free(w->rank_row);
+    free(w->scratch_rows);
+    free(w->receiver_home);
+    free(w->faces);
+    free(w->receivers);
+    free(w->scratch);
+    memset(w, 0, sizeof *w);
+}
+
+uint32_t work_share_patch_owner(const work_share *w, uint32_t patch)
+{
+    uint32_t rank = 0;
+    while (rank + 1 < w->size && w->rank_patch[rank + 1] <= patch)
+        rank++;
+    return rank;
+}
+
+/* Every process's rows of `width` doubles each, its rows from rank_row[k] on, gathered in place. */
+static void allgather_rows(work_share *w, double *data, const uint32_t *rank_row, size_t width)
+{
+    for (uint32_t k = 0; k <= w->size; k++)
+        w->scratch_first[k] = rank_row[k] * width;
+    w->distribution->allgather(w->distribution->user_data, data, w->scratch_first);
+}
+
+void work_share_best_shooter(work_share *w, uint32_t *best, double *best_power)
+{
+    if (!w->distribution)
+        return;
+    double *all = w->scratch;
+    all[2 * (size_t)w->rank] = *best_power;
+    all[2 * (size_t)w->rank + 1] = *best == UINT32_MAX ? -1.0 : (double)*best;
+    allgather_rows(w, all, w->rank_row, 2);
+    /* The serial scan is strict and goes up the patches, which the ranks own in order. */
+    *best = UINT32_MAX;
+    *best_power = 0;
+    for (uint32_t k = 0; k < w->size; k++)
+        if (all[2 * (size_t)k] > *best_power) {
+            *best_power = all[2 * (size_t)k];
+            *best = (uint32_t)all[2 * (size_t)k + 1];
+        }
+}
+
+void work_share_broadcast(work_share *w, void *data, size_t bytes, uint32_t root)
+{
+    if (w->distribution && w->size > 1 && bytes > 0)
+        w->distribution->broadcast(w->distribution->user_data, data, bytes, root);
+}
+
+void work_share_chunk_terms(work_share *w, double *terms, size_t width)
+{
+    if (w->distribution && w->size > 1)
+        allgather_rows(w, terms, w->rank_chunk, width);
+}
+
+void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps, solve_state *st)
+{
+    if (!w->distribution || w->size == 1)
+        return;
+    size_t width = (size_t)t->frames * PARTIAL_SUMS + 1;
+    double *rows = w->scratch;
+    for (uint32_t chunk = w->rank_chunk[w->rank]; chunk < w->rank_chunk[w->rank + 1]; chunk++) {
+        memcpy(rows + chunk * width, st->partial + (size_t)chunk * t->frames * PARTIAL_SUMS,
+               (width - 1) * sizeof *rows);
+        rows[chunk * width + width - 1] = st->chunk_took[chunk];
+    }
+    allgather_rows(w, rows, w->rank_chunk, width);
+    for (uint32_t chunk = 0; chunk < ps->chunk_count; chunk++) {
+        memcpy(st->partial + (size_t)chunk * t->frames * PARTIAL_SUMS, rows + chunk * width,
+               (width - 1) * sizeof *rows);
+        st->chunk_took[chunk] = rows[chunk * width + width - 1] != 0;
+    }
+}
+
+bool work_share_cancel(work_share *w, bool cancel)
+{
+    if (!w->distribution || w->size == 1)
+        return cancel;
+    w->scratch[w->rank] = cancel;
+    allgather_rows(w, w->scratch, w->rank_row, 1);
+    for (uint32_t k = 0; k < w->size; k++)
+        cancel = cancel || w->scratch[k] != 0;
+    return cancel;
+}
+
+void work_share_gathered(work_share *w, const topology *t, solve_state *st, double *rows)
+{
+    if (!w->distribution || w->size == 1)
+        return;
+    size_t width = (size_t)t->frames * 3;
+    uint32_t *rank_row = w->scratch_rows;
+    memset(rank_row, 0, ((size_t)w->size + 1) * sizeof *rank_row);
+    for (uint32_t r = 0; r < t->receiver_count; r++)
+        rank_row[w->receiver_home[r] + 1]++;
+    for (uint32_t k = 0; k < w->size; k++)
+        rank_row[k + 1] += rank_row[k];
+    /* Packed by home process, each in receiver order. */
+    uint32_t mine = rank_row[w->rank];
+    for (uint32_t r = 0; r < t->receiver_count; r++)
+        if (w->receiver_home[r] == w->rank)
+            memcpy(rows + (size_t)mine++ * width, st->gathered + (size_t)r * width, width * sizeof *rows);
+    allgather_rows(w, rows, rank_row, width);
+    for (uint32_t r = 0; r < t->receiver_count; r++)
+        memcpy(st->gathered + (size_t)r * width, rows + (size_t)rank_row[w->receiver_home[r]]++ * width,
+               width * sizeof *rows);
+}
+
+void work_share_counters(work_share *w, uint64_t counters[COUNTERS])
+{
+    if (!w->distribution || w->size == 1)
+        return;
+    const uint32_t count = COUNTERS;
+    /* Doubles hold counts exactly up to 2^53. */
+    for (uint32_t i = 0; i < count; i++)
+        w->scratch[(size_t)w->rank * count + i] = (double)counters[i];
+    allgather_rows(w, w->scratch, w->rank_row, count);
+    for (uint32_t i = 0; i < count; i++) {
+        counters[i] = 0;
+        for (uint32_t k = 0; k < w->size; k++)
+            counters[i] += (uint64_t)w->scratch[(size_t)k * count + i];
+    }
+}
