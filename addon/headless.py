@@ -368,6 +368,7 @@ def bake(arguments, addon, ctrl_c):
             if report.stopped:
                 print("bake: Ctrl-C: stopped after %d shots; writing and saving the results so far (Ctrl-C again "
                       "aborts without saving)" % report.shots, flush=True)
+        if not arguments.export_only:
             job.write_back()
         for message in report.warnings:
             print("warning: %s" % message, file=sys.stderr)
