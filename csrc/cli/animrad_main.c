@@ -403,6 +403,10 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     json_u64_field(file, "faces", stats->faces);
     json_u64_field(file, "threads", stats->threads);
     json_u64_field(file, "processes", args->experimental.distribution ? args->experimental.distribution->size : 1);
+    processes_traffic traffic = processes_traffic_so_far();
+    json_u64_field(file, "exchange_calls", traffic.calls);
+    json_u64_field(file, "exchange_bytes", traffic.bytes);
+    json_double_field(file, "seconds_exchange", traffic.seconds);
     fprintf(file, "  \"cancelled\": %s,\n  \"warnings\": [", stats->cancelled ? "true" : "false");
     for (uint32_t i = 0; i < animrad_scene_warning_count(scene); i++) {
         fputs(i ? ",\n    " : "\n    ", file);

@@ -15,6 +15,13 @@ int processes_start(int *argc, char ***argv);
 const animrad_distribution *processes_distribution(void);
 /* This process's rank: 0 alone. */
 uint32_t processes_rank(void);
+/* What the exchanges cost this process so far: calls, bytes they delivered (an allgather's whole
+ * buffer, a broadcast's data) and seconds spent in them. Zero alone. */
+typedef struct processes_traffic {
+    uint64_t calls, bytes;
+    double seconds;
+} processes_traffic;
+processes_traffic processes_traffic_so_far(void);
 /* Leaves the job; returns status unchanged. */
 int processes_finish(int status);
 

@@ -18,6 +18,11 @@ uint32_t processes_rank(void)
     return 0;
 }
 
+processes_traffic processes_traffic_so_far(void)
+{
+    return (processes_traffic){0, 0, 0.0};
+}
+
 int processes_finish(int status)
 {
     return status;

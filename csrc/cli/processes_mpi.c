@@ -12,6 +12,7 @@
 
 static animrad_distribution distribution;
 static int *counts, *displacements;
+static processes_traffic traffic;
 
 /* Parts are counted in doubles as MPI's int counts: a part over INT_MAX doubles (16 GiB) ends the job. */
 static void allgather(void *user_data, double *data, const size_t *part_first)
@@ -26,17 +27,25 @@ static void allgather(void *user_data, double *data, const size_t *part_first)
         counts[k] = (int)(part_first[k + 1] - part_first[k]);
         displacements[k] = (int)part_first[k];
     }
+    double start = MPI_Wtime();
     MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, data, counts, displacements, MPI_DOUBLE, MPI_COMM_WORLD);
+    traffic.seconds += MPI_Wtime() - start;
+    traffic.calls++;
+    traffic.bytes += part_first[distribution.size] * sizeof *data;
 }
 
 static void broadcast(void *user_data, void *data, size_t bytes, uint32_t root)
 {
     (void)user_data;
+    double start = MPI_Wtime();
     for (size_t done = 0; done < bytes;) {
         size_t piece = bytes - done < INT_MAX ? bytes - done : INT_MAX;
         MPI_Bcast((char *)data + done, (int)piece, MPI_BYTE, (int)root, MPI_COMM_WORLD);
         done += piece;
     }
+    traffic.seconds += MPI_Wtime() - start;
+    traffic.calls++;
+    traffic.bytes += bytes;
 }
 
 int processes_start(int *argc, char ***argv)
@@ -67,6 +76,11 @@ const animrad_distribution *processes_distribution(void)
 uint32_t processes_rank(void)
 {
     return distribution.rank;
+}
+
+processes_traffic processes_traffic_so_far(void)
+{
+    return traffic;
 }
 
 int processes_finish(int status)
