@@ -42,6 +42,7 @@ struct animrad_scene {
     solver *solver;      /* NULL until the first solve */
     bool solve_started;  /* meshes and lights are frozen from then on */
     bool has_results;    /* the last solve ended OK or cancelled */
+    bool results_here;   /* its corner values are in this process (a shared solve's are on process 0) */
     animrad_stats stats;
     animrad_experimental_stats experimental_stats;
     animrad_shot_record *history;
@@ -73,8 +74,10 @@ void scene_light_free(light *l);
 bool animrad_options_size_ok(const animrad_options *options);
 
 /* Refuses a solve whose memory estimate exceeds animrad_memory_budget() or overflows (memory.c):
- * ANIMRAD_ERROR_LIMIT with the estimate and the largest mesh in the scene's message. */
-animrad_result animrad_check_memory(animrad_scene *scene, const animrad_options *options);
+ * ANIMRAD_ERROR_LIMIT with the estimate and the largest mesh in the scene's message. With a
+ * distribution, the estimate is this process's share (§13a, §14). */
+animrad_result animrad_check_memory(animrad_scene *scene, const animrad_options *options,
+                                    const animrad_distribution *distribution);
 
 /* Is mesh m present in frame f? */
 static inline bool mesh_present(const mesh *m, uint32_t frame)

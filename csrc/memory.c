@@ -68,11 +68,13 @@ static void add_bytes(byte_count *c, uint64_t a, uint64_t b, uint64_t d)
 /* What an estimate needs from the options, with their defaults applied. */
 typedef struct estimate_options {
     uint64_t samples, patch_faces, threads;
+    uint64_t processes; /* sharing the solve (§13a): 1 alone */
+    bool results_here;  /* this process receives the results (alone, or process 0 of a shared solve) */
 } estimate_options;
 
 static estimate_options resolve_options(const animrad_options *options)
 {
-    estimate_options o = {ANIMRAD_DEFAULT_SAMPLES, ANIMRAD_DEFAULT_PATCH_FACES, 0};
+    estimate_options o = {ANIMRAD_DEFAULT_SAMPLES, ANIMRAD_DEFAULT_PATCH_FACES, 0, 1, true};
     if (options) {
         o.samples = options->samples ? options->samples : ANIMRAD_DEFAULT_SAMPLES;
         o.patch_faces = options->patch_faces ? options->patch_faces : ANIMRAD_DEFAULT_PATCH_FACES;
@@ -136,17 +138,34 @@ static void add_topology(byte_count *c, const animrad_mesh_counts *m, uint64_t f
 }
 
 /* A mesh's share of the solve state, the components and the shot buffers (csrc/solver/state.c). */
+/* A process's share of n rows when several share the solve: n / processes and a quarter more for
+ * the receivers on the edges between shares (a few percent measured, docs/BENCHMARKS.md). */
+static uint64_t share_of(uint64_t n, const estimate_options *o)
+{
+    return o->processes == 1 ? n : (n / o->processes + 1) + (n / o->processes + 1) / 4;
+}
+
 static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_t frames, const estimate_options *o)
 {
     uint64_t C = m->corner_count, N = m->face_count;
+    uint64_t shared_C = share_of(C, o), shared_N = share_of(N, o);
     add_bytes(c, N, o->samples, ELEMENT(solve_state, face_samples));
-    add_bytes(c, C, frames, 3 * ELEMENT(solve_state, gathered) + ELEMENT(shot_buffers, unoccluded) +
-                                3 * ELEMENT(shot_buffers, contrib));
-    add_bytes(c, C, ELEMENT(shot_buffers, receiver_uniform), 1);
+    add_bytes(c, shared_C, frames, 3 * ELEMENT(solve_state, gathered) + ELEMENT(shot_buffers, unoccluded) +
+                                       3 * ELEMENT(shot_buffers, contrib));
+    add_bytes(c, shared_C, ELEMENT(shot_buffers, receiver_uniform), 1);
     /* Patch powers are counted as if every face were a patch: an upper bound. */
-    add_bytes(c, N, frames, 3 * ELEMENT(solve_state, unshot) + 3 * ELEMENT(shot_buffers, face_energy) +
-                                ELEMENT(solve_state, patch_power));
-    add_bytes(c, N, ELEMENT(solve_state, max_power) + ELEMENT(shot_buffers, face_uniform), 1);
+    add_bytes(c, shared_N, frames, 3 * ELEMENT(solve_state, unshot) + 3 * ELEMENT(shot_buffers, face_energy) +
+                                       ELEMENT(solve_state, patch_power));
+    add_bytes(c, N, ELEMENT(solve_state, max_power), 1);
+    add_bytes(c, shared_N, ELEMENT(shot_buffers, face_uniform), 1);
+    if (o->processes > 1) {
+        /* The share's maps (home, row and traced flag a receiver, row a face) and, on process 0, every
+         * receiver's gathered light and its packing at the end. */
+        add_bytes(c, C, 2 * ELEMENT(work_share, receiver_home) + 1, 1);
+        add_bytes(c, N, ELEMENT(work_share, face_row) + ELEMENT(work_share, faces), 1);
+        if (o->results_here)
+            add_bytes(c, C, frames, 6 * ELEMENT(solve_state, gathered));
+    }
     add_bytes(c, N / REDUCTION_CHUNK + 1, frames,
               PARTIAL_SUMS * ELEMENT(solve_state, partial) + 3 * ELEMENT(shot_buffers, chunk_reflected));
     add_bytes(c, N / REDUCTION_CHUNK + 1, ELEMENT(solve_state, chunk_took), 1);
@@ -275,7 +294,8 @@ static void mesh_counts(const mesh *m, uint32_t *scratch, animrad_mesh_counts *o
 }
 
 /* Estimates the scene; with largest_mesh, also the index of the mesh whose own bytes are most. */
-static animrad_result estimate_scene(const animrad_scene *scene, const animrad_options *options, uint64_t *out_bytes,
+static animrad_result estimate_scene(const animrad_scene *scene, const animrad_options *options,
+                                     const animrad_distribution *distribution, uint64_t *out_bytes,
                                      uint32_t *largest_mesh, uint64_t *largest_bytes)
 {
     uint32_t most_faces = 1;
@@ -286,6 +306,10 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
     if (!scratch)
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
     estimate_options o = resolve_options(options);
+    if (distribution) {
+        o.processes = distribution->size;
+        o.results_here = distribution->rank == 0;
+    }
     byte_count c = {0, false};
     scene_totals totals = {0, 0, 0, 0, 0, false};
     if (largest_mesh) {
@@ -315,7 +339,7 @@ animrad_result animrad_scene_estimate_memory(const animrad_scene *scene, const a
 {
     if (!scene || !out_bytes || !animrad_options_size_ok(options))
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
-    return estimate_scene(scene, options, out_bytes, NULL, NULL);
+    return estimate_scene(scene, options, NULL, out_bytes, NULL, NULL);
 }
 
 static uint64_t lower_limit(uint64_t budget, int resource)
@@ -338,11 +362,12 @@ static double gigabytes(uint64_t bytes)
     return (double)bytes / 1e9;
 }
 
-animrad_result animrad_check_memory(animrad_scene *scene, const animrad_options *options)
+animrad_result animrad_check_memory(animrad_scene *scene, const animrad_options *options,
+                                    const animrad_distribution *distribution)
 {
     uint64_t bytes = 0, largest_bytes = 0;
     uint32_t largest = 0;
-    animrad_result result = estimate_scene(scene, options, &bytes, &largest, &largest_bytes);
+    animrad_result result = estimate_scene(scene, options, distribution, &bytes, &largest, &largest_bytes);
     if (result == ANIMRAD_ERROR_OUT_OF_MEMORY) {
         animrad_set_error(scene, "out of memory while estimating the memory of the solve");
         return result;

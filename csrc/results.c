@@ -43,6 +43,10 @@ static animrad_result corner_query(animrad_scene *scene, uint32_t mesh_index, ui
                           scene->meshes[mesh_index].name, needed, out_rgb ? out_count : 0);
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
+    if (!scene->results_here) {
+        animrad_set_error(scene, "the results of a solve shared by several processes are on process 0");
+        return ANIMRAD_ERROR_STATE;
+    }
     animrad_clear_error(scene);
     solver_corner_light(scene->solver, mesh_index, frame, incoming, out_rgb);
     return ANIMRAD_OK;

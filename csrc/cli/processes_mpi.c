@@ -1,6 +1,6 @@
 /*
- * animrad as an MPI job (processes.h): the library's two exchanges are MPI_Allgatherv and
- * MPI_Bcast on MPI_COMM_WORLD. MPI's default error handler ends the whole job on a failed call,
+ * animrad as an MPI job (processes.h): the library's exchanges are MPI_Allgatherv, MPI_Bcast and
+ * MPI_Gatherv on MPI_COMM_WORLD. MPI's default error handler ends the whole job on a failed call,
  * which is what a solve split over processes needs: none of them can go on alone.
  */
 #include <limits.h>
@@ -15,9 +15,8 @@ static int *counts, *displacements;
 static processes_traffic traffic;
 
 /* Parts are counted in doubles as MPI's int counts: a part over INT_MAX doubles (16 GiB) ends the job. */
-static void allgather(void *user_data, double *data, const size_t *part_first)
+static void set_parts(const size_t *part_first)
 {
-    (void)user_data;
     for (uint32_t k = 0; k < distribution.size; k++) {
         if (part_first[k + 1] > INT_MAX) {
             fprintf(stderr, "animrad: an exchange of %zu doubles is more than MPI's int counts hold\n",
@@ -27,6 +26,12 @@ static void allgather(void *user_data, double *data, const size_t *part_first)
         counts[k] = (int)(part_first[k + 1] - part_first[k]);
         displacements[k] = (int)part_first[k];
     }
+}
+
+static void allgather(void *user_data, double *data, const size_t *part_first)
+{
+    (void)user_data;
+    set_parts(part_first);
     double start = MPI_Wtime();
     MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, data, counts, displacements, MPI_DOUBLE, MPI_COMM_WORLD);
     traffic.seconds += MPI_Wtime() - start;
@@ -48,6 +53,18 @@ static void broadcast(void *user_data, void *data, size_t bytes, uint32_t root)
     traffic.bytes += bytes;
 }
 
+static void gather(void *user_data, const double *part, size_t count, double *all, const size_t *part_first,
+                   uint32_t root)
+{
+    (void)user_data;
+    set_parts(part_first);
+    double start = MPI_Wtime();
+    MPI_Gatherv(part, (int)count, MPI_DOUBLE, all, counts, displacements, MPI_DOUBLE, (int)root, MPI_COMM_WORLD);
+    traffic.seconds += MPI_Wtime() - start;
+    traffic.calls++;
+    traffic.bytes += part_first[distribution.size] * sizeof *part;
+}
+
 int processes_start(int *argc, char ***argv)
 {
     int rank = 0, size = 1;
@@ -64,7 +81,7 @@ int processes_start(int *argc, char ***argv)
         return 0;
     }
     distribution = (animrad_distribution){.rank = (uint32_t)rank, .size = (uint32_t)size, .allgather = allgather,
-                                          .broadcast = broadcast};
+                                          .broadcast = broadcast, .gather = gather};
     return 1;
 }
 

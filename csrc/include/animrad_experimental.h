@@ -18,11 +18,13 @@ extern "C" {
  * same size, each with its own rank. Each process traces and transfers for its own share of the
  * faces and receivers; the shooter order, the results, the residuals and the shot history come out
  * the same on every process and bitwise the same as one process's with the same options, whatever
- * the size. The counters of animrad_get_stats are the sums over the processes; times are each
- * process's own.
+ * the size. Each process keeps the per-frame state of its own share only; the results are
+ * gathered on process 0, where the corner queries read them (elsewhere they return
+ * ANIMRAD_ERROR_STATE). The statistics and the shot history are on every process; their counters
+ * are the sums over the processes, their times each process's own.
  *
- * The library links no message-passing library: the caller supplies the two exchanges below
- * (csrc/cli/animrad_mpi.c wraps MPI_Allgatherv and MPI_Bcast). The library calls them on every
+ * The library links no message-passing library: the caller supplies the exchanges below
+ * (csrc/cli/processes_mpi.c wraps MPI_Allgatherv, MPI_Bcast and MPI_Gatherv). The library calls them on every
  * process in the same order, from the thread that called the solve; each returns once the exchange
  * is complete. An exchange cannot fail here: an MPI error ends the job by MPI's own handler. A
  * progress function asked to cancel on any process cancels the solve on all of them. */
@@ -34,6 +36,10 @@ typedef struct animrad_distribution {
     void (*allgather)(void *user_data, double *data, const size_t *part_first);
     /* Copies bytes bytes at data from process root to every other process's data. */
     void (*broadcast)(void *user_data, void *data, size_t bytes, uint32_t root);
+    /* Every process sends count doubles at part; process root receives process k's into all from
+     * part_first[k] on (part_first as for allgather; all is NULL on the other processes). */
+    void (*gather)(void *user_data, const double *part, size_t count, double *all, const size_t *part_first,
+                   uint32_t root);
 } animrad_distribution;
 
 #define ANIMRAD_MAX_PROCESSES 4096u
@@ -51,7 +57,7 @@ typedef struct animrad_experimental_options {
     const uint64_t *shooter_sequence;
     uint64_t shooter_sequence_length;
     /* The processes sharing this solve; NULL: this process solves alone. Checked: size in
-     * 1 .. ANIMRAD_MAX_PROCESSES, rank < size, both functions set (ANIMRAD_ERROR_INVALID_ARGUMENT). */
+     * 1 .. ANIMRAD_MAX_PROCESSES, rank < size, every function set (ANIMRAD_ERROR_INVALID_ARGUMENT). */
     const animrad_distribution *distribution;
 } animrad_experimental_options;
 

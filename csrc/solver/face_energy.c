@@ -56,9 +56,9 @@ static bool light_edge_crosses(const topology *t, const shot *sh, const shot_buf
         return false;
     for (uint32_t k = 0; k < fr->corner_count; k++) {
         uint32_t r = ms->corner_receiver[t->face_corners[fr->first_corner + k]];
-        if (r == ANIMRAD_NO_RECEIVER || !(b->unoccluded[(size_t)r * n + j] > 0))
+        if (r == ANIMRAD_NO_RECEIVER || !(b->unoccluded[receiver_row(sh->share, r) * n + j] > 0))
             continue;
-        const double *c = b->contrib + ((size_t)r * n + j) * 3;
+        const double *c = b->contrib + (receiver_row(sh->share, r) * n + j) * 3;
         bool seen = c[0] != 0 || c[1] != 0 || c[2] != 0;
         lit |= seen;
         dark |= !seen;
@@ -112,8 +112,8 @@ static void face_light_energy(const mesh *m, uint32_t geo, const topology *t, co
  * their area from all shooters together (within 0.01 %), as the corner quadrature alone would. */
 static double face_far_energy(const mesh *m, const mesh_solver *ms, uint32_t geo, const topology *t,
                               const patch_set *ps, const face_ref *fr, const patch_ref *shooter,
-                              const shooter_frame *sf, const double *unoccluded, uint32_t n, uint32_t j,
-                              double *scratch)
+                              const shooter_frame *sf, const work_share *w, const double *unoccluded, uint32_t n,
+                              uint32_t j, double *scratch)
 {
     double sum = 0;
     for (uint32_t i = 0; i < fr->tri_count; i++) {
@@ -125,7 +125,7 @@ static double face_far_energy(const mesh *m, const mesh_solver *ms, uint32_t geo
             centroid[k] = (v[k] + v[3 + k] + v[6 + k]) / 3;
             uint32_t r = ms->corner_receiver[m->triangle_corners[3 * (size_t)tri + k]];
             if (r != ANIMRAD_NO_RECEIVER)
-                corners += unoccluded[(size_t)r * n + j];
+                corners += unoccluded[receiver_row(w, r) * n + j];
         }
         double middle = ff_point_polygon(centroid, normal, sf->loop_points, ps->loop_sizes + shooter->first_loop,
                                          shooter->loop_count, sf->plane_normal, sf->size, scratch);
@@ -165,7 +165,7 @@ static bool face_uniform(const topology *t, const shot *sh, const shot_buffers *
     bool uniform = ms->geo_frames == 1 && (sh->patch == UINT32_MAX || sh->shooter_static);
     for (uint32_t k = 0; k < fr->corner_count && uniform; k++) {
         uint32_t r = ms->corner_receiver[t->face_corners[fr->first_corner + k]];
-        uniform = r == ANIMRAD_NO_RECEIVER || b->receiver_uniform[r];
+        uniform = r == ANIMRAD_NO_RECEIVER || b->receiver_uniform[receiver_row(sh->share, r)];
     }
     return uniform;
 }
@@ -192,11 +192,12 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
             if (r == ANIMRAD_NO_RECEIVER)
                 continue;
             double area = ms->corner_area[corner_base + c];
+            size_t row = receiver_row(sh->share, r);
             for (int channel = 0; channel < 3; channel++)
-                seen[channel] += area * b->contrib[((size_t)r * n + j) * 3 + channel];
-            unoccluded += area * b->unoccluded[(size_t)r * n + j];
+                seen[channel] += area * b->contrib[(row * n + j) * 3 + channel];
+            unoccluded += area * b->unoccluded[row * n + j];
         }
-        double *energy = b->face_energy + ((size_t)face * n + j) * 3;
+        double *energy = b->face_energy + (face_row(sh->share, face) * n + j) * 3;
         for (int channel = 0; channel < 3; channel++)
             energy[channel] = seen[channel];
         if (sh->patch == UINT32_MAX && light_edge_crosses(t, sh, b, fr, j))
@@ -208,8 +209,8 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
             const patch_ref *shooter = &ps->patches[sh->patch];
             integrated = face_near_shooter(m, geo, t, fr, sf)
                              ? face_fine_energy(m, geo, t, ps, fr, shooter, sf, own->polygon_scratch)
-                             : face_far_energy(m, ms, geo, t, ps, fr, shooter, sf, b->unoccluded, n, j,
-                                               own->polygon_scratch);
+                             : face_far_energy(m, ms, geo, t, ps, fr, shooter, sf, sh->share, b->unoccluded, n,
+                                               j, own->polygon_scratch);
         }
         for (int channel = 0; channel < 3; channel++)
             energy[channel] = integrated * (seen[channel] / unoccluded);
@@ -224,11 +225,12 @@ void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, sh
 #pragma omp parallel for schedule(static) num_threads(threads) if (receivers >= PARALLEL_MINIMUM)
     for (uint32_t i = 0; i < receivers; i++) {
         uint32_t r = share_receiver(sh->share, i);
-        const double *contrib = b->contrib + (size_t)r * n * 3, *unoccluded = b->unoccluded + (size_t)r * n;
+        size_t row = receiver_row(sh->share, r);
+        const double *contrib = b->contrib + row * n * 3, *unoccluded = b->unoccluded + row * n;
         bool uniform = true;
         for (uint32_t j = 1; j < n && uniform; j++)
             uniform = memcmp(contrib + 3 * (size_t)j, contrib, 3 * sizeof *contrib) == 0 && unoccluded[j] == unoccluded[0];
-        b->receiver_uniform[r] = uniform;
+        b->receiver_uniform[row] = uniform;
     }
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads) if (faces >= PARALLEL_MINIMUM)
     for (uint32_t i = 0; i < faces; i++) {
@@ -237,7 +239,7 @@ void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, sh
          * rays (a one-frame scene of it takes the same). */
         bool uniform = face_uniform(t, sh, b, &t->faces[face]) &&
                        !(sh->patch == UINT32_MAX && light_edge_crosses(t, sh, b, &t->faces[face], 0));
-        b->face_uniform[face] = uniform;
+        b->face_uniform[face_row(sh->share, face)] = uniform;
         face_energy_of(t, ps, sh, b, &ts[omp_get_thread_num()], face, uniform);
     }
 }
@@ -265,8 +267,9 @@ void bound_energy(const topology *t, const patch_set *ps, const shot *sh, shot_b
                                                               : t->face_count;
         for (uint32_t q = first; q < end; q++) {
             uint32_t face = ps->faces[q];
+            size_t row = face_row(w, face);
             for (uint32_t j = 0; j < n; j++) {
-                const double *energy = b->face_energy + ((size_t)face * n + (b->face_uniform[face] ? 0 : j)) * 3;
+                const double *energy = b->face_energy + (row * n + (b->face_uniform[row] ? 0 : j)) * 3;
                 for (int c = 0; c < 3; c++)
                     reflected[3 * j + c] += t->face_rho_max[face] * fabs(energy[c]);
             }

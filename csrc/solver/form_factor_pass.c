@@ -19,7 +19,7 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
         uint32_t r = share_receiver(sh->share, i);
         thread_state *own = &ts[omp_get_thread_num()];
         const mesh *m = &t->scene_meshes[t->receivers[r].mesh];
-        double *unoccluded = b->unoccluded + (size_t)r * n;
+        double *unoccluded = b->unoccluded + receiver_row(sh->share, r) * n;
         bool once = t->receiver_static[r] && sh->shooter_static;
         for (uint32_t j = 0; j < n; j++) {
             uint32_t frame = sh->active_frames[j];

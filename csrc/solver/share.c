@@ -5,8 +5,9 @@
  * between processes is what every process needs and only one has: the chunks' partial sums and
  * energy bound terms (summed everywhere in chunk order, as one process sums them), each process's
  * best shooter, the shooter's unshot radiance, and at the end each receiver's gathered light from
- * the process it belongs to. So every value is computed by one process in the same way, and the
- * results do not depend on the number of processes.
+ * the process it belongs to, to process 0. So every value is computed by one process in the same
+ * way, and the results do not depend on the number of processes. Each process keeps per-frame rows
+ * only for its own faces and the receivers it traces.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -103,11 +104,19 @@ bool work_share_build(work_share *w, const topology *t, const patch_set *ps, con
         w->receiver_count += traced[r];
     w->receivers = ok ? animrad_calloc(w->receiver_count ? w->receiver_count : 1, sizeof *w->receivers) : NULL;
     ok = ok && w->receivers;
-    for (uint32_t r = 0, i = 0; ok && r < t->receiver_count; r++)
+    w->receiver_row = ok ? animrad_calloc(t->receiver_count ? t->receiver_count : 1, sizeof *w->receiver_row) : NULL;
+    w->face_row = ok ? animrad_calloc(t->face_count ? t->face_count : 1, sizeof *w->face_row) : NULL;
+    ok = ok && w->receiver_row && w->face_row;
+    for (uint32_t r = 0, i = 0; ok && r < t->receiver_count; r++) {
+        w->receiver_row[r] = traced[r] ? i : ANIMRAD_NO_ROW;
         if (traced[r])
             w->receivers[i++] = r;
-    /* The chunks' partial sums and flags, or the counters (the gathered light at the end goes
-     * through the shot's contributions, which are as large and free by then). */
+    }
+    for (uint32_t face = 0; ok && face < t->face_count; face++)
+        w->face_row[face] = ANIMRAD_NO_ROW;
+    for (uint32_t i = 0; ok && i < w->face_count; i++)
+        w->face_row[w->faces[i]] = i;
+    /* The chunks' partial sums and flags, or the counters. */
     size_t largest = (size_t)ps->chunk_count * ((size_t)t->frames * PARTIAL_SUMS + 1);
     if (largest < (size_t)w->size * COUNTERS)
         largest = (size_t)w->size * COUNTERS;
@@ -126,6 +135,8 @@ void work_share_free(work_share *w)
     free(w->rank_row);
     free(w->scratch_rows);
     free(w->receiver_home);
+    free(w->receiver_row);
+    free(w->face_row);
     free(w->faces);
     free(w->receivers);
     free(w->scratch);
@@ -208,26 +219,44 @@ bool work_share_cancel(work_share *w, bool cancel)
     return cancel;
 }
 
-void work_share_gathered(work_share *w, const topology *t, solve_state *st, double *rows)
+bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
 {
     if (!w->distribution || w->size == 1)
-        return;
-    size_t width = (size_t)t->frames * 3;
-    uint32_t *rank_row = w->scratch_rows;
-    memset(rank_row, 0, ((size_t)w->size + 1) * sizeof *rank_row);
+        return true;
+    size_t width = (size_t)t->frames * 3, total = width * t->receiver_count;
+    bool root = w->rank == 0;
+    double *packed = root ? animrad_calloc(total ? total : 1, sizeof *packed) : NULL;
+    double *all = root ? animrad_calloc(total ? total : 1, sizeof *all) : NULL;
+    /* Every process learns whether process 0 has the room before any sends. */
+    if (work_share_cancel(w, root && !(packed && all))) {
+        free(packed);
+        free(all);
+        return false;
+    }
+    size_t *part_first = w->scratch_first;
+    memset(part_first, 0, ((size_t)w->size + 1) * sizeof *part_first);
     for (uint32_t r = 0; r < t->receiver_count; r++)
-        rank_row[w->receiver_home[r] + 1]++;
+        part_first[w->receiver_home[r] + 1] += width;
     for (uint32_t k = 0; k < w->size; k++)
-        rank_row[k + 1] += rank_row[k];
-    /* Packed by home process, each in receiver order. */
-    uint32_t mine = rank_row[w->rank];
+        part_first[k + 1] += part_first[k];
+    /* This process's home receivers in receiver order, packed over its traced rows (a home
+     * receiver is traced here, and its row is at or after its place in the packing). */
+    size_t mine = 0;
     for (uint32_t r = 0; r < t->receiver_count; r++)
         if (w->receiver_home[r] == w->rank)
-            memcpy(rows + (size_t)mine++ * width, st->gathered + (size_t)r * width, width * sizeof *rows);
-    allgather_rows(w, rows, rank_row, width);
-    for (uint32_t r = 0; r < t->receiver_count; r++)
-        memcpy(st->gathered + (size_t)r * width, rows + (size_t)rank_row[w->receiver_home[r]]++ * width,
-               width * sizeof *rows);
+            memmove(st->gathered + width * mine++, st->gathered + width * receiver_row(w, r), width * sizeof *st->gathered);
+    w->distribution->gather(w->distribution->user_data, st->gathered, mine * width, packed, part_first, 0);
+    free(st->gathered);
+    st->gathered = all;
+    if (root) {
+        size_t *next = part_first;
+        for (uint32_t r = 0; r < t->receiver_count; r++) {
+            memcpy(all + width * r, packed + next[w->receiver_home[r]], width * sizeof *all);
+            next[w->receiver_home[r]] += width;
+        }
+    }
+    free(packed);
+    return true;
 }
 
 void work_share_counters(work_share *w, uint64_t counters[COUNTERS])

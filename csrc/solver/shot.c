@@ -127,7 +127,7 @@ static void run_shot(solve_run *run, shot *sh)
     set_active_mask(b, t->frames, sh->active_count);
     sh->active_frames = b->active_frames;
     sh->frames = b->frame_mask;
-    sh->share = &run->share;
+    sh->share = &run->s->share;
     double t0 = animrad_now_seconds();
     form_factor_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t1 = animrad_now_seconds();
@@ -135,8 +135,8 @@ static void run_shot(solve_run *run, shot *sh)
     double t2 = animrad_now_seconds();
     face_energy_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t3 = animrad_now_seconds();
-    bound_energy(t, ps, sh, b, &run->share, b->scale);
-    transfer(t, ps, sh, b, &s->state, &s->components, &run->share, run->thread_count,
+    bound_energy(t, ps, sh, b, &run->s->share, b->scale);
+    transfer(t, ps, sh, b, &s->state, &s->components, &run->s->share, run->thread_count,
              run->settings.mode == ANIMRAD_MODE_SIMULTANEOUS, !run->settings.overshoot);
     components_join(&s->components, ps, &s->state, sh);
     double t4 = animrad_now_seconds();
@@ -153,7 +153,7 @@ static void take_unshot(solve_run *run, uint32_t patch, uint32_t face, uint32_t 
 {
     solver *s = run->s;
     const topology *t = &s->topology;
-    double *dl = s->state.unshot + ((size_t)face * t->frames + frame) * 3;
+    double *dl = s->state.unshot + (face_row(&s->share, face) * t->frames + frame) * 3;
     const float *rho = patch_reflectance(t, &s->patches, patch, frame);
     for (int c = 0; c < 3; c++) {
         double over = 0;
@@ -212,13 +212,13 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
     const mesh *m = &t->scene_meshes[s->patches.patches[patch].mesh];
     /* Only the process owning the patch holds its unshot radiance (§13a): it finds the frames, takes
      * the radiance and sends both. */
-    uint32_t owner = work_share_patch_owner(&run->share, patch), n = 0;
-    bool mine = owner == run->share.rank;
+    uint32_t owner = work_share_patch_owner(&run->s->share, patch), n = 0;
+    bool mine = owner == run->s->share.rank;
     for (uint32_t i = 0; mine && i < frame_count; i++)
-        if (mesh_present(m, frames[i]) && s->state.patch_power[(size_t)patch * t->frames + frames[i]] > 0)
+        if (mesh_present(m, frames[i]) && s->state.patch_power[patch_row(&s->share, patch) * t->frames + frames[i]] > 0)
             b->active_frames[n++] = frames[i];
-    work_share_broadcast(&run->share, &n, sizeof n, owner);
-    work_share_broadcast(&run->share, b->active_frames, n * sizeof *b->active_frames, owner);
+    work_share_broadcast(&run->s->share, &n, sizeof n, owner);
+    work_share_broadcast(&run->s->share, b->active_frames, n * sizeof *b->active_frames, owner);
     if (n == 0)
         return;
     shot sh = {.patch = patch, .shooter_static = m->info.is_static, .unshadowed = m->desc.shoots_unshadowed,
@@ -232,9 +232,9 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
             take_patch_unshot(run, patch, j, n, sf);
     }
     size_t nodes = s->patches.patches[patch].node_count;
-    work_share_broadcast(&run->share, b->node_radiance, nodes * n * 3 * sizeof *b->node_radiance, owner);
-    work_share_broadcast(&run->share, b->node_centroid, nodes * n * 9 * sizeof *b->node_centroid, owner);
-    work_share_broadcast(&run->share, b->shot_power, (size_t)n * 3 * sizeof *b->shot_power, owner);
+    work_share_broadcast(&run->s->share, b->node_radiance, nodes * n * 3 * sizeof *b->node_radiance, owner);
+    work_share_broadcast(&run->s->share, b->node_centroid, nodes * n * 9 * sizeof *b->node_centroid, owner);
+    work_share_broadcast(&run->s->share, b->shot_power, (size_t)n * 3 * sizeof *b->shot_power, owner);
     run_shot(run, &sh);
 }
 
@@ -271,12 +271,13 @@ void refresh_residuals(solve_run *run)
     shot_buffers *b = &s->shot;
     for (uint32_t f = 0; f < t->frames; f++)
         b->active_frames[f] = f;
-    memset(b->contrib, 0, (size_t)t->receiver_count * t->frames * 3 * sizeof *b->contrib);
-    memset(b->face_energy, 0, (size_t)t->face_count * t->frames * 3 * sizeof *b->face_energy);
-    memset(b->face_uniform, 0, t->face_count * sizeof *b->face_uniform);
+    size_t receivers = share_receiver_count(&s->share, t), faces = share_face_count(&s->share, t);
+    memset(b->contrib, 0, receivers * t->frames * 3 * sizeof *b->contrib);
+    memset(b->face_energy, 0, faces * t->frames * 3 * sizeof *b->face_energy);
+    memset(b->face_uniform, 0, faces * sizeof *b->face_uniform);
     for (uint32_t f = 0; f < t->frames; f++)
         b->scale[f] = 1;
     shot sh = {.patch = UINT32_MAX, .active_count = t->frames, .active_frames = b->active_frames,
-               .share = &run->share};
-    transfer(t, &s->patches, &sh, b, &s->state, &s->components, &run->share, run->thread_count, true, false);
+               .share = &run->s->share};
+    transfer(t, &s->patches, &sh, b, &s->state, &s->components, &run->s->share, run->thread_count, true, false);
 }

@@ -78,11 +78,12 @@ static animrad_result check_settings(animrad_scene *scene, const solve_settings 
     }
     const animrad_distribution *d = o->distribution;
     if (d && (d->size == 0 || d->size > ANIMRAD_MAX_PROCESSES || d->rank >= d->size || !d->allgather ||
-              !d->broadcast)) {
+              !d->broadcast || !d->gather)) {
         animrad_set_error(scene,
                           "experimental options: distribution of rank %u in %u processes (at most %u) with %s "
                           "exchange functions",
-                          d->rank, d->size, ANIMRAD_MAX_PROCESSES, d->allgather && d->broadcast ? "both" : "missing");
+                          d->rank, d->size, ANIMRAD_MAX_PROCESSES,
+                          d->allgather && d->broadcast && d->gather ? "all" : "missing");
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
     if (o->sequence_length > 0 && !o->sequence) {
@@ -192,6 +193,12 @@ static animrad_result prepare_solver(animrad_scene *scene, const solve_settings 
             return ANIMRAD_ERROR_OUT_OF_MEMORY;
         }
     }
+    work_share_free(&s->share);
+    if (!work_share_build(&s->share, &s->topology, &s->patches, settings->distribution)) {
+        work_share_free(&s->share);
+        animrad_set_error(scene, "out of memory for this process's share of the solve");
+        return ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
     if (!solve_state_init(s, settings->samples, settings->seed, settings->ambient)) {
         solve_state_free(s);
         animrad_set_error(scene, "out of memory for the solver state");
@@ -226,10 +233,6 @@ static animrad_result run_solve(solve_run *run)
         animrad_set_error(run->scene, "out of memory for the worker threads");
         result = ANIMRAD_ERROR_OUT_OF_MEMORY;
     }
-    if (ok && !work_share_build(&run->share, &run->s->topology, &run->s->patches, run->settings.distribution)) {
-        animrad_set_error(run->scene, "out of memory for this process's share of the solve");
-        result = ANIMRAD_ERROR_OUT_OF_MEMORY;
-    }
     run->scene->stats.seconds_build = animrad_now_seconds() - run->start;
     if (result == ANIMRAD_OK) {
         shoot_lights(run);
@@ -238,17 +241,22 @@ static animrad_result run_solve(solve_run *run)
     animrad_stats *stats = &run->scene->stats;
     for (uint32_t t = 0; run->threads && t < run->thread_count; t++)
         thread_state_finish(&run->threads[t], stats, &run->scene->experimental_stats);
+    work_share *w = &run->s->share;
     if (result == ANIMRAD_OK || result == ANIMRAD_ERROR_CANCELLED) {
-        work_share_gathered(&run->share, &run->s->topology, &run->s->state, run->s->shot.contrib);
+        if (!work_share_gathered(w, &run->s->topology, &run->s->state)) {
+            animrad_set_error(run->scene, "out of memory for the results on process 0");
+            result = ANIMRAD_ERROR_OUT_OF_MEMORY;
+        }
         uint64_t counters[COUNTERS] = {stats->rays, stats->dynamic_rays, stats->form_factors,
                                        run->scene->experimental_stats.filter_calls};
-        work_share_counters(&run->share, counters);
+        work_share_counters(w, counters);
         stats->rays = counters[0];
         stats->dynamic_rays = counters[1];
         stats->form_factors = counters[2];
         run->scene->experimental_stats.filter_calls = counters[3];
     }
-    work_share_free(&run->share);
+    run->scene->results_here = w->rank == 0;
+    work_share_free(w);
     free(run->threads);
     return result;
 }
@@ -277,7 +285,7 @@ animrad_result animrad_solve_experimental(animrad_scene *scene, const animrad_op
     }
     apply_defaults(&run.settings);
     run.thread_count = run.settings.threads ? run.settings.threads : (uint32_t)omp_get_num_procs();
-    result = animrad_check_memory(scene, options);
+    result = animrad_check_memory(scene, options, run.settings.distribution);
     if (result != ANIMRAD_OK)
         return result;
 
@@ -310,6 +318,7 @@ void solver_destroy(solver *s)
     if (!s)
         return;
     solve_state_free(s);
+    work_share_free(&s->share);
     patches_free(&s->patches);
     topology_free(&s->topology);
     free(s);

@@ -190,7 +190,9 @@ typedef struct shot_buffers {
 } shot_buffers;
 
 /* This process's share of a solve (§13a): the patches of consecutive reduction chunks, their faces,
- * the receivers their corners use. One process alone owns everything (the lists are NULL). */
+ * the receivers their corners use. The per-frame arrays of faces and receivers hold rows for these
+ * alone (receiver_row, face_row; the patch powers from patch_first on). One process alone owns
+ * everything (the lists and row maps are NULL: rows are indices). */
 typedef struct work_share {
     const animrad_distribution *distribution; /* NULL: alone */
     uint32_t rank, size;
@@ -200,6 +202,8 @@ typedef struct work_share {
     uint32_t *faces;         /* the owned patches' faces, in patch order */
     uint32_t *receivers;     /* the receivers traced here, ascending: the faces' corners' and the home ones */
     uint32_t *receiver_home; /* receiver_count of the scene: the process its gathered light is read from */
+    uint32_t *receiver_row;  /* receiver_count of the scene: its row here, or ANIMRAD_NO_ROW */
+    uint32_t *face_row;      /* face_count of the scene: the same for faces */
     uint32_t *rank_row;      /* size + 1: k, one row per process */
     uint32_t *scratch_rows;  /* size + 1 */
     size_t *scratch_first;   /* size + 1: the parts of an exchange, in doubles */
@@ -225,10 +229,23 @@ static inline uint32_t share_face(const work_share *w, uint32_t i)
 {
     return w->faces ? w->faces[i] : i;
 }
+static inline size_t receiver_row(const work_share *w, uint32_t r)
+{
+    return w->receiver_row ? w->receiver_row[r] : r;
+}
+static inline size_t face_row(const work_share *w, uint32_t face)
+{
+    return w->face_row ? w->face_row[face] : face;
+}
+static inline size_t patch_row(const work_share *w, uint32_t patch)
+{
+    return patch - w->patch_first;
+}
 
 struct solver {
     topology topology;
     patch_set patches;
+    work_share share;
     solve_state state;
     components components;
     shot_buffers shot;
@@ -287,7 +304,6 @@ typedef struct solve_run {
     thread_state *threads;
     uint32_t thread_count;
     solve_settings settings;
-    work_share share;
     double start;
 } solve_run;
 
@@ -373,8 +389,9 @@ bool patch_tree_build(patch_set *ps, const topology *t, patch_ref *p, uint32_t *
  * One solve (state.c, samples.c, shot.c, the passes, transfer.c, components.c)
  * ------------------------------------------------------------------------------------------- */
 
-/* Allocates the state, components and shot buffers of a solve and sets them to the scene's
- * emission (§5). False when out of memory (what was allocated is freed by solve_state_free). */
+/* Allocates the state, components and shot buffers of a solve, with rows for s->share's faces and
+ * receivers, and sets them to the scene's emission (§5). False when out of memory (what was
+ * allocated is freed by solve_state_free). */
 bool solve_state_init(struct solver *s, uint32_t samples, uint32_t seed, bool ambient);
 void solve_state_free(struct solver *s);
 /* The shooter frames a solve prepares: every frame when a mesh moves, else one. */
@@ -466,8 +483,9 @@ void work_share_broadcast(work_share *w, void *data, size_t bytes, uint32_t root
 void work_share_chunk_terms(work_share *w, double *terms, size_t width);
 void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps, solve_state *st);
 bool work_share_cancel(work_share *w, bool cancel);
-/* rows: receiver_count * frames * 3 doubles of scratch. */
-void work_share_gathered(work_share *w, const topology *t, solve_state *st, double *rows);
+/* Process 0's gathered light becomes every receiver's (receiver_count rows); the others' is freed.
+ * False when out of memory on process 0. */
+bool work_share_gathered(work_share *w, const topology *t, solve_state *st);
 void work_share_counters(work_share *w, uint64_t counters[COUNTERS]);
 
 /* The solve loops (solve_loops.c, §5) and the largest over frames of the relative residual. */

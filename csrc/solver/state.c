@@ -12,14 +12,25 @@
     if (!((field) = animrad_calloc((count), sizeof *(field)))) \
         return false;
 
-static bool allocate_state(solve_state *st, const topology *t, const patch_set *ps, uint32_t samples)
+/* Rows of the per-frame arrays: this process's receivers, faces and patches (§13a). */
+static size_t receiver_rows(const work_share *w, const topology *t)
+{
+    return share_receiver_count(w, t) ? share_receiver_count(w, t) : 1;
+}
+static size_t face_rows(const work_share *w, const topology *t)
+{
+    return share_face_count(w, t) ? share_face_count(w, t) : 1;
+}
+
+static bool allocate_state(solve_state *st, const topology *t, const patch_set *ps, const work_share *w,
+                           uint32_t samples)
 {
     size_t frames = t->frames, chunks = ps->chunk_count;
     st->samples = samples;
     ALLOCATE(st->face_samples, (size_t)t->face_count * samples)
-    ALLOCATE(st->gathered, (size_t)t->receiver_count * frames * 3)
-    ALLOCATE(st->unshot, (size_t)t->face_count * frames * 3)
-    ALLOCATE(st->patch_power, (size_t)ps->count * frames)
+    ALLOCATE(st->gathered, receiver_rows(w, t) * frames * 3)
+    ALLOCATE(st->unshot, face_rows(w, t) * frames * 3)
+    ALLOCATE(st->patch_power, (size_t)(w->patch_end > w->patch_first ? w->patch_end - w->patch_first : 1) * frames)
     ALLOCATE(st->max_power, ps->count)
     ALLOCATE(st->residual, frames)
     ALLOCATE(st->initial, frames)
@@ -54,14 +65,15 @@ uint32_t shooter_frames(const topology *t)
     return 1;
 }
 
-static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patch_set *ps, uint32_t samples)
+static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patch_set *ps, const work_share *w,
+                                  uint32_t samples)
 {
     size_t frames = t->frames, nodes = 2 * (size_t)ps->max_faces;
-    ALLOCATE(b->unoccluded, (size_t)t->receiver_count * frames)
-    ALLOCATE(b->contrib, (size_t)t->receiver_count * frames * 3)
-    ALLOCATE(b->receiver_uniform, t->receiver_count)
-    ALLOCATE(b->face_energy, (size_t)t->face_count * frames * 3)
-    ALLOCATE(b->face_uniform, t->face_count)
+    ALLOCATE(b->unoccluded, receiver_rows(w, t) * frames)
+    ALLOCATE(b->contrib, receiver_rows(w, t) * frames * 3)
+    ALLOCATE(b->receiver_uniform, receiver_rows(w, t))
+    ALLOCATE(b->face_energy, face_rows(w, t) * frames * 3)
+    ALLOCATE(b->face_uniform, face_rows(w, t))
     ALLOCATE(b->active_frames, frames)
     ALLOCATE(b->frame_mask, (frames + 63) / 64)
     ALLOCATE(b->shot_radiance, frames * 3)
@@ -88,8 +100,9 @@ static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patc
 
 #undef ALLOCATE
 
-/* Every face's unshot radiance is its emission where it is present; the frames' and meshes'
- * areas and average reflectances are summed for the ambient term (§12), in patch order. */
+/* Every face's unshot radiance is its emission where it is present (this process's faces); the
+ * frames' and meshes' areas and average reflectances are summed for the ambient term (§12), over
+ * every face in patch order. */
 static void set_emission(solver *s)
 {
     const topology *t = &s->topology;
@@ -100,13 +113,16 @@ static void set_emission(solver *s)
         uint32_t face = ps->faces[q];
         const face_ref *fr = &t->faces[face];
         const mesh *m = &t->scene_meshes[fr->mesh];
+        size_t row = face_row(&s->share, face);
         for (uint32_t f = 0; f < t->frames; f++) {
-            double *dl = st->unshot + ((size_t)face * frames + f) * 3;
             const float *emission = mesh_emission(m, f);
             double area = fr->tri_count ? face_open_area(t, face, f) : 0;
             bool present = mesh_present(m, f) && area > 0;
-            for (int c = 0; c < 3; c++)
-                dl[c] = present && emission ? emission[3 * (size_t)fr->local + c] : 0;
+            if (row != ANIMRAD_NO_ROW) {
+                double *dl = st->unshot + (row * frames + f) * 3;
+                for (int c = 0; c < 3; c++)
+                    dl[c] = present && emission ? emission[3 * (size_t)fr->local + c] : 0;
+            }
             if (!present)
                 continue;
             double *mesh_area = s->components.mesh_area + ((size_t)fr->mesh * frames + f) * 4;
@@ -127,9 +143,9 @@ static void set_emission(solver *s)
 bool solve_state_init(solver *s, uint32_t samples, uint32_t seed, bool ambient)
 {
     solve_state_free(s);
-    if (!allocate_state(&s->state, &s->topology, &s->patches, samples) ||
+    if (!allocate_state(&s->state, &s->topology, &s->patches, &s->share, samples) ||
         !allocate_components(&s->components, &s->topology) ||
-        !allocate_shot_buffers(&s->shot, &s->topology, &s->patches, samples))
+        !allocate_shot_buffers(&s->shot, &s->topology, &s->patches, &s->share, samples))
         return false;
     s->state.ambient = ambient;
     samples_build(&s->topology, &s->patches, samples, seed, s->state.face_samples);

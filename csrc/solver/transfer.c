@@ -14,7 +14,8 @@
  * patch's and its chunk's partial sums. Returns whether any face took anything; *active_max is the
  * patch's largest unshot power over the active frames. */
 static bool transfer_patch(const topology *t, const patch_set *ps, const shot *sh, const shot_buffers *b,
-                           solve_state *st, uint32_t patch, double *partial_of_chunk, double *active_max)
+                           solve_state *st, const work_share *w, uint32_t patch, double *partial_of_chunk,
+                           double *active_max)
 {
     uint32_t n = sh->active_count, frames = t->frames;
     const patch_ref *pr = &ps->patches[patch];
@@ -29,8 +30,9 @@ static bool transfer_patch(const topology *t, const patch_set *ps, const shot *s
         for (uint32_t q = 0; q < pr->face_count; q++) {
             uint32_t face = ps->faces[pr->first_face + q];
             double area = t->faces[face].tri_count ? face_open_area(t, face, frame) : 0;
-            double *dl = st->unshot + ((size_t)face * frames + frame) * 3;
-            const double *energy = b->face_energy + ((size_t)face * n + (b->face_uniform[face] ? 0 : j)) * 3;
+            size_t row = face_row(w, face);
+            double *dl = st->unshot + (row * frames + frame) * 3;
+            const double *energy = b->face_energy + (row * n + (b->face_uniform[row] ? 0 : j)) * 3;
             if (area > 0 && present && (energy[0] != 0 || energy[1] != 0 || energy[2] != 0)) {
                 took = true;
                 for (int c = 0; c < 3; c++)
@@ -41,7 +43,7 @@ static bool transfer_patch(const topology *t, const patch_set *ps, const shot *s
             for (int c = 0; c < 3; c++)
                 partial[1 + c] += dl[c] * area;
         }
-        st->patch_power[(size_t)patch * frames + frame] = power;
+        st->patch_power[patch_row(w, patch) * frames + frame] = power;
         *active_max = fmax(*active_max, power);
         partial[0] += power;
     }
@@ -83,9 +85,10 @@ void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot
 #pragma omp parallel for schedule(static) num_threads(threads) if (receivers >= PARALLEL_MINIMUM)
     for (uint32_t i = 0; i < receivers; i++) {
         uint32_t r = share_receiver(w, i);
-        const double *contrib = b->contrib + (size_t)r * n * 3;
+        size_t row = receiver_row(w, r);
+        const double *contrib = b->contrib + row * n * 3;
         for (uint32_t j = 0; j < n; j++) {
-            double *g = st->gathered + ((size_t)r * frames + sh->active_frames[j]) * 3;
+            double *g = st->gathered + (row * frames + sh->active_frames[j]) * 3;
             for (int k = 0; k < 3; k++)
                 g[k] += b->scale[j] * contrib[3 * (size_t)j + k];
         }
@@ -99,7 +102,7 @@ void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot
             memset(partial + (size_t)sh->active_frames[j] * PARTIAL_SUMS, 0, PARTIAL_SUMS * sizeof(double));
         for (uint32_t patch = ps->chunk_first[chunk]; patch < ps->chunk_first[chunk + 1]; patch++) {
             double active_max;
-            took = transfer_patch(t, ps, sh, b, st, patch, partial, &active_max) || took;
+            took = transfer_patch(t, ps, sh, b, st, w, patch, partial, &active_max) || took;
             if (!update_max_power)
                 continue;
             if (monotone && patch != sh->patch) {
@@ -108,7 +111,7 @@ void transfer(const topology *t, const patch_set *ps, const shot *sh, const shot
             }
             double largest = 0;
             for (uint32_t f = 0; f < frames; f++)
-                largest = fmax(largest, st->patch_power[(size_t)patch * frames + f]);
+                largest = fmax(largest, st->patch_power[patch_row(w, patch) * frames + f]);
             st->max_power[patch] = largest;
         }
         st->chunk_took[chunk] = took;

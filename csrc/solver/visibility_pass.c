@@ -85,9 +85,9 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
                             const shot_buffers *b, thread_state *own, uint32_t r, uint32_t j, bool once)
 {
     uint32_t n = sh->active_count, frame = sh->active_frames[j];
-    size_t slot = receiver_slot(t, r, frame);
+    size_t slot = receiver_slot(t, r, frame), row = receiver_row(sh->share, r);
     receiver_rays rr = {.point = t->receiver_point + 3 * slot, .normal = t->receiver_normal + 3 * slot,
-                        .factor = b->unoccluded[(size_t)r * n + j], .frames = sh->frames,
+                        .factor = b->unoccluded[row * n + j], .frames = sh->frames,
                         .frame_numbers = sh->active_frames, .frame_count = n, .first = 0,
                         .unshadowed = sh->unshadowed};
     double offset = t->receiver_offset[slot], start[3];
@@ -101,7 +101,7 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
         rr.frame_count = 1;
         rr.first = j;
     }
-    double *contrib = b->contrib + ((size_t)r * n + rr.first) * 3;
+    double *contrib = b->contrib + (row * n + rr.first) * 3;
     if (sh->patch != UINT32_MAX) {
         const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
         uint32_t geo = sh->shooter_static || t->meshes[ps->patches[sh->patch].mesh].geo_frames == 1 ? 0 : frame;
@@ -131,14 +131,15 @@ void visibility_pass(const topology *t, const patch_set *ps, const solve_state *
     for (uint32_t i = 0; i < count; i++) {
         uint32_t r = share_receiver(sh->share, i);
         thread_state *own = &ts[omp_get_thread_num()];
-        const double *unoccluded = b->unoccluded + (size_t)r * n;
+        size_t row = receiver_row(sh->share, r);
+        const double *unoccluded = b->unoccluded + row * n;
         bool once = t->receiver_static[r] && sh->shooter_static;
         /* Static pair: one ray set for all frames. Otherwise one per frame. */
         for (uint32_t j = 0; j < (once ? 1 : n); j++) {
             if (unoccluded[j] > 0)
                 receiver_gather(t, ps, st, sh, b, own, r, j, once);
             else
-                memset(b->contrib + ((size_t)r * n + j) * 3, 0, (once ? n : 1) * 3 * sizeof *b->contrib);
+                memset(b->contrib + (row * n + j) * 3, 0, (once ? n : 1) * 3 * sizeof *b->contrib);
         }
     }
 }
