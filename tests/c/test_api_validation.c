@@ -379,6 +379,64 @@ static void check_results_unavailable(animrad_scene *scene, const test_mesh *mes
     CHECK(animrad_get_history(scene, NULL, 0, &count) == ANIMRAD_ERROR_STATE);
 }
 
+/* A process alone exchanges nothing: these must never be called. */
+static void no_allgather(void *user_data, double *data, const size_t *part_first)
+{
+    (void)user_data, (void)data, (void)part_first;
+    CHECK(!"allgather called by a process alone");
+}
+static void no_broadcast(void *user_data, void *data, size_t bytes, uint32_t root)
+{
+    (void)user_data, (void)data, (void)bytes, (void)root;
+    CHECK(!"broadcast called by a process alone");
+}
+static void no_gather(void *user_data, const double *part, size_t count, double *all, const size_t *part_first,
+                      uint32_t root)
+{
+    (void)user_data, (void)part, (void)count, (void)all, (void)part_first, (void)root;
+    CHECK(!"gather called by a process alone");
+}
+
+/* A distribution names a rank of its size, of at most ANIMRAD_MAX_PROCESSES, and every exchange. */
+static void check_distributions(animrad_scene *scene)
+{
+    animrad_experimental_options experimental;
+    animrad_experimental_options_init(&experimental);
+    animrad_distribution bad[] = {
+        {.rank = 0, .size = 0, .allgather = no_allgather, .broadcast = no_broadcast, .gather = no_gather},
+        {.rank = 2, .size = 2, .allgather = no_allgather, .broadcast = no_broadcast, .gather = no_gather},
+        {.rank = 0, .size = ANIMRAD_MAX_PROCESSES + 1, .allgather = no_allgather, .broadcast = no_broadcast,
+         .gather = no_gather},
+        {.rank = 1, .size = 2, .allgather = no_allgather, .broadcast = no_broadcast},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        experimental.distribution = &bad[i];
+        CHECK(animrad_solve_experimental(scene, NULL, &experimental) == ANIMRAD_ERROR_INVALID_ARGUMENT);
+        CHECK(contains_number(animrad_scene_last_error(scene), bad[i].size));
+    }
+    CHECK(strstr(animrad_scene_last_error(scene), "missing") != NULL);
+}
+
+/* A distribution of one process solves as no distribution does, bitwise, and exchanges nothing. */
+static void check_process_alone(void)
+{
+    test_mesh mesh;
+    animrad_scene *scene = lit_probe_scene(&mesh);
+    float plain[3 * 100], alone[3 * 100];
+    size_t floats = 3 * (size_t)mesh.corner_count;
+    test_solve(scene, NULL);
+    CHECK_OK(animrad_get_corner_radiance(scene, 0, 1, plain, floats));
+    animrad_distribution one = {.rank = 0, .size = 1, .allgather = no_allgather, .broadcast = no_broadcast,
+                                .gather = no_gather};
+    animrad_experimental_options experimental;
+    animrad_experimental_options_init(&experimental);
+    experimental.distribution = &one;
+    CHECK_OK(animrad_solve_experimental(scene, NULL, &experimental));
+    CHECK_OK(animrad_get_corner_radiance(scene, 0, 1, alone, floats));
+    CHECK(memcmp(plain, alone, floats * sizeof *plain) == 0);
+    animrad_scene_destroy(scene);
+}
+
 static void check_solve_and_results(void)
 {
     test_mesh mesh;
@@ -418,6 +476,7 @@ static void check_solve_and_results(void)
     experimental.struct_size = 0;
     CHECK(animrad_solve_experimental(scene, &options, &experimental) == ANIMRAD_ERROR_INVALID_ARGUMENT);
     CHECK(strstr(animrad_scene_last_error(scene), "animrad_experimental_options_init()") != NULL);
+    check_distributions(scene);
     check_results_unavailable(scene, &mesh);
 
     test_solve(scene, NULL);
@@ -676,6 +735,7 @@ int main(void)
     check_scene_arguments();
     check_warnings();
     check_solve_and_results();
+    check_process_alone();
     check_cancel();
     check_estimate_arguments();
     check_spot_falloff();
