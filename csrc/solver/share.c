@@ -52,15 +52,14 @@ static uint32_t receiver_home(const topology *t, const uint32_t *face_rank, uint
 bool work_share_build(work_share *w, const topology *t, const patch_set *ps, const animrad_distribution *d)
 {
     memset(w, 0, sizeof *w);
-    w->distribution = d;
+    w->distribution = d && d->size > 1 ? d : NULL; /* one process alone exchanges nothing */
     w->size = d ? d->size : 1;
     w->rank = d ? d->rank : 0;
     w->rank_chunk = animrad_calloc((size_t)w->size + 1, sizeof *w->rank_chunk);
     w->rank_patch = animrad_calloc((size_t)w->size + 1, sizeof *w->rank_patch);
     w->scratch_first = animrad_calloc((size_t)w->size + 1, sizeof *w->scratch_first);
     w->rank_row = animrad_calloc((size_t)w->size + 1, sizeof *w->rank_row);
-    w->scratch_rows = animrad_calloc((size_t)w->size + 1, sizeof *w->scratch_rows);
-    if (!w->rank_chunk || !w->rank_patch || !w->scratch_first || !w->rank_row || !w->scratch_rows)
+    if (!w->rank_chunk || !w->rank_patch || !w->scratch_first || !w->rank_row)
         return false;
     for (uint32_t k = 0; k <= w->size; k++)
         w->rank_row[k] = k;
@@ -69,7 +68,7 @@ bool work_share_build(work_share *w, const topology *t, const patch_set *ps, con
         w->rank_patch[k] = ps->chunk_first[w->rank_chunk[k]];
     w->patch_first = w->rank_patch[w->rank];
     w->patch_end = w->rank_patch[w->rank + 1];
-    if (!d)
+    if (!w->distribution)
         return true;
     uint32_t *face_rank = animrad_calloc(t->face_count, sizeof *face_rank);
     uint8_t *traced = animrad_calloc(t->receiver_count, 1);
@@ -133,7 +132,6 @@ void work_share_free(work_share *w)
     free(w->rank_patch);
     free(w->scratch_first);
     free(w->rank_row);
-    free(w->scratch_rows);
     free(w->receiver_home);
     free(w->receiver_row);
     free(w->face_row);
@@ -179,19 +177,19 @@ void work_share_best_shooter(work_share *w, uint32_t *best, double *best_power)
 
 void work_share_broadcast(work_share *w, void *data, size_t bytes, uint32_t root)
 {
-    if (w->distribution && w->size > 1 && bytes > 0)
+    if (w->distribution && bytes > 0)
         w->distribution->broadcast(w->distribution->user_data, data, bytes, root);
 }
 
 void work_share_chunk_terms(work_share *w, double *terms, size_t width)
 {
-    if (w->distribution && w->size > 1)
+    if (w->distribution)
         allgather_rows(w, terms, w->rank_chunk, width);
 }
 
 void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps, solve_state *st)
 {
-    if (!w->distribution || w->size == 1)
+    if (!w->distribution)
         return;
     size_t width = (size_t)t->frames * PARTIAL_SUMS + 1;
     double *rows = w->scratch;
@@ -210,7 +208,7 @@ void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps
 
 bool work_share_cancel(work_share *w, bool cancel)
 {
-    if (!w->distribution || w->size == 1)
+    if (!w->distribution)
         return cancel;
     w->scratch[w->rank] = cancel;
     allgather_rows(w, w->scratch, w->rank_row, 1);
@@ -221,7 +219,7 @@ bool work_share_cancel(work_share *w, bool cancel)
 
 bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
 {
-    if (!w->distribution || w->size == 1)
+    if (!w->distribution)
         return true;
     size_t width = (size_t)t->frames * 3, total = width * t->receiver_count;
     bool root = w->rank == 0;
@@ -261,7 +259,7 @@ bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
 
 void work_share_counters(work_share *w, uint64_t counters[COUNTERS])
 {
-    if (!w->distribution || w->size == 1)
+    if (!w->distribution)
         return;
     const uint32_t count = COUNTERS;
     /* Doubles hold counts exactly up to 2^53. */

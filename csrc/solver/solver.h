@@ -194,7 +194,7 @@ typedef struct shot_buffers {
  * alone (receiver_row, face_row; the patch powers from patch_first on). One process alone owns
  * everything (the lists and row maps are NULL: rows are indices). */
 typedef struct work_share {
-    const animrad_distribution *distribution; /* NULL: alone */
+    const animrad_distribution *distribution; /* NULL: alone (or a distribution of one process) */
     uint32_t rank, size;
     uint32_t *rank_chunk, *rank_patch; /* size + 1: process k owns chunks and patches from [k] to [k + 1] */
     uint32_t patch_first, patch_end;   /* this process's */
@@ -205,7 +205,6 @@ typedef struct work_share {
     uint32_t *receiver_row;  /* receiver_count of the scene: its row here, or ANIMRAD_NO_ROW */
     uint32_t *face_row;      /* face_count of the scene: the same for faces */
     uint32_t *rank_row;      /* size + 1: k, one row per process */
-    uint32_t *scratch_rows;  /* size + 1 */
     size_t *scratch_first;   /* size + 1: the parts of an exchange, in doubles */
     double *scratch;         /* the exchanges per shot */
 } work_share;
