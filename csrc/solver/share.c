@@ -70,9 +70,9 @@ bool work_share_build(work_share *w, const topology *t, const patch_set *ps, con
     w->patch_end = w->rank_patch[w->rank + 1];
     if (!w->distribution)
         return true;
-    uint32_t *face_rank = animrad_calloc(t->face_count, sizeof *face_rank);
-    uint8_t *traced = animrad_calloc(t->receiver_count, 1);
-    w->receiver_home = animrad_calloc(t->receiver_count, sizeof *w->receiver_home);
+    uint32_t *face_rank = animrad_calloc(t->face_count ? t->face_count : 1, sizeof *face_rank);
+    uint8_t *traced = animrad_calloc(t->receiver_count ? t->receiver_count : 1, 1);
+    w->receiver_home = animrad_calloc(t->receiver_count ? t->receiver_count : 1, sizeof *w->receiver_home);
     bool ok = face_rank && traced && w->receiver_home;
     for (uint32_t k = 0; ok && k < w->size; k++)
         for (uint32_t patch = w->rank_patch[k]; patch < w->rank_patch[k + 1]; patch++)
