@@ -51,6 +51,8 @@ static const char usage_text[] =
     "  --help             show this text\n"
     "\n"
     "Zero values of --max-shots and --tolerance mean the library's defaults.\n"
+    "Built with -DANIMRAD_MPI=ON, `mpirun -np N animrad SCENE ...` shares the solve between N\n"
+    "processes (--threads each); the results are bitwise those of one process.\n"
     "File formats: docs/scene-format.md. Exit status: 0 solved, 1 error, 2 usage error.\n";
 
 typedef struct cli_arguments {
