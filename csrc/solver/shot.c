@@ -127,7 +127,7 @@ static void run_shot(solve_run *run, shot *sh)
     set_active_mask(b, t->frames, sh->active_count);
     sh->active_frames = b->active_frames;
     sh->frames = b->frame_mask;
-    sh->share = &run->s->share;
+    sh->share = &s->share;
     double t0 = animrad_now_seconds();
     form_factor_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t1 = animrad_now_seconds();
@@ -135,8 +135,8 @@ static void run_shot(solve_run *run, shot *sh)
     double t2 = animrad_now_seconds();
     face_energy_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t3 = animrad_now_seconds();
-    bound_energy(t, ps, sh, b, &run->s->share, b->scale);
-    transfer(t, ps, sh, b, &s->state, &s->components, &run->s->share, run->thread_count,
+    bound_energy(t, ps, sh, b, &s->share, b->scale);
+    transfer(t, ps, sh, b, &s->state, &s->components, &s->share, run->thread_count,
              run->settings.mode == ANIMRAD_MODE_SIMULTANEOUS, !run->settings.overshoot);
     components_join(&s->components, ps, &s->state, sh);
     double t4 = animrad_now_seconds();
@@ -212,13 +212,13 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
     const mesh *m = &t->scene_meshes[s->patches.patches[patch].mesh];
     /* Only the process owning the patch holds its unshot radiance (§13a): it finds the frames, takes
      * the radiance and sends both. */
-    uint32_t owner = work_share_patch_owner(&run->s->share, patch), n = 0;
-    bool mine = owner == run->s->share.rank;
+    uint32_t owner = work_share_patch_owner(&s->share, patch), n = 0;
+    bool mine = owner == s->share.rank;
     for (uint32_t i = 0; mine && i < frame_count; i++)
         if (mesh_present(m, frames[i]) && s->state.patch_power[patch_row(&s->share, patch) * t->frames + frames[i]] > 0)
             b->active_frames[n++] = frames[i];
-    work_share_broadcast(&run->s->share, &n, sizeof n, owner);
-    work_share_broadcast(&run->s->share, b->active_frames, n * sizeof *b->active_frames, owner);
+    work_share_broadcast(&s->share, &n, sizeof n, owner);
+    work_share_broadcast(&s->share, b->active_frames, n * sizeof *b->active_frames, owner);
     if (n == 0)
         return;
     shot sh = {.patch = patch, .shooter_static = m->info.is_static, .unshadowed = m->desc.shoots_unshadowed,
@@ -232,9 +232,9 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
             take_patch_unshot(run, patch, j, n, sf);
     }
     size_t nodes = s->patches.patches[patch].node_count;
-    work_share_broadcast(&run->s->share, b->node_radiance, nodes * n * 3 * sizeof *b->node_radiance, owner);
-    work_share_broadcast(&run->s->share, b->node_centroid, nodes * n * 9 * sizeof *b->node_centroid, owner);
-    work_share_broadcast(&run->s->share, b->shot_power, (size_t)n * 3 * sizeof *b->shot_power, owner);
+    work_share_broadcast(&s->share, b->node_radiance, nodes * n * 3 * sizeof *b->node_radiance, owner);
+    work_share_broadcast(&s->share, b->node_centroid, nodes * n * 9 * sizeof *b->node_centroid, owner);
+    work_share_broadcast(&s->share, b->shot_power, (size_t)n * 3 * sizeof *b->shot_power, owner);
     run_shot(run, &sh);
 }
 
@@ -278,6 +278,6 @@ void refresh_residuals(solve_run *run)
     for (uint32_t f = 0; f < t->frames; f++)
         b->scale[f] = 1;
     shot sh = {.patch = UINT32_MAX, .active_count = t->frames, .active_frames = b->active_frames,
-               .share = &run->s->share};
-    transfer(t, &s->patches, &sh, b, &s->state, &s->components, &run->s->share, run->thread_count, true, false);
+               .share = &s->share};
+    transfer(t, &s->patches, &sh, b, &s->state, &s->components, &s->share, run->thread_count, true, false);
 }

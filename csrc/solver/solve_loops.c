@@ -73,7 +73,7 @@ static animrad_result after_shot(solve_run *run, uint32_t patch, uint32_t frame,
         fraction = fmin(1.0, fmax(0.0, fraction));
         cancel = o->progress(o->progress_user_data, fraction, scene->stats.shots, largest) != 0;
     }
-    if (work_share_cancel(&run->s->share, cancel)) {
+    if (work_share_cancel(&s->share, cancel)) {
         animrad_set_error(scene, "cancelled after %llu shots", (unsigned long long)scene->stats.shots);
         return ANIMRAD_ERROR_CANCELLED;
     }
@@ -105,7 +105,7 @@ static uint32_t next_shooter(solve_run *run, uint32_t frame)
     const topology *t = &s->topology;
     uint32_t best = UINT32_MAX;
     double best_power = 0;
-    for (uint32_t patch = run->s->share.patch_first; patch < run->s->share.patch_end; patch++) {
+    for (uint32_t patch = s->share.patch_first; patch < s->share.patch_end; patch++) {
         double power = frame == UINT32_MAX ? s->state.max_power[patch]
                                            : s->state.patch_power[patch_row(&s->share, patch) * t->frames + frame];
         power *= s->components.weight[s->patches.patches[patch].mesh];
@@ -114,7 +114,7 @@ static uint32_t next_shooter(solve_run *run, uint32_t frame)
             best = patch;
         }
     }
-    work_share_best_shooter(&run->s->share, &best, &best_power);
+    work_share_best_shooter(&s->share, &best, &best_power);
     return best;
 }
 
