@@ -101,7 +101,7 @@ static animrad_result replay(solve_run *run, const uint32_t *all)
  * process scans its own patches, then the processes' best are compared (§13a). */
 static uint32_t next_shooter(solve_run *run, uint32_t frame)
 {
-    const solver *s = run->s;
+    solver *s = run->s;
     const topology *t = &s->topology;
     uint32_t best = UINT32_MAX;
     double best_power = 0;
