@@ -54,8 +54,8 @@ class _Reader:
 
 
 def read_scene(path):
-    """The meshes of a scene file: name, counts, whether positions are per frame, the face of every
-    corner, which faces emit in any frame, and the presence array (None: every frame)."""
+    """The meshes of a scene file: name, counts, whether positions are per frame, the face and the
+    vertex of every corner, which faces emit in any frame, and the presence array (None: every frame)."""
     with open(path, "rb") as file:
         reader = _Reader(file.read())
     magic, version, frames, mesh_count, light_count = reader.take("8sIIII")
@@ -65,7 +65,7 @@ def read_scene(path):
     for _ in range(mesh_count):
         name = reader.name()
         vertices, triangles, corners, faces, flags = reader.take("IIIII")
-        reader.array("<u4")  # triangle_vertices
+        triangle_vertices = reader.array("<u4")
         triangle_corners = reader.array("<u4").reshape(-1, 3)
         triangle_faces = reader.array("<u4")
         reader.array("<f4")  # positions
@@ -75,12 +75,14 @@ def read_scene(path):
         presence = reader.array("u1")
         corner_face = np.full(corners, -1, dtype=np.int64)
         corner_face[triangle_corners.ravel()] = np.repeat(triangle_faces, 3)
+        corner_vertex = np.full(corners, -1, dtype=np.int64)
+        corner_vertex[triangle_corners.ravel()] = triangle_vertices
         emitting = np.zeros(faces, dtype=bool)
         if emission.size:
             emitting = (emission.reshape(-1, faces, 3) > 0).any(axis=(0, 2))
         meshes.append({"name": name, "vertices": vertices, "triangles": triangles, "corners": corners,
                        "faces": faces, "positions_per_frame": bool(flags & 1), "corner_face": corner_face,
-                       "emitting_faces": emitting, "presence": presence if presence.size else None})
+                       "corner_vertex": corner_vertex, "emitting_faces": emitting, "presence": presence if presence.size else None})
     return {"frames": frames, "meshes": meshes, "lights": light_count}
 
 
