@@ -7,14 +7,14 @@ goes, and a model of where it stops on a cluster, from measured per-shot compute
 1. Timed, side by side (the configurations alternate in every repeat, so they see the same load):
    one process with one thread, two processes with one thread each, one process with two threads;
    --shots shots each, the median shot-loop time. The two-process results must equal the one's.
-2. Counted (times ignored: the processes share 2 cores): for each process count P, the work of a
-   shot summed over the processes (rays and form factors: receivers on the edge of two shares are
-   traced by both) and the first process's exchanges per shot (calls and bytes), from the
-   difference of a --count-shots and a 2 x --count-shots solve.
-3. The model: t(P) = a h(P) / P + s + calls (alpha ceil(log2 P)) + bytes / beta per shot, with a
-   (the work that divides) and s (what every process repeats: the shooter's geometry, the chunk
-   sums, the components) from the timed one- and two-process runs, h(P) the measured work ratio and
-   two networks' latency alpha and bandwidth beta.
+2. Counted (times ignored: the processes share 2 cores): for each process count P, the rays of a
+   shot summed over the processes (receivers on the edge of two shares are traced by both), the
+   most one process traced (the share that everyone waits for), and the first process's exchanges
+   per shot (calls and bytes), from the difference of a --count-shots and a 2 x --count-shots solve.
+3. The model: t(P) = a w(P) + s + calls (alpha ceil(log2 P)) + bytes / beta per shot, with w(P) the
+   largest process's rays over one process's, a (the work that divides) and s (what every process
+   repeats: the shooter's geometry, the chunk sums, the components) from the timed one- and
+   two-process runs, and two networks' latency alpha and bandwidth beta.
 Writes OUT/mpi_scaling_NAME.json and OUT/mpi_scaling_NAME.png.
 """
 import filecmp
@@ -73,12 +73,13 @@ def counted(args):
     for processes in [int(p) for p in args.counts.split(",")]:
         short, long = (solve(args, processes, 1, shots) for shots in (args.count_shots, 2 * args.count_shots))
         shots = long["shots"] - short["shots"]
-        counts[processes] = {key: (long[key] - short[key]) / shots
-                             for key in ("rays", "form_factors", "exchange_calls", "exchange_bytes")}
-        print("%3d processes: per shot %.4g rays, %.4g form factors, %.1f exchanges, %.4g bytes" % (
-            processes, *(counts[processes][k] for k in ("rays", "form_factors", "exchange_calls", "exchange_bytes"))))
+        keys = ("rays", "largest_process_rays", "form_factors", "exchange_calls", "exchange_bytes")
+        counts[processes] = {key: (long[key] - short[key]) / shots for key in keys}
+        print("%3d processes: per shot %.4g rays (%.4g on the busiest), %.4g form factors, %.1f exchanges, "
+              "%.4g bytes" % (processes, *(counts[processes][k] for k in keys)))
     for processes in counts:
         counts[processes]["work_ratio"] = counts[processes]["rays"] / counts[1]["rays"]
+        counts[processes]["busiest_share"] = counts[processes]["largest_process_rays"] / counts[1]["rays"]
     return counts
 
 
@@ -87,16 +88,16 @@ def model(summary, counts):
     one, two = summary["1 process x 1 thread"], summary["2 processes x 1 thread"]
     t1, t2 = one["seconds_shots"] / one["shots"], two["seconds_shots"] / two["shots"]
     exchange2 = two["seconds_exchange"] / two["shots"]
-    h2 = counts[2]["work_ratio"]
-    # t1 = a + s, t2 = a h2 / 2 + s + exchange2
-    a = (t1 - t2 + exchange2) / (1 - h2 / 2)
+    w2 = counts[2]["busiest_share"]
+    # t1 = a + s, t2 = a w2 + s + exchange2
+    a = (t1 - t2 + exchange2) / (1 - w2)
     s = t1 - a
     predicted = {}
     for network, (alpha, beta) in NETWORKS.items():
         predicted[network] = {}
         for processes, count in counts.items():
             steps = math.ceil(math.log2(processes)) if processes > 1 else 0
-            t = (a * count["work_ratio"] / processes + s + count["exchange_calls"] * alpha * steps +
+            t = (a * count["busiest_share"] + s + count["exchange_calls"] * alpha * steps +
                  count["exchange_bytes"] / beta)
             predicted[network][processes] = {"seconds_per_shot": t, "speedup": t1 / t}
     return {"a": a, "s": s, "t1": t1, "t2": t2, "exchange2": exchange2, "predicted": predicted}

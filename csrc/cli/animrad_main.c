@@ -392,6 +392,7 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     json_u64_field(file, "rays", stats->rays);
     json_u64_field(file, "dynamic_rays", stats->dynamic_rays);
     json_u64_field(file, "filter_calls", experimental_stats->filter_calls);
+    json_u64_field(file, "largest_process_rays", experimental_stats->largest_process_rays);
     json_u64_field(file, "form_factors", stats->form_factors);
     json_double_field(file, "residual", stats->residual);
     json_double_field(file, "seconds_build", stats->seconds_build);

@@ -77,6 +77,7 @@ typedef struct animrad_experimental_stats {
     uint32_t struct_size;  /* sizeof(animrad_experimental_stats): set by the caller */
     uint64_t filter_calls; /* dynamic-geometry hits: a ray blocked in a frame by that frame's moving geometry
                             * (the name is from the mask filter the per-frame scenes replaced) */
+    uint64_t largest_process_rays; /* a shared solve: the most rays one process traced (rays, alone) */
 } animrad_experimental_stats;
 
 /* Copies the last solve's experimental counters; as animrad_get_stats (struct_size checked, after a

@@ -257,18 +257,24 @@ bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
     return true;
 }
 
-void work_share_counters(work_share *w, uint64_t counters[COUNTERS])
+uint64_t work_share_counters(work_share *w, uint64_t counters[COUNTERS])
 {
     if (!w->distribution)
-        return;
+        return counters[0];
     const uint32_t count = COUNTERS;
     /* Doubles hold counts exactly up to 2^53. */
     for (uint32_t i = 0; i < count; i++)
         w->scratch[(size_t)w->rank * count + i] = (double)counters[i];
     allgather_rows(w, w->scratch, w->rank_row, count);
+    uint64_t largest = 0;
     for (uint32_t i = 0; i < count; i++) {
         counters[i] = 0;
-        for (uint32_t k = 0; k < w->size; k++)
-            counters[i] += (uint64_t)w->scratch[(size_t)k * count + i];
+        for (uint32_t k = 0; k < w->size; k++) {
+            uint64_t value = (uint64_t)w->scratch[(size_t)k * count + i];
+            counters[i] += value;
+            if (i == 0 && value > largest)
+                largest = value;
+        }
     }
+    return largest;
 }

@@ -249,7 +249,7 @@ static animrad_result run_solve(solve_run *run)
         }
         uint64_t counters[COUNTERS] = {stats->rays, stats->dynamic_rays, stats->form_factors,
                                        run->scene->experimental_stats.filter_calls};
-        work_share_counters(w, counters);
+        run->scene->experimental_stats.largest_process_rays = work_share_counters(w, counters);
         stats->rays = counters[0];
         stats->dynamic_rays = counters[1];
         stats->form_factors = counters[2];

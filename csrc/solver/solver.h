@@ -485,7 +485,8 @@ bool work_share_cancel(work_share *w, bool cancel);
 /* Process 0's gathered light becomes every receiver's (receiver_count rows); the others' is freed.
  * False when out of memory on process 0. */
 bool work_share_gathered(work_share *w, const topology *t, solve_state *st);
-void work_share_counters(work_share *w, uint64_t counters[COUNTERS]);
+/* Sums the counters over the processes; returns the largest first counter (rays) of one process. */
+uint64_t work_share_counters(work_share *w, uint64_t counters[COUNTERS]);
 
 /* The solve loops (solve_loops.c, §5) and the largest over frames of the relative residual. */
 animrad_result solve_simultaneous(solve_run *run);

@@ -14,7 +14,8 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 strip_times() { /usr/bin/python3 - "$1" <<'PY'
 import json, sys
 stats = json.load(open(sys.argv[1]))
-for key in [k for k in stats if k.startswith("seconds")] + ["processes", "threads", "exchange_calls", "exchange_bytes"]:
+for key in [k for k in stats if k.startswith("seconds")] + ["processes", "threads", "exchange_calls", "exchange_bytes",
+                                                            "largest_process_rays"]:
     stats.pop(key)
 work = {key: stats.pop(key) for key in ("rays", "dynamic_rays", "filter_calls", "form_factors")}
 json.dump(work, open(sys.argv[1] + ".work", "w"))
