@@ -31,15 +31,23 @@ NETWORKS = {"InfiniBand-class (2 us, 10 GB/s)": (2e-6, 10e9), "10 Gb Ethernet (3
 ENVIRONMENT = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
 
 
-def solve(args, processes, threads, shots, results=None):
+def solve(args, processes, threads, shots, results=None, memory=False):
+    """One solve by the MPI CLI (through mpirun for more than one process); its stats, with memory
+    the largest peak resident memory of one process (MiB, from /usr/bin/time in each)."""
     with tempfile.TemporaryDirectory() as folder:
         stats_path = os.path.join(folder, "stats.json")
         command = [args.mpi, args.scene, "--quiet", "--stats", stats_path, "--threads", str(threads),
                    "--max-shots", str(shots)] + (["--results", results] if results else [])
-        if processes > 1:
-            command = [args.mpiexec, "--oversubscribe", "-np", str(processes)] + command
+        if memory:
+            peak = os.path.join(folder, "peak")
+            command = ["sh", "-c", '/usr/bin/time -f %%M -o "%s.${OMPI_COMM_WORLD_RANK:-0}" "$@"' % peak,
+                       "sh"] + command
+        command = [args.mpiexec, "--oversubscribe", "-np", str(processes)] + command
         subprocess.run(command, check=True, env=ENVIRONMENT, capture_output=True)
         stats = json.load(open(stats_path))
+        if memory:
+            stats["peak_mib"] = max(int(open(os.path.join(folder, name)).read().split()[-1])
+                                    for name in os.listdir(folder) if name.startswith("peak.")) / 1024.0
     stats["seconds_shots"] = stats["seconds_total"] - stats["seconds_build"]
     stats.pop("history")
     return stats
@@ -71,12 +79,15 @@ def timed(args):
 def counted(args):
     counts = {}
     for processes in [int(p) for p in args.counts.split(",")]:
-        short, long = (solve(args, processes, 1, shots) for shots in (args.count_shots, 2 * args.count_shots))
+        short, long = (solve(args, processes, 1, shots, memory=True)
+                       for shots in (args.count_shots, 2 * args.count_shots))
         shots = long["shots"] - short["shots"]
         keys = ("rays", "largest_process_rays", "form_factors", "exchange_calls", "exchange_bytes")
         counts[processes] = {key: (long[key] - short[key]) / shots for key in keys}
+        counts[processes]["peak_mib"] = long["peak_mib"]
         print("%3d processes: per shot %.4g rays (%.4g on the busiest), %.4g form factors, %.1f exchanges, "
-              "%.4g bytes" % (processes, *(counts[processes][k] for k in keys)))
+              "%.4g bytes; %.0f MiB peak a process" % (processes, *(counts[processes][k] for k in keys),
+                                                      long["peak_mib"]))
     for processes in counts:
         counts[processes]["work_ratio"] = counts[processes]["rays"] / counts[1]["rays"]
         counts[processes]["busiest_share"] = counts[processes]["largest_process_rays"] / counts[1]["rays"]

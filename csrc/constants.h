@@ -8,6 +8,9 @@
 /* Patches summed together in the residual reduction: fixed, so sums do not depend on the threads or
  * processes (§13, §13a); small enough to share a scene's work evenly between processes. */
 #define REDUCTION_CHUNK 32u
+/* Nor more than 1 / REDUCTION_SHARES of the passes' work (patch_work): a moving mesh's receivers,
+ * traced in every frame, are then spread over chunks, so processes can share them (§13a). */
+#define REDUCTION_SHARES 256u
 /* Loops over fewer items run on the calling thread: waking the team costs more than they take
  * (and on a busy machine spinning workers slow everything down). Results do not depend on it. */
 #define PARALLEL_MINIMUM 1024u

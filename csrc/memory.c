@@ -226,6 +226,9 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
     /* The shooting patch's tree nodes (2 per face) per frame: radiance and power centres. */
     uint64_t nodes = 2 * (o->patch_faces < totals->faces ? o->patch_faces : totals->faces);
     add_bytes(c, frames, nodes, 3 * ELEMENT(shot_buffers, node_radiance) + 9 * ELEMENT(shot_buffers, node_centroid));
+    /* The reduction chunks cut by work rather than by count (REDUCTION_SHARES at most). */
+    add_bytes(c, REDUCTION_SHARES, frames,
+              PARTIAL_SUMS * ELEMENT(solve_state, partial) + 3 * ELEMENT(shot_buffers, chunk_reflected) + 1);
     /* The shooter's geometry: per frame when a mesh moves, else once. */
     uint64_t shooter_frames = totals->dynamic ? frames : 1;
     add_bytes(c, shooter_frames, totals->largest_loop_vertices, 3 * ELEMENT(shooter_frame, loop_points));

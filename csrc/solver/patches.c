@@ -160,18 +160,38 @@ static void build_patch_boundary(patch_set *ps, const topology *t, patch_ref *p,
         ps->max_loop_vertices = p->loop_vertex_count;
 }
 
-/* The residual reduction's chunks: up to REDUCTION_CHUNK consecutive patches of one mesh, so the
- * sums per mesh (for the components) come out of the same fixed-order reduction (§10, §13). */
-static bool build_chunks(patch_set *ps)
+uint64_t patch_work(const topology *t, const patch_set *ps, uint32_t patch)
 {
+    const patch_ref *pr = &ps->patches[patch];
+    uint64_t corners = 0;
+    for (uint32_t q = 0; q < pr->face_count; q++)
+        corners += t->faces[ps->faces[pr->first_face + q]].corner_count;
+    return corners * (t->scene_meshes[pr->mesh].info.is_static ? 1 : t->frames);
+}
+
+/* The residual reduction's chunks: up to REDUCTION_CHUNK consecutive patches of one mesh and
+ * 1 / REDUCTION_SHARES of the work, so the sums per mesh (for the components) come out of the same
+ * fixed-order reduction (§10, §13); a patch alone may hold more. */
+static bool build_chunks(patch_set *ps, const topology *t)
+{
+    uint64_t total = 0;
+    for (uint32_t p = 0; p < ps->count; p++)
+        total += patch_work(t, ps, p);
+    uint64_t limit = total / REDUCTION_SHARES;
     for (int pass = 0; pass < 2; pass++) {
         uint32_t count = 0, first = 0;
+        uint64_t work = 0;
         for (uint32_t p = 0; p < ps->count; p++) {
-            if (p > 0 && ps->patches[p].mesh == ps->patches[first].mesh && p - first < REDUCTION_CHUNK)
+            uint64_t own = patch_work(t, ps, p);
+            if (p > 0 && ps->patches[p].mesh == ps->patches[first].mesh && p - first < REDUCTION_CHUNK &&
+                work + own <= limit) {
+                work += own;
                 continue;
+            }
             if (pass == 1)
                 ps->chunk_first[count] = p;
             first = p;
+            work = own;
             count++;
         }
         if (pass == 0) {
@@ -326,7 +346,7 @@ bool patches_build(patch_set *ps, const topology *t, uint32_t limit)
     for (uint32_t i = 0; ok && i < t->mesh_count; i++)
         ok = build_mesh_patches(ps, t, i, limit, edges, &next_face, &next_tri, &next_node, &loops, &loop_vertices);
     free(edges);
-    ok = ok && build_patch_areas(ps, t) && build_chunks(ps);
+    ok = ok && build_patch_areas(ps, t) && build_chunks(ps, t);
     if (!ok) {
         patches_free(ps);
         return false;

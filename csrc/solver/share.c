@@ -15,21 +15,20 @@
 #include "solver.h"
 #include "util.h"
 
-/* The process owning chunks from rank_chunk[k] on: the chunks cut where the faces' corners (what
- * the passes work through) pass k / size of the scene's. */
+/* The process owning chunks from rank_chunk[k] on: the chunks cut where the passes' work
+ * (patch_work) passes k / size of the scene's. */
 static void split_chunks(work_share *w, const topology *t, const patch_set *ps)
 {
     uint64_t total = 0, done = 0;
-    for (uint32_t face = 0; face < t->face_count; face++)
-        total += t->faces[face].corner_count;
+    for (uint32_t patch = 0; patch < ps->count; patch++)
+        total += patch_work(t, ps, patch);
     uint32_t rank = 1;
     w->rank_chunk[0] = 0;
     for (uint32_t chunk = 0; chunk < ps->chunk_count; chunk++) {
         while (rank < w->size && done * w->size >= total * rank)
             w->rank_chunk[rank++] = chunk;
         for (uint32_t patch = ps->chunk_first[chunk]; patch < ps->chunk_first[chunk + 1]; patch++)
-            for (uint32_t q = 0; q < ps->patches[patch].face_count; q++)
-                done += t->faces[ps->faces[ps->patches[patch].first_face + q]].corner_count;
+            done += patch_work(t, ps, patch);
     }
     while (rank <= w->size)
         w->rank_chunk[rank++] = ps->chunk_count;

@@ -380,6 +380,9 @@ bool contact_build(topology *t, uint32_t threads);
  * then freed). */
 bool patches_build(patch_set *ps, const topology *t, uint32_t limit);
 void patches_free(patch_set *ps);
+/* The passes' work a patch's faces bring: their corners, times the frames where the mesh moves (its
+ * receivers are traced in every frame). */
+uint64_t patch_work(const topology *t, const patch_set *ps, uint32_t patch);
 /* Reorders patch p's faces into tree order and writes its nodes from *next_node on (§4a). False
  * when out of memory. */
 bool patch_tree_build(patch_set *ps, const topology *t, patch_ref *p, uint32_t *next_node);
