@@ -42,7 +42,9 @@ def solve(args, processes, threads, shots, results=None, memory=False):
             peak = os.path.join(folder, "peak")
             command = ["sh", "-c", '/usr/bin/time -f %%M -o "%s.${OMPI_COMM_WORLD_RANK:-0}" "$@"' % peak,
                        "sh"] + command
-        command = [args.mpiexec, "--oversubscribe", "-np", str(processes)] + command
+        # Open MPI binds up to two processes to a core each by default: a process's threads would
+        # then share one core.
+        command = [args.mpiexec, "--oversubscribe", "--bind-to", "none", "-np", str(processes)] + command
         subprocess.run(command, check=True, env=ENVIRONMENT, capture_output=True)
         stats = json.load(open(stats_path))
         if memory:
