@@ -226,9 +226,12 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
     /* The shooting patch's tree nodes (2 per face) per frame: radiance and power centres. */
     uint64_t nodes = 2 * (o->patch_faces < totals->faces ? o->patch_faces : totals->faces);
     add_bytes(c, frames, nodes, 3 * ELEMENT(shot_buffers, node_radiance) + 9 * ELEMENT(shot_buffers, node_centroid));
-    /* The reduction chunks cut by work rather than by count (REDUCTION_SHARES at most). */
-    add_bytes(c, REDUCTION_SHARES, frames,
-              PARTIAL_SUMS * ELEMENT(solve_state, partial) + 3 * ELEMENT(shot_buffers, chunk_reflected) + 1);
+    /* The reduction chunks cut by work rather than by count: fewer than 2 * REDUCTION_SHARES (each
+     * such chunk and the patch after it hold more than 1 / REDUCTION_SHARES of the work), and no
+     * more than the faces. */
+    uint64_t work_cut = totals->faces < 2 * REDUCTION_SHARES ? totals->faces : 2 * REDUCTION_SHARES;
+    add_bytes(c, work_cut, frames, PARTIAL_SUMS * ELEMENT(solve_state, partial) + 3 * ELEMENT(shot_buffers, chunk_reflected));
+    add_bytes(c, work_cut, ELEMENT(solve_state, chunk_took), 1);
     /* The shooter's geometry: per frame when a mesh moves, else once. */
     uint64_t shooter_frames = totals->dynamic ? frames : 1;
     add_bytes(c, shooter_frames, totals->largest_loop_vertices, 3 * ELEMENT(shooter_frame, loop_points));
