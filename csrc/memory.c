@@ -160,11 +160,13 @@ static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_
     add_bytes(c, shared_N, ELEMENT(shot_buffers, face_uniform), 1);
     if (o->processes > 1) {
         /* The share's maps (home, row and traced flag a receiver, row a face) and, on process 0, every
-         * receiver's gathered light and its packing at the end. */
+         * receiver's gathered light at the end, with its row. */
         add_bytes(c, C, 2 * ELEMENT(work_share, receiver_home) + 1, 1);
         add_bytes(c, N, ELEMENT(work_share, face_row) + ELEMENT(work_share, faces), 1);
-        if (o->results_here)
-            add_bytes(c, C, frames, 6 * ELEMENT(solve_state, gathered));
+        if (o->results_here) {
+            add_bytes(c, C, frames, 3 * ELEMENT(solve_state, gathered));
+            add_bytes(c, C, ELEMENT(solve_state, result_row), 1);
+        }
     }
     add_bytes(c, N / REDUCTION_CHUNK + 1, frames,
               PARTIAL_SUMS * ELEMENT(solve_state, partial) + 3 * ELEMENT(shot_buffers, chunk_reflected));

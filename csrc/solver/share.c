@@ -223,11 +223,11 @@ bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
     size_t width = (size_t)t->frames * 3, total = width * t->receiver_count;
     bool root = w->rank == 0;
     double *packed = root ? animrad_calloc(total ? total : 1, sizeof *packed) : NULL;
-    double *all = root ? animrad_calloc(total ? total : 1, sizeof *all) : NULL;
+    uint32_t *result_row = root ? animrad_calloc(t->receiver_count ? t->receiver_count : 1, sizeof *result_row) : NULL;
     /* Every process learns whether process 0 has the room before any sends. */
-    if (work_share_cancel(w, root && !(packed && all))) {
+    if (work_share_cancel(w, root && !(packed && result_row))) {
         free(packed);
-        free(all);
+        free(result_row);
         return false;
     }
     size_t *part_first = w->scratch_first;
@@ -244,15 +244,13 @@ bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
             memmove(st->gathered + width * mine++, st->gathered + width * receiver_row(w, r), width * sizeof *st->gathered);
     w->distribution->gather(w->distribution->user_data, st->gathered, mine * width, packed, part_first, 0);
     free(st->gathered);
-    st->gathered = all;
-    if (root) {
-        size_t *next = part_first;
-        for (uint32_t r = 0; r < t->receiver_count; r++) {
-            memcpy(all + width * r, packed + next[w->receiver_home[r]], width * sizeof *all);
-            next[w->receiver_home[r]] += width;
-        }
+    /* Process 0 keeps the gathered light as it arrived, by home process, and where each receiver is. */
+    st->gathered = packed;
+    st->result_row = result_row;
+    for (uint32_t r = 0; root && r < t->receiver_count; r++) {
+        result_row[r] = (uint32_t)(part_first[w->receiver_home[r]] / width);
+        part_first[w->receiver_home[r]] += width;
     }
-    free(packed);
     return true;
 }
 

@@ -343,7 +343,8 @@ void solver_corner_light(const solver *s, uint32_t mesh_index, uint32_t frame, b
             continue;
         }
         uint32_t r = ms->corner_receiver[corner];
-        const double *g = r != ANIMRAD_NO_RECEIVER ? s->state.gathered + ((size_t)r * t->frames + frame) * 3 : NULL;
+        size_t row = r == ANIMRAD_NO_RECEIVER ? 0 : s->state.result_row ? s->state.result_row[r] : r;
+        const double *g = r != ANIMRAD_NO_RECEIVER ? s->state.gathered + (row * t->frames + frame) * 3 : NULL;
         for (int c = 0; c < 3; c++) {
             double emitted = emission_all ? emission_all[3 * (size_t)face + c] : 0;
             double gathered = (g ? g[c] : 0) + ambient[c];

@@ -125,7 +125,8 @@ typedef struct sample_ref {
 typedef struct solve_state {
     uint32_t samples;
     sample_ref *face_samples;  /* face count * samples, in patch_set.faces order */
-    double *gathered;          /* receiver_count * frames * 3 */
+    double *gathered;          /* receiver rows * frames * 3 (§13a) */
+    uint32_t *result_row;      /* after a shared solve, on process 0: each receiver's row in gathered */
     double *unshot;            /* face_count * frames * 3: each face's unshot radiance */
     double *patch_power;       /* patch count * frames: a patch's unshot power, summed over its faces */
     double *max_power;         /* patch count: largest unshot power over frames */
@@ -485,8 +486,8 @@ void work_share_broadcast(work_share *w, void *data, size_t bytes, uint32_t root
 void work_share_chunk_terms(work_share *w, double *terms, size_t width);
 void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps, solve_state *st);
 bool work_share_cancel(work_share *w, bool cancel);
-/* Process 0's gathered light becomes every receiver's (receiver_count rows); the others' is freed.
- * False when out of memory on process 0. */
+/* Process 0's gathered light becomes every receiver's (in the order it arrives, result_row saying
+ * where each is); the others' is freed. False when out of memory on process 0. */
 bool work_share_gathered(work_share *w, const topology *t, solve_state *st);
 /* Sums the counters over the processes; returns the largest first counter (rays) of one process. */
 uint64_t work_share_counters(work_share *w, uint64_t counters[COUNTERS]);

@@ -159,6 +159,7 @@ void solve_state_free(solver *s)
     solve_state *st = &s->state;
     free(st->face_samples);
     free(st->gathered);
+    free(st->result_row);
     free(st->unshot);
     free(st->patch_power);
     free(st->max_power);
