@@ -203,6 +203,7 @@ void solve_state_free(solver *s)
     free(b->node_radiance);
     free(b->node_centroid);
     free(b->shot_power);
+    free(b->chunk_reflected);
     free(b->scale);
     memset(b, 0, sizeof *b);
 }
