@@ -253,16 +253,16 @@ class BakeJob:
         found = [int(r.shape[1]) for r in radiance]
         if frames != len(self._scene_data.frames) or found != corners:
             raise BakeError("%s holds results for %d frames of %d meshes with %d corners; this scene exports %d "
-                            "frames of %d meshes with %d corners: solve the scene file that bake.py --export-scene "
-                            "writes for the same frames, and import it into the file it was exported from"
+                            "frames of %d meshes with %d corners: solve the scene file that --export-scene writes for "
+                            "the same frames, and import it into the file it was exported from"
                             % (path, frames, len(found), sum(found), len(self._scene_data.frames), len(corners),
                                sum(corners)))
         self._imported = (radiance, incoming)
 
     def _corner_values(self, index: int, incoming: bool) -> np.ndarray:
         """(frames, corners, 3) radiance or incoming light of mesh index, solved here or imported."""
-        if self._imported is not None:
-            return np.array(self._imported[1 if incoming else 0][index], dtype=np.float32)
+        if self._imported is not None:  # float32 views of the file: the write-back copies them once
+            return self._imported[1 if incoming else 0][index]
         read = self._native.corner_incoming if incoming else self._native.corner_radiance
         return np.stack([read(index, f) for f in range(len(self._scene_data.frames))])
 

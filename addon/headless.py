@@ -138,8 +138,8 @@ def parse_arguments(argv, prog):
             ("--ambient/--no-ambient", arguments.ambient), ("--export-scene", arguments.export_scene))
             if value is not None]
         if solver_options:
-            raise UsageError("--import-results: the solve was done by animrad, so %s belong on its command line, "
-                             "not here" % ", ".join(solver_options))
+            raise UsageError("--import-results: the solve was done by animrad, so %s belong%s on its command line, "
+                             "not here" % (", ".join(solver_options), "s" if len(solver_options) == 1 else ""))
         if not os.path.isfile(arguments.import_results):
             raise UsageError("--import-results: %s is not a file" % os.path.abspath(arguments.import_results))
     if arguments.export_only and not arguments.export_scene:

@@ -205,15 +205,15 @@ void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps
     }
 }
 
-bool work_share_cancel(work_share *w, bool cancel)
+bool work_share_any(work_share *w, bool flag)
 {
     if (!w->distribution)
-        return cancel;
-    w->scratch[w->rank] = cancel;
+        return flag;
+    w->scratch[w->rank] = flag;
     allgather_rows(w, w->scratch, w->rank_row, 1);
     for (uint32_t k = 0; k < w->size; k++)
-        cancel = cancel || w->scratch[k] != 0;
-    return cancel;
+        flag = flag || w->scratch[k] != 0;
+    return flag;
 }
 
 bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
@@ -225,7 +225,7 @@ bool work_share_gathered(work_share *w, const topology *t, solve_state *st)
     double *packed = root ? animrad_calloc(total ? total : 1, sizeof *packed) : NULL;
     uint32_t *result_row = root ? animrad_calloc(t->receiver_count ? t->receiver_count : 1, sizeof *result_row) : NULL;
     /* Every process learns whether process 0 has the room before any sends. */
-    if (work_share_cancel(w, root && !(packed && result_row))) {
+    if (work_share_any(w, root && !(packed && result_row))) {
         free(packed);
         free(result_row);
         return false;

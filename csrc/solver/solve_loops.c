@@ -73,7 +73,7 @@ static animrad_result after_shot(solve_run *run, uint32_t patch, uint32_t frame,
         fraction = fmin(1.0, fmax(0.0, fraction));
         cancel = o->progress(o->progress_user_data, fraction, scene->stats.shots, largest) != 0;
     }
-    if (work_share_cancel(&s->share, cancel)) {
+    if (work_share_any(&s->share, cancel)) {
         animrad_set_error(scene, "cancelled after %llu shots", (unsigned long long)scene->stats.shots);
         return ANIMRAD_ERROR_CANCELLED;
     }

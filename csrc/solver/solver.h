@@ -475,7 +475,8 @@ void refresh_residuals(solve_run *run);
 /* Several processes (share.c, §13a). Build and free this process's share; then, called on every
  * process in the same order: the best shooter of all from each one's (*best, *best_power); a
  * broadcast from root; each chunk's terms (rows of width doubles, the owners' filled in) to all;
- * the chunks' partial sums and took-light flags to all; whether any process cancels; at the end
+ * the chunks' partial sums and took-light flags to all; whether a flag (a cancel, an allocation
+ * that failed) is set on any process; at the end
  * every receiver's gathered light from its home, and the counters summed. Each does nothing for
  * one process alone. */
 bool work_share_build(work_share *w, const topology *t, const patch_set *ps, const animrad_distribution *d);
@@ -485,7 +486,7 @@ void work_share_best_shooter(work_share *w, uint32_t *best, double *best_power);
 void work_share_broadcast(work_share *w, void *data, size_t bytes, uint32_t root);
 void work_share_chunk_terms(work_share *w, double *terms, size_t width);
 void work_share_chunk_sums(work_share *w, const topology *t, const patch_set *ps, solve_state *st);
-bool work_share_cancel(work_share *w, bool cancel);
+bool work_share_any(work_share *w, bool flag);
 /* Process 0's gathered light becomes every receiver's (in the order it arrives, result_row saying
  * where each is); the others' is freed. False when out of memory on process 0. */
 bool work_share_gathered(work_share *w, const topology *t, solve_state *st);
