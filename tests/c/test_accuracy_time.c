@@ -336,12 +336,12 @@ static void tv_colors(void)
 static animrad_scene *solve_static(uint32_t frames, uint64_t *out_shots)
 {
     test_reset_peak_memory();
-    long before = test_peak_memory_kib();
+    long before = test_memory_status_kib("VmHWM"), file_before = test_memory_status_kib("RssFile");
     animrad_scene *scene = test_room_scene(4, frames, TEST_OBJECT_STATIC, 0);
     animrad_options options = converge_options();
     options.tolerance = 1e-3;
     test_solve(scene, &options);
-    long peak = test_peak_memory_kib();
+    long peak = test_memory_status_kib("VmHWM"), file_after = test_memory_status_kib("RssFile");
     uint64_t estimate = 0;
     CHECK_OK(animrad_scene_estimate_memory(scene, &options, &estimate));
     animrad_stats stats = {.struct_size = sizeof stats};
@@ -350,11 +350,14 @@ static animrad_scene *solve_static(uint32_t frames, uint64_t *out_shots)
     CHECK(stats.dynamic_rays == 0);
     *out_shots = stats.shots;
     printf("static scene, %u frames: %llu shots, %u receivers; peak resident memory %ld KiB, %ld KiB above the "
-           "process before the scene was built; the library's estimate %llu KiB\n",
-           frames, (unsigned long long)stats.shots, stats.receivers, peak, peak - before,
+           "process before the scene was built (%ld KiB of it mapped from files); the library's estimate %llu KiB\n",
+           frames, (unsigned long long)stats.shots, stats.receivers, peak, peak - before, file_after - file_before,
            (unsigned long long)(estimate / 1024));
 #if !defined(__SANITIZE_ADDRESS__)
-    CHECK(before > 0 && (uint64_t)(peak - before) * 1024 <= estimate);
+    /* The code the first solve runs (Embree's kernels above all) is mapped from files on first use,
+     * as much of it as the page cache's read-ahead brings: not memory the library allocates. */
+    long allocated = peak - before - (file_after - file_before);
+    CHECK(before > 0 && file_before >= 0 && allocated > 0 && (uint64_t)allocated * 1024 <= estimate);
 #endif
     return scene;
 }

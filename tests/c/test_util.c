@@ -549,15 +549,16 @@ size_t test_nonfinite_values(animrad_scene *scene)
     return nonfinite;
 }
 
-long test_peak_memory_kib(void)
+long test_memory_status_kib(const char *field)
 {
     FILE *status = fopen("/proc/self/status", "r");
     if (!status)
         return -1;
     char line[256];
+    size_t length = strlen(field);
     long kib = -1;
     while (fgets(line, sizeof line, status))
-        if (sscanf(line, "VmHWM: %ld kB", &kib) == 1)
+        if (strncmp(line, field, length) == 0 && line[length] == ':' && sscanf(line + length + 1, "%ld", &kib) == 1)
             break;
     fclose(status);
     return kib;

@@ -164,9 +164,11 @@ size_t test_nonfinite_values(animrad_scene *scene);
  * count > 1, so a one-frame slice traces every mesh as static. Failures are counted. */
 animrad_scene *test_scene_frames(const animrad_scene *source, const uint32_t *frames, uint32_t count);
 
-/* Peak resident memory of the process in KiB since the last test_reset_peak_memory(), or -1 where
- * the kernel does not report it (/proc/self/status VmHWM; reset through /proc/self/clear_refs). */
-long test_peak_memory_kib(void);
+/* A memory figure of the process from /proc/self/status in KiB, or -1 where the kernel does not
+ * report it: "VmHWM" is the peak resident memory since the last test_reset_peak_memory() (reset
+ * through /proc/self/clear_refs), "RssAnon" and "RssFile" the resident memory now, anonymous and
+ * mapped from files. */
+long test_memory_status_kib(const char *field);
 void test_reset_peak_memory(void);
 
 /* Closed-form point-to-rectangle form factors (Howell's catalogue), independent of the library.
