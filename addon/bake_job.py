@@ -34,6 +34,7 @@ class BakeSettings:
     ambient: bool
     setup_viewing: bool      # Solid mode shows the bake (the current screen's viewports, Workbench)
     material_override: bool  # the view layer renders the bake alone
+    storage_bound: float     # 0: every frame's light as it is; else compact storage within this bound
     export_scene_path: Optional[str] = None  # also write the library's scene file
     export_only: bool = False                # stop after writing it
     import_results_path: Optional[str] = None  # the results of a solve done elsewhere, instead of solving
@@ -61,7 +62,8 @@ def settings_from_scene(scene, **overrides) -> BakeSettings:
     start, end = (scene.frame_start, scene.frame_end) if props.use_scene_range else (props.frame_start, props.frame_end)
     settings = BakeSettings(frame_start=start, frame_end=end, tolerance=props.tolerance, max_shots=props.max_shots,
                             samples=props.samples, mode=props.mode, threads=_machine_threads(), ambient=props.ambient,
-                            setup_viewing=props.setup_viewing, material_override=props.material_override)
+                            setup_viewing=props.setup_viewing, material_override=props.material_override,
+                            storage_bound=props.storage_error / 100 if props.compact_storage else 0.0)
     for key, value in overrides.items():
         if value is not None:
             if not hasattr(settings, key):
@@ -284,7 +286,8 @@ class BakeJob:
             if mesh.textured_materials:
                 layers[BACK_LIGHT_ATTRIBUTE if back else LIGHT_ATTRIBUTE] = self._corner_values(index, True)
                 textured.update(mesh.textured_materials)
-        self.report.warnings += writeback.write_results(context.scene, frames, results, surfaces, textured)
+        self.report.warnings += writeback.write_results(context.scene, frames, results, surfaces, textured,
+                                                        self.settings.storage_bound)
         if self.settings.setup_viewing:
             viewing.show_in_solid(context.scene, context.screen)
         if self.settings.material_override:

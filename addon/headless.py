@@ -91,6 +91,16 @@ def _tolerance(text):
 _tolerance.__name__ = "number"
 
 
+def _storage_bound(text):
+    value = float(text)
+    if not 0.0 <= value <= 0.1:  # also refuses nan
+        raise argparse.ArgumentTypeError("must lie in [0, 0.1], not %s" % text)
+    return value
+
+
+_storage_bound.__name__ = "number"
+
+
 def _frame_range(text):
     try:
         start, end = (int(part) for part in text.split(":"))
@@ -128,6 +138,10 @@ def parse_arguments(argv, prog):
     parser.add_argument("--no-viewing", action="store_true",
                         help="leave Solid mode as it is (by default the file's current screen and Workbench "
                              "renders show the bake in Solid mode; the materials show it either way)")
+    parser.add_argument("--storage-bound", type=_storage_bound, metavar="B",
+                        help="compact storage: a few images per object with a weight per frame, and per frame only "
+                             "what they cannot hold, within B of the light's level in every frame (0.002 is 0.2 %%); "
+                             "0 stores every frame's light as it is (default: the scene's setting, which is that)")
     parser.add_argument("--material-override", action="store_true",
                         help="make the view layer render the baked light alone (a material override)")
     arguments = parser.parse_args(argv)
@@ -338,6 +352,7 @@ def _overrides(arguments):
         "export_scene_path": os.path.abspath(arguments.export_scene) if arguments.export_scene else None,
         "export_only": arguments.export_only, "setup_viewing": False if arguments.no_viewing else None,
         "material_override": True if arguments.material_override else None,
+        "storage_bound": arguments.storage_bound,
         "import_results_path": os.path.abspath(arguments.import_results) if arguments.import_results else None,
     }
     if arguments.frames:

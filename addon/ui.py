@@ -105,6 +105,10 @@ class RADIOSITY_PT_bake_result(RadiositySidebarPanel, bpy.types.Panel):
         toggles = layout.column()
         toggles.use_property_split = False  # full width: a narrow sidebar cuts split labels
         toggles.prop(settings, "material_override")
+        toggles.prop(settings, "compact_storage")
+        row = layout.row()
+        row.enabled = settings.compact_storage
+        row.prop(settings, "storage_error")
         row = toggles.row()
         row.enabled = writeback.light_switch() is not None
         row.prop(settings, "baked_light", text="Materials Show Bake")

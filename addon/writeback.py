@@ -1,29 +1,32 @@
 """Writes bake results into the .blend (touches bpy), transactionally, and removes them.
 
-Per baked mesh object: one FLOAT_COLOR CORNER attribute per frame, radiosity_NNNN, plus a
-"radiosity" attribute that a Geometry Nodes modifier ("Radiosity Display") overwrites with the
-current frame's values at evaluation time, so playback and renders follow the frame without the
-add-on installed. Where the object's modifiers give it other corners than its mesh, the per-frame
-attributes are in a carrier instead (carriers.py), which the display modifier reads. Each of the
+Per baked mesh object: one FLOAT_COLOR CORNER attribute per frame, radiosity_NNNN, or compact
+storage (compact_storage.py: each corner's element, and two carriers of the elements' images and
+the frames' weights and kept values), plus a "radiosity" attribute that a Geometry Nodes modifier
+("Radiosity Display", display_group.py) overwrites with the current frame's values at evaluation
+time, so playback and renders follow the frame without the add-on installed. Where the object's
+modifiers give it other corners than its mesh, what is per corner is in a carrier instead
+(carriers.py), which the display modifier reads. Each of the
 object's materials gets a "Radiosity Light" shader group before its Material Output that shows
 the baked light on baked objects and the material as it was on others. If anything fails midway
 every change is undone.
 """
-from typing import Dict, List, Optional, Set
+from typing import Dict, List, NamedTuple, Optional, Set
 
 import bpy
 import numpy as np
 
 from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, BAKED_FLAG_ATTRIBUTE, BAKED_MATERIAL_NAME,
                             DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME, DISPLAY_MODIFIER_NAME,
-                            FRAME_DIGITS, LIGHT_ATTRIBUTE, LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE,
-                            TEXTURED_FLAG_ATTRIBUTE, frame_attribute, frame_prefix, is_bake_attribute)
-from . import carriers, materials
+                            ELEMENT_ATTRIBUTE, ELEMENTS_SUFFIX, FRAMES_SUFFIX, LIGHT_ATTRIBUTE, LIGHT_GROUP_MARKER,
+                            LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE, TEXTURED_FLAG_ATTRIBUTE, frame_attribute,
+                            image_attribute, is_bake_attribute, slot_attribute)
+from . import carriers, compact_storage, materials
+from .display_group import (DISPLAY_GROUP_VERSION, DISPLAY_GROUP_MARKER, IMAGE_COUNT_INPUTS, build_display_group,
+                            group_input_identifier, new_group_socket, node_maker)
 from .blender_versions import set_uses_nodes, uses_nodes
 from .scene_data import BakeError, EvaluatedSurface
 
-_GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
-_GROUP_VERSION = 5  # 2: the baked flag; 3: the back of open surfaces; 4: carriers; 5: incoming light
 _LIGHT_GROUP_VERSION = 3                   # the same for the shader group (LIGHT_GROUP_MARKER); 2: backs; 3: textures
 _CREATED_MARKER = "animrad_created"        # on a material the bake made for objects without one
 _NODES_MARKER = "animrad_enabled_nodes"    # on a material whose nodes the bake switched on
@@ -33,156 +36,6 @@ _SET_ASIDE_PREFIX = ".radiosity_previous_"
 # Fault injection for tests/blender/test_faults.py: when set, called as hook(mesh name, attribute
 # name) after every attribute is written, so a test can fail the write midway and check the rollback.
 after_attribute_written = None
-
-
-# --- Geometry Nodes display ----------------------------------------------------------------------
-
-def _new_group_socket(group, in_out: str, socket_type: str, name: str):
-    if hasattr(group, "interface"):  # Blender 4.0+
-        return group.interface.new_socket(name, in_out=in_out, socket_type=socket_type)
-    return (group.inputs if in_out == 'INPUT' else group.outputs).new(socket_type, name)
-
-
-def _group_input_identifier(group, name: str) -> str:
-    if hasattr(group, "interface"):
-        return next(item.identifier for item in group.interface.items_tree
-                    if getattr(item, "in_out", None) == 'INPUT' and item.name == name)
-    return group.inputs[name].identifier
-
-
-def _enabled(sockets, name: str, socket_type: str):
-    """The socket of that name and type that the node's data type enables (3.x keeps one per type)."""
-    return next(s for s in sockets if s.name == name and s.type == socket_type and s.enabled)
-
-
-def _node_maker(nodes):
-    """node(kind, x, y=0, **settings): a new node of the tree at (x, y) with those attributes set."""
-    def node(kind, x, y=0, **settings):
-        new = nodes.new(kind)
-        new.location = (x, y)
-        for key, value in settings.items():
-            setattr(new, key, value)
-        return new
-    return node
-
-
-def _build_display_group():
-    """Scene Time frame -> clamp to the baked range -> "radiosity_NNNN" -> Named Attribute (of the
-    Carrier's mesh when there is one: by corner index where the object has the carrier's corners,
-    else at the nearest surface point) -> Store Named Attribute "radiosity" (corner color); with "Two
-    Sided" on, the same again for "radiosity_back_NNNN" -> "radiosity_back"; with "Incoming Light" on,
-    the same for "radiosity_light_NNNN" (and its back); and on the points "radiosity_baked" = 1 and
-    "radiosity_textured" = Incoming Light."""
-    group = bpy.data.node_groups.new(DISPLAY_GROUP_NAME, 'GeometryNodeTree')
-    group[_GROUP_MARKER] = _GROUP_VERSION
-    if hasattr(group, "is_modifier"):
-        group.is_modifier = True
-    _new_group_socket(group, 'INPUT', 'NodeSocketGeometry', "Geometry")
-    _new_group_socket(group, 'INPUT', 'NodeSocketInt', "First Frame")
-    _new_group_socket(group, 'INPUT', 'NodeSocketInt', "Last Frame")
-    _new_group_socket(group, 'INPUT', 'NodeSocketBool', "Two Sided")
-    _new_group_socket(group, 'INPUT', 'NodeSocketObject', "Carrier")
-    _new_group_socket(group, 'INPUT', 'NodeSocketBool', "Incoming Light")
-    _new_group_socket(group, 'OUTPUT', 'NodeSocketGeometry', "Geometry")
-    nodes, links = group.nodes, group.links
-
-    node = _node_maker(nodes)
-    group_in = node('NodeGroupInput', -1400)
-    time = node('GeometryNodeInputSceneTime', -1400, -200)
-    clamp = node('ShaderNodeClamp', -1200)
-    floor = node('ShaderNodeMath', -1000, operation='FLOOR')  # subframes (motion blur) use their frame
-    offset = node('ShaderNodeMath', -800, operation='ADD')
-    to_string = node('FunctionNodeValueToString', -600)
-    digits = node('FunctionNodeSliceString', -400)
-    links.new(time.outputs["Frame"], clamp.inputs["Value"])
-    links.new(group_in.outputs["First Frame"], clamp.inputs["Min"])
-    links.new(group_in.outputs["Last Frame"], clamp.inputs["Max"])
-    links.new(clamp.outputs[0], floor.inputs[0])
-    links.new(floor.outputs[0], offset.inputs[0])
-    offset.inputs[1].default_value = 10.0 ** FRAME_DIGITS  # 10000 + frame -> "1NNNN": the digits with zeros
-    links.new(offset.outputs[0], to_string.inputs["Value"])
-    to_string.inputs["Decimals"].default_value = 0
-    links.new(to_string.outputs["String"], digits.inputs["String"])
-    digits.inputs["Position"].default_value = 1
-    digits.inputs["Length"].default_value = FRAME_DIGITS
-
-    # Where the values are: the object's own corners (no carrier: 0 corners), the carrier's by index
-    # (the same corner count), or the carrier's nearest surface point (other corners).
-    carrier = node('GeometryNodeObjectInfo', -1400, -500)
-    links.new(group_in.outputs["Carrier"], carrier.inputs["Object"])
-    carrier_size = node('GeometryNodeAttributeDomainSize', -1200, -500)
-    own_size = node('GeometryNodeAttributeDomainSize', -1200, -700)
-    links.new(carrier.outputs["Geometry"], carrier_size.inputs["Geometry"])
-    links.new(group_in.outputs["Geometry"], own_size.inputs["Geometry"])
-    apart = node('FunctionNodeCompare', -1000, -500, data_type='INT', operation='GREATER_THAN')
-    links.new(carrier_size.outputs["Face Corner Count"], _enabled(apart.inputs, "A", 'INT'))
-    _enabled(apart.inputs, "B", 'INT').default_value = 0
-    same_corners = node('FunctionNodeCompare', -1000, -700, data_type='INT', operation='EQUAL')
-    links.new(carrier_size.outputs["Face Corner Count"], _enabled(same_corners.inputs, "A", 'INT'))
-    links.new(own_size.outputs["Face Corner Count"], _enabled(same_corners.inputs, "B", 'INT'))
-    corner_index = node('GeometryNodeInputIndex', -1000, -900)
-
-    def switch(condition, if_false, if_true, x, y):
-        chosen = node('GeometryNodeSwitch', x, y, input_type='RGBA')
-        links.new(condition, _enabled(chosen.inputs, "Switch", 'BOOLEAN'))
-        links.new(if_false, _enabled(chosen.inputs, "False", 'RGBA'))
-        links.new(if_true, _enabled(chosen.inputs, "True", 'RGBA'))
-        return _enabled(chosen.outputs, "Output", 'RGBA')
-
-    def store(geometry_socket, layer, y):
-        """The layer's frame attribute (layer_NNNN) -> Named Attribute (own or the carrier's) ->
-        Store Named Attribute layer; returns its geometry output."""
-        name = node('FunctionNodeReplaceString', -600, y - 100)  # not Join Strings: its input order varies by version
-        named = node('GeometryNodeInputNamedAttribute', -400, y - 100, data_type='FLOAT_COLOR')
-        by_index = node('GeometryNodeSampleIndex', -200, y, data_type='FLOAT_COLOR', domain='CORNER')
-        nearest = node('GeometryNodeSampleNearestSurface', -200, y - 250, data_type='FLOAT_COLOR')
-        stored = node('GeometryNodeStoreNamedAttribute', 200, y, data_type='FLOAT_COLOR', domain='CORNER')
-        name.inputs["String"].default_value = frame_prefix(layer) + "#" * FRAME_DIGITS
-        name.inputs["Find"].default_value = "#" * FRAME_DIGITS
-        links.new(digits.outputs["String"], name.inputs["Replace"])
-        links.new(name.outputs["String"], named.inputs["Name"])
-        value = _enabled(named.outputs, "Attribute", 'RGBA')
-        links.new(carrier.outputs["Geometry"], by_index.inputs["Geometry"])
-        links.new(value, _enabled(by_index.inputs, "Value", 'RGBA'))
-        links.new(corner_index.outputs["Index"], by_index.inputs["Index"])
-        links.new(carrier.outputs["Geometry"], nearest.inputs["Mesh"])
-        links.new(value, _enabled(nearest.inputs, "Value", 'RGBA'))
-        sampled = switch(same_corners.outputs["Result"], _enabled(nearest.outputs, "Value", 'RGBA'),
-                         _enabled(by_index.outputs, "Value", 'RGBA'), 0, y)
-        links.new(geometry_socket, stored.inputs["Geometry"])
-        stored.inputs["Name"].default_value = layer
-        links.new(switch(apart.outputs["Result"], value, sampled, 100, y - 100),
-                  _enabled(stored.inputs, "Value", 'RGBA'))
-        return stored.outputs["Geometry"]
-
-    def either(condition, if_false, if_true, x, y):
-        """if_true's geometry where the input condition is on (what it stores is then needed)."""
-        chosen = node('GeometryNodeSwitch', x, y, input_type='GEOMETRY')
-        links.new(group_in.outputs[condition], _enabled(chosen.inputs, "Switch", 'BOOLEAN'))
-        links.new(if_false, _enabled(chosen.inputs, "False", 'GEOMETRY'))
-        links.new(if_true, _enabled(chosen.inputs, "True", 'GEOMETRY'))
-        return _enabled(chosen.outputs, "Output", 'GEOMETRY')
-
-    def with_back(geometry_socket, layer, back_layer, y):
-        front = store(geometry_socket, layer, y)
-        return either("Two Sided", front, store(front, back_layer, y - 500), 400, y)
-
-    outgoing = with_back(group_in.outputs["Geometry"], DISPLAY_ATTRIBUTE, BACK_DISPLAY_ATTRIBUTE, 0)
-    incoming = with_back(outgoing, LIGHT_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, -1000)
-    def flag(geometry_socket, flag_name, x):
-        """Stores a float point attribute flag_name on the geometry; returns (its Value input, geometry)."""
-        stored = node('GeometryNodeStoreNamedAttribute', x, data_type='FLOAT', domain='POINT')
-        links.new(geometry_socket, stored.inputs["Geometry"])
-        stored.inputs["Name"].default_value = flag_name
-        return _enabled(stored.inputs, "Value", 'VALUE'), stored.outputs["Geometry"]
-
-    baked, geometry = flag(either("Incoming Light", outgoing, incoming, 600, 0), BAKED_FLAG_ATTRIBUTE, 800)
-    baked.default_value = 1.0
-    textured, geometry = flag(geometry, TEXTURED_FLAG_ATTRIBUTE, 1000)
-    links.new(group_in.outputs["Incoming Light"], textured)
-    group_out = node('NodeGroupOutput', 1200)
-    links.new(geometry, group_out.inputs["Geometry"])
-    return group
 
 
 def _current_group(transaction, name: str, marker: str, version: int, build):
@@ -197,7 +50,8 @@ def _current_group(transaction, name: str, marker: str, version: int, build):
 
 
 def _display_group(transaction):
-    return _current_group(transaction, DISPLAY_GROUP_NAME, _GROUP_MARKER, _GROUP_VERSION, _build_display_group)
+    return _current_group(transaction, DISPLAY_GROUP_NAME, DISPLAY_GROUP_MARKER, DISPLAY_GROUP_VERSION,
+                          build_display_group)
 
 
 # --- Baked light in the materials ----------------------------------------------------------------
@@ -212,7 +66,7 @@ def _baked_emission(nodes, links, x, texture=None, textured=None):
     geometry = nodes.new('ShaderNodeNewGeometry')
     geometry.location = (x - 250, 0)
     links.new(geometry.outputs["Backfacing"], sides.inputs["Fac"])
-    node = _node_maker(nodes)
+    node = node_maker(nodes)
     for index, (outgoing, incoming) in enumerate(((DISPLAY_ATTRIBUTE, LIGHT_ATTRIBUTE),
                                                   (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE))):
         y = -300 - 400 * index
@@ -248,13 +102,13 @@ def _build_light_group():
     "Texture" and sets "Uses Texture" to 1: where the object's bake holds its incoming light
     ("radiosity_textured"), the emission is that light times the texture, per pixel."""
     group = bpy.data.node_groups.new(LIGHT_GROUP_NAME, 'ShaderNodeTree')
-    _new_group_socket(group, 'INPUT', 'NodeSocketShader', "Shader")
-    _new_group_socket(group, 'INPUT', 'NodeSocketColor', "Texture").default_value = (1.0, 1.0, 1.0, 1.0)
-    _new_group_socket(group, 'INPUT', 'NodeSocketFloat', "Uses Texture")
-    _new_group_socket(group, 'OUTPUT', 'NodeSocketShader', "Shader")
+    new_group_socket(group, 'INPUT', 'NodeSocketShader', "Shader")
+    new_group_socket(group, 'INPUT', 'NodeSocketColor', "Texture").default_value = (1.0, 1.0, 1.0, 1.0)
+    new_group_socket(group, 'INPUT', 'NodeSocketFloat', "Uses Texture")
+    new_group_socket(group, 'OUTPUT', 'NodeSocketShader', "Shader")
     nodes, links = group.nodes, group.links
 
-    node = _node_maker(nodes)
+    node = node_maker(nodes)
     group_in = node('NodeGroupInput', -600, 100)
     flag = node('ShaderNodeAttribute', -600, 300, attribute_type='GEOMETRY', attribute_name=BAKED_FLAG_ATTRIBUTE)
     switch = node('ShaderNodeValue', -600, 500, name=LIGHT_SWITCH_NODE, label=LIGHT_SWITCH_NODE)
@@ -568,17 +422,65 @@ def _per_frame(frames: List[int], layers: Dict[str, np.ndarray]) -> Dict[str, np
     return per_frame
 
 
+class _Stored(NamedTuple):
+    """Where one object's bake is, for its display modifier."""
+    carrier: Optional[bpy.types.Object] = None   # the evaluated surface's (carriers.py)
+    elements: Optional[bpy.types.Object] = None  # compact storage's carriers
+    frames: Optional[bpy.types.Object] = None
+    image_counts: Dict[str, int] = {}
+
+
+def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], corner_vertex,
+             bound: float):
+    """Compact storage of the layers (compact_storage.py) in two new carriers: the elements' images
+    and slots, and per frame (layer_NNNN) the images' weights then the kept elements' values.
+    Returns (each corner's element as int32, _Stored without the surface's carrier)."""
+    elements = compact_storage.elements(list(layers.values()), corner_vertex)
+    count = len(elements.corners)
+    stored = {layer: compact_storage.compress(values[:, elements.first_corner, :], elements.corners, bound)
+              for layer, values in layers.items()}
+    points = max([1] + [c.images.shape[0] + len(c.kept) for c in stored.values()])
+    element_attributes, frame_attributes = {}, {}
+    for layer, c in stored.items():
+        images = c.images.shape[0]
+        element_attributes.update((image_attribute(layer, k), _rgba(c.images[k][None])[0]) for k in range(images))
+        slots = np.full(count, -1, dtype=np.int32)
+        slots[c.kept] = images + np.arange(len(c.kept), dtype=np.int32)
+        element_attributes[slot_attribute(layer)] = slots
+        for index, frame in enumerate(frames):
+            values = np.zeros((points, 3), dtype=np.float32)
+            values[:images] = c.weights[index][:, None]
+            values[images:images + len(c.kept)] = c.kept_values[index]
+            frame_attributes[frame_attribute(layer, frame)] = _rgba(values[None])[0]
+    made = _Stored(elements=carriers.new_points(obj, ELEMENTS_SUFFIX, count, element_attributes))
+    transaction.created_carriers.append(made.elements)
+    made = made._replace(frames=carriers.new_points(obj, FRAMES_SUFFIX, points, frame_attributes),
+                         image_counts={layer: c.images.shape[0] for layer, c in stored.items()})
+    transaction.created_carriers.append(made.frames)
+    return elements.of_corner.astype(np.int32), made
+
+
 def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], shown_frame: int,
-                surface: Optional[EvaluatedSurface], written: Set[str]):
-    """Writes each display layer's attributes (layers: layer name -> (frames, corners, 3)); returns
-    the carrier made for them where the object's modifiers give it other corners than its mesh, or
-    its mesh is shared (the mesh then holds only the display attributes, written once: written
-    holds the meshes done) or linked from a library (it then holds nothing), else None."""
+                surface: Optional[EvaluatedSurface], written: Set[str], storage_bound: float) -> _Stored:
+    """Writes each display layer's light (layers: layer name -> (frames, corners, 3)): per frame, or
+    with storage_bound > 0 in compact storage within that bound. Where the object's modifiers give
+    it other corners than its mesh, or its mesh is shared (the mesh then holds only the display
+    attributes, written once: written holds the meshes done) or linked from a library (it then
+    holds nothing), a carrier of the evaluated surface holds what is per corner."""
     mesh = obj.data
+    per_corner, stored = _per_frame(frames, layers), _Stored()
+    if storage_bound > 0:
+        corner_vertex = np.empty(len(mesh.loops), dtype=np.int64)
+        if surface is not None:
+            corner_vertex = surface.corner_vertices
+        else:
+            mesh.loops.foreach_get("vertex_index", corner_vertex)
+        element_of_corner, stored = _compact(transaction, obj, frames, layers, corner_vertex, storage_bound)
+        per_corner = {ELEMENT_ATTRIBUTE: element_of_corner}
     if mesh.name_full in written or mesh.library is not None:  # a linked mesh cannot take attributes
-        carrier = carriers.new_carrier(obj, surface, _per_frame(frames, layers))
-        transaction.created_carriers.append(carrier)
-        return carrier
+        stored = stored._replace(carrier=carriers.new_carrier(obj, surface, per_corner))
+        transaction.created_carriers.append(stored.carrier)
+        return stored
     written.add(mesh.name_full)
     colors = mesh.color_attributes
     active = colors.active_color.name if colors.active_color is not None else None
@@ -587,30 +489,29 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[
         temporary = _SET_ASIDE_PREFIX + name
         mesh.attributes[name].name = temporary
         transaction.set_aside.append((mesh, temporary, name))
-    shown = frames.index(shown_frame)
-    per_frame = _per_frame(frames, layers)
-    carrier = None
     if surface is not None:
-        carrier = carriers.new_carrier(obj, surface, per_frame)
-        transaction.created_carriers.append(carrier)
+        stored = stored._replace(carrier=carriers.new_carrier(obj, surface, per_corner))
+        transaction.created_carriers.append(stored.carrier)
         # The display modifier gives the evaluated corners their values; the mesh's own corners
         # have none (black where the modifier is switched off).
         shown_values = np.zeros((len(mesh.loops), 4), dtype=np.float32)
         displayed = {layer: shown_values for layer in layers}
     else:
-        displayed = dict(per_frame)
-        displayed.update((layer, per_frame[frame_attribute(layer, frames[shown])]) for layer in layers)
+        shown = frames.index(shown_frame)
+        displayed = dict(per_corner)
+        displayed.update((layer, _rgba(values[shown][None])[0]) for layer, values in layers.items())
     for name, value in displayed.items():
-        attribute = mesh.attributes.new(name, 'FLOAT_COLOR', 'CORNER')
+        data_type, field = ('INT', "value") if value.dtype == np.int32 else ('FLOAT_COLOR', "color")
+        attribute = mesh.attributes.new(name, data_type, 'CORNER')
         transaction.added.append((mesh, attribute.name))
         if attribute.name != name:
             raise BakeError("mesh '%s': cannot create attribute '%s'" % (mesh.name, name))
-        attribute.data.foreach_set("color", value.ravel())
+        attribute.data.foreach_set(field, value.ravel())
         if after_attribute_written is not None:
             after_attribute_written(mesh.name, name)
     # The display attribute is the one the viewport's attribute shading and renders show.
     _set_active_color(mesh, DISPLAY_ATTRIBUTE, list(colors.keys()).index(DISPLAY_ATTRIBUTE))
-    return carrier
+    return stored
 
 
 def _move_modifier(obj, name: str, index: int) -> None:
@@ -626,44 +527,48 @@ def _move_modifier(obj, name: str, index: int) -> None:
             bpy.ops.object.modifier_move_to_index(modifier=name, index=index)
 
 
-def _attach_display(transaction: _Transaction, obj, group, frames: List[int], layers, carrier) -> None:
+def _attach_display(transaction: _Transaction, obj, group, frames: List[int], layers, stored: _Stored) -> None:
     modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
     if modifier is not None and modifier.type != 'NODES':
         raise BakeError("object '%s': a modifier named '%s' exists and is not ours; rename it"
                         % (obj.name, DISPLAY_MODIFIER_NAME))
-    keys = [_group_input_identifier(group, name)
-            for name in ("First Frame", "Last Frame", "Two Sided", "Carrier", "Incoming Light")]
+    inputs = {name: group_input_identifier(group, name)
+              for name in ("First Frame", "Last Frame", "Two Sided", "Carrier", "Incoming Light", "Elements", "Frames",
+                           *IMAGE_COUNT_INPUTS.values())}
     if modifier is None:
         modifier = obj.modifiers.new(DISPLAY_MODIFIER_NAME, 'NODES')
         transaction.modifiers.append((obj, modifier.name, None))
     else:
-        previous = {"group": modifier.node_group, "values": {k: modifier[k] for k in keys if k in modifier.keys()},
+        previous = {"group": modifier.node_group,
+                    "values": {k: modifier[k] for k in inputs.values() if k in modifier.keys()},
                     "index": obj.modifiers.find(modifier.name)}
         transaction.modifiers.append((obj, modifier.name, previous))
-        replaced = carriers.carrier_in(modifier)
-        if replaced is not None:
-            transaction.replaced_carriers.append(replaced)
+        transaction.replaced_carriers += carriers.carriers_in(modifier)
         # Last, after any modifier added since the last bake: the bake is of the whole stack, and a
         # carrier is read by the corners the stack ends with.
         _move_modifier(obj, modifier.name, len(obj.modifiers) - 1)
     modifier.node_group = group
-    first, last, sides, carried_by, incoming = keys
-    modifier[first] = int(frames[0])
-    modifier[last] = int(frames[-1])
-    modifier[sides] = BACK_DISPLAY_ATTRIBUTE in layers
-    modifier[carried_by] = carrier
-    modifier[incoming] = LIGHT_ATTRIBUTE in layers
+    modifier[inputs["First Frame"]] = int(frames[0])
+    modifier[inputs["Last Frame"]] = int(frames[-1])
+    modifier[inputs["Two Sided"]] = BACK_DISPLAY_ATTRIBUTE in layers
+    modifier[inputs["Carrier"]] = stored.carrier
+    modifier[inputs["Incoming Light"]] = LIGHT_ATTRIBUTE in layers
+    modifier[inputs["Elements"]] = stored.elements
+    modifier[inputs["Frames"]] = stored.frames
+    for layer, name in IMAGE_COUNT_INPUTS.items():
+        modifier[inputs[name]] = int(stored.image_counts.get(layer, 0))
     obj.update_tag()
 
 
 def write_results(scene, frames: List[int], results: Dict[str, Dict[str, np.ndarray]],
                   surfaces: Optional[Dict[str, EvaluatedSurface]] = None,
-                  textured: Optional[Set[str]] = None) -> List[str]:
+                  textured: Optional[Set[str]] = None, storage_bound: float = 0.0) -> List[str]:
     """results maps object name -> display layer (display_names.DISPLAY_LAYERS: "radiosity" always;
     the back of an open surface; the incoming light of an image-textured mesh) -> (F, C, 3) values;
     surfaces the evaluated surfaces whose corners (C) they are of, where they are not the mesh's;
-    textured the materials whose texture the display multiplies by the incoming light. All-or-nothing;
-    returns warnings."""
+    textured the materials whose texture the display multiplies by the incoming light; storage_bound
+    0 for every frame's light as it is, else compact storage within that bound (compact_storage.py).
+    All-or-nothing; returns warnings."""
     surfaces = surfaces or {}
     targets = []
     for name, layers in results.items():
@@ -684,7 +589,7 @@ def write_results(scene, frames: List[int], results: Dict[str, Dict[str, np.ndar
         _show_light_in_materials(transaction, [obj for obj, _layers in targets], textured or set(), warnings)
         written = set()
         carried = {obj.name: _write_mesh(transaction, obj, frames, layers, shown_frame, surfaces.get(obj.name),
-                                         written)
+                                         written, storage_bound)
                    for obj, layers in targets}
         group = _display_group(transaction)
         for obj, layers in targets:
@@ -727,9 +632,9 @@ def remove_bake(objects) -> int:
     for obj in objects:
         modifier = obj.modifiers.get(DISPLAY_MODIFIER_NAME)
         if modifier is not None and modifier.type == 'NODES':
-            carrier = carriers.carrier_in(modifier)
+            held = carriers.carriers_in(modifier)
             obj.modifiers.remove(modifier)
-            if carrier is not None:
+            for carrier in held:
                 carriers.remove(carrier)
     for mesh in {obj.data for obj in objects if obj.data.library is None}:  # a linked mesh holds nothing
         if any(user.data == mesh and user.modifiers.get(DISPLAY_MODIFIER_NAME) is not None
@@ -751,7 +656,7 @@ def remove_bake(objects) -> int:
             _disable_nodes(material)
     for material in [m for m in bpy.data.materials if m.get(_CREATED_MARKER) and m.users == 0]:
         bpy.data.materials.remove(material)
-    for name, marker in ((DISPLAY_GROUP_NAME, _GROUP_MARKER), (LIGHT_GROUP_NAME, LIGHT_GROUP_MARKER)):
+    for name, marker in ((DISPLAY_GROUP_NAME, DISPLAY_GROUP_MARKER), (LIGHT_GROUP_NAME, LIGHT_GROUP_MARKER)):
         group = bpy.data.node_groups.get(name)
         if group is not None and group.get(marker) is not None and group.users == 0:
             bpy.data.node_groups.remove(group)

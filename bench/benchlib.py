@@ -22,11 +22,16 @@ import numpy as np
 REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 THREADS = 2
 
-# The add-on's reader of results files, loaded from its file (the add-on package needs bpy).
-_spec = importlib.util.spec_from_file_location("animrad_results_file",
-                                               os.path.join(REPOSITORY, "addon", "results_file.py"))
-_results_file = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_results_file)
+
+def addon_module(name):
+    """One of the add-on's pure-data modules, loaded from its file (the add-on package needs bpy)."""
+    spec = importlib.util.spec_from_file_location("animrad_" + name, os.path.join(REPOSITORY, "addon", name + ".py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+_results_file = addon_module("results_file")
 
 
 # --- files ------------------------------------------------------------------------------------

@@ -1,16 +1,19 @@
 """How small a bake's per-frame results can be stored (the issue on compact storage): for each mesh
-of a solved scene, how many values its corners need per frame where a vertex's corners share one
-value, and how many per-element images a temporal basis needs to stay within an error bound on
-every frame. A study for the storage design, on the results as the CLI writes them:
+of a solved scene, the elements (a vertex where its corners agree in every frame, else a corner)
+and what two ways of storing them over time need within an error bound on every frame:
 
 /usr/bin/python3 bench/compact_storage.py --scene door.animrad --results R.bin --out OUT --name door \
     [--bounds 0.002,0.01]
 
-Per mesh and bound: K, the fewest images whose per-frame weights reconstruct every frame within
-the bound (relative RMS over the mesh's values, against the RMS level of the mesh over all frames;
-uncentred SVD through the frames' Gram matrix, exact in double), and the stored values against one
-value per corner per frame: (K images + F x K weights) / (F x corners), with the images per vertex
-where the vertex's corners agree in every frame. Writes OUT/compact_storage_NAME.json.
+- a basis alone: the fewest images (uncentred SVD over the frames) whose per-frame weights
+  rebuild every frame within the bound;
+- the add-on's compact storage (addon/compact_storage.py): at most MAX_IMAGES images, plus the
+  elements the images cannot hold stored in every frame, the count that stores least.
+
+The bound is relative RMS over the mesh's corners against the mesh's RMS level over all frames.
+Stored values are counted against one value per corner per frame (what a bake writes per frame):
+images x elements + weights + per-frame elements; "display terms" are the element values the
+display sums in a frame. Writes OUT/compact_storage_NAME.json.
 """
 import argparse
 import os
@@ -19,21 +22,7 @@ import numpy as np
 
 import benchlib
 
-
-def shared_vertices(values, corner_vertex):
-    """Per mesh: the values one per vertex needs where all the vertex's corners agree in every
-    frame (values (F, C, 3)), else one per corner: (stored elements, corners)."""
-    corners = values.shape[1]
-    used = corner_vertex >= 0
-    order = np.argsort(corner_vertex[used], kind="stable")
-    vertex = corner_vertex[used][order]
-    flat = values[:, used, :][:, order, :].transpose(1, 0, 2).reshape(int(used.sum()), -1)
-    starts = np.flatnonzero(np.r_[True, vertex[1:] != vertex[:-1]])
-    same = np.ones(len(vertex), dtype=bool)
-    same[1:] = np.all(flat[1:] == flat[:-1], axis=1) | (vertex[1:] != vertex[:-1])
-    agree = np.logical_and.reduceat(same, starts)
-    sizes = np.diff(np.r_[starts, len(vertex)])
-    return int(agree.sum() + sizes[~agree].sum()), corners
+compact_storage = benchlib.addon_module("compact_storage")
 
 
 def basis_size(values, bound):
@@ -68,27 +57,41 @@ def main():
     scene = benchlib.read_scene(args.scene)
     results = benchlib.read_results(args.results)
     bounds = [float(b) for b in args.bounds.split(",")]
-    rows, totals = [], {"per_corner": 0, **{b: 0 for b in bounds}}
+    totals = {"per_corner": 0, **{"%s %g" % (what, b): 0 for b in bounds
+                                  for what in ("basis", "compact", "display terms")}}
+    rows = []
     for mesh, values in zip(scene["meshes"], results):
         frames, corners = values.shape[:2]
-        elements, _ = shared_vertices(values, mesh["corner_vertex"])
-        row = {"mesh": mesh["name"], "corners": corners, "stored_elements": elements, "frames": frames,
+        elements = compact_storage.elements([values], mesh["corner_vertex"])
+        count = len(elements.corners)
+        row = {"mesh": mesh["name"], "corners": corners, "elements": count, "frames": frames,
                "moves": mesh["positions_per_frame"], "bounds": {}}
         totals["per_corner"] += frames * corners
         for bound in bounds:
             k, error = basis_size(values, bound)
-            stored = min(k * elements + frames * k, frames * elements)
-            row["bounds"][bound] = {"images": k, "error": error, "stored": stored}
-            totals[bound] += stored
+            compact = compact_storage.compress(values[:, elements.first_corner, :], elements.corners, bound)
+            images, kept = compact.images.shape[0], len(compact.kept)
+            row["bounds"][bound] = {"basis_images": k, "basis_error": error,
+                                    "basis_stored": min(k * count + frames * k, frames * count),
+                                    "images": images, "per_frame_elements": kept,
+                                    "stored": compact.stored_values(), "largest_error": float(compact.errors.max())}
+            totals["basis %g" % bound] += row["bounds"][bound]["basis_stored"]
+            totals["compact %g" % bound] += compact.stored_values()
+            totals["display terms %g" % bound] += images * count + (kept > 0) * count
         rows.append(row)
         print("%-28s %7d corners -> %7d elements%s; %s" % (
-            mesh["name"][:28], corners, elements, " (moves)" if row["moves"] else "",
-            ", ".join("%g: %d images (%.2g)" % (b, r["images"], r["error"]) for b, r in row["bounds"].items())))
+            mesh["name"][:28], corners, count, " (moves)" if row["moves"] else "",
+            "; ".join("%g: basis %d images, compact %d images + %d elements a frame (error %.2g)" % (
+                b, r["basis_images"], r["images"], r["per_frame_elements"], r["largest_error"])
+                for b, r in row["bounds"].items())))
     for bound in bounds:
-        print("bound %g: %.4f of one value per corner per frame" % (bound, totals[bound] / totals["per_corner"]))
+        print("bound %g: of one value per corner per frame, basis %.4f, compact %.4f; the display sums "
+              "%d element values a frame" % (bound, totals["basis %g" % bound] / totals["per_corner"],
+                                             totals["compact %g" % bound] / totals["per_corner"],
+                                             totals["display terms %g" % bound]))
     os.makedirs(args.out, exist_ok=True)
     benchlib.save_json(args.out, "compact_storage_" + args.name,
-                       {"scene": args.scene, "meshes": rows, "totals": {str(k): v for k, v in totals.items()}})
+                       {"scene": args.scene, "meshes": rows, "totals": totals})
 
 
 if __name__ == "__main__":
