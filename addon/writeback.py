@@ -427,7 +427,7 @@ class _Stored(NamedTuple):
     carrier: Optional[bpy.types.Object] = None   # the evaluated surface's (carriers.py)
     elements: Optional[bpy.types.Object] = None  # compact storage's carriers
     frames: Optional[bpy.types.Object] = None
-    image_counts: Dict[str, int] = {}
+    image_counts: Optional[Dict[str, int]] = None  # per display layer, in compact storage
 
 
 def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], corner_vertex,
@@ -556,7 +556,7 @@ def _attach_display(transaction: _Transaction, obj, group, frames: List[int], la
     modifier[inputs["Elements"]] = stored.elements
     modifier[inputs["Frames"]] = stored.frames
     for layer, name in IMAGE_COUNT_INPUTS.items():
-        modifier[inputs[name]] = int(stored.image_counts.get(layer, 0))
+        modifier[inputs[name]] = int((stored.image_counts or {}).get(layer, 0))
     obj.update_tag()
 
 

@@ -204,3 +204,12 @@ def test_a_compact_bake_is_replaced_and_removed_whole(stored, tmp_path):
     assert report["after_compact"]["elements"]
     assert report["remove"] == ["FINISHED"]
     assert report["after_remove"] == {"carriers": [], "carrier_meshes": [], "per_frame": [], "elements": []}
+
+
+@pytest.mark.parametrize("value", ["0.5", "-0.001", "nan"])
+def test_a_storage_bound_out_of_range_is_a_usage_error(tmp_path, value):
+    source = blender_run.copy_fixture("moving_emitter", tmp_path)
+    process = blender_run.bake(source, "--storage-bound", value, "--output", tmp_path / "out.blend")
+    assert process.returncode == 2, blender_run.describe(process)
+    blender_run.check_refused(process, "--storage-bound", "must lie in [0, 0.1]")
+    assert not (tmp_path / "out.blend").exists()
