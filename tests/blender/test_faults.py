@@ -57,6 +57,18 @@ def test_write_back_failing_midway_keeps_the_earlier_carriers(baked):
     assert result["after"] == result["before"]
 
 
+def test_write_back_failing_midway_in_compact_storage_leaves_no_carrier(baked):
+    """Compact storage over an earlier bake of every frame: the carriers made before the fault go,
+    and the earlier attributes come back."""
+    result = blender_run.run_script("faulty_bake", "writeback", "0.002",
+                                    blend=baked("cornell", *blender_run.DRAFT).output)
+    assert result["raised"], result
+    assert result["written"] == result["total"] // 2 > 0
+    assert result["before"]["objects"]["Light"]["attributes"].get("radiosity_0001"), "needs an earlier bake"
+    assert result["after"] == result["before"]
+    assert result["rebaked_frames"] > 0
+
+
 def test_write_back_failing_midway_restores_the_materials(shared_material_scene):
     """A file never baked, whose materials the bake changes: a shared one, an empty slot, no slot,
     a material without nodes."""

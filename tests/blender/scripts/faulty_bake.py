@@ -1,8 +1,10 @@
 """Fails a bake on purpose through the add-on's fault hook (writeback.after_attribute_written).
 
-    writeback          bakes the open file (BakeJob: export, solve, write_back) with the hook raising
+    writeback [BOUND]  bakes the open file (BakeJob: export, solve, write_back) with the hook raising
                        once half of the attributes are written; prints snapshots taken before and
-                       after, then bakes again without the hook (the rollback left a bakeable file)
+                       after, then bakes again without the hook (the rollback left a bakeable file);
+                       with BOUND, in compact storage within it (its carriers are made per object,
+                       before the object's attributes)
     bake_py ARGS...    runs bake.py's main(ARGS) with the hook raising at the third attribute
 """
 
@@ -28,17 +30,18 @@ def failing_after(count, written):
     return hook
 
 
-def fail_write_back():
+def fail_write_back(bound):
     addon = util.load_addon()
     before = util.snapshot()
     job = addon.bake_job.BakeJob(bpy.context, addon.bake_job.settings_from_scene(
-        bpy.context.scene, tolerance=0.05, samples=8))
+        bpy.context.scene, tolerance=0.05, samples=8, storage_bound=bound))
     written, raised = [], None
     try:
         job.export()
         job.solve()
         baked_meshes = sum(1 for info in job.report.objects.values() if info["attributes"])
-        total = baked_meshes * (len(job.frames) + 1)  # radiosity_NNNN per frame and radiosity
+        # radiosity_NNNN per frame and radiosity; in compact storage radiosity_element and radiosity
+        total = baked_meshes * (2 if bound else len(job.frames) + 1)
         addon.writeback.after_attribute_written = failing_after(total // 2, written)
         job.write_back()
     except InjectedFault as error:
@@ -69,7 +72,7 @@ def fail_bake_py(argv):
 
 arguments = util.arguments()
 if arguments[0] == "writeback":
-    fail_write_back()
+    fail_write_back(float(arguments[1]) if len(arguments) > 1 else 0.0)
 elif arguments[0] == "bake_py":
     fail_bake_py(arguments[1:])
 else:
