@@ -77,7 +77,8 @@ def compress(element_values: np.ndarray, weight: np.ndarray, bound: float, max_i
     element_values (F, N, 3) the light of each element, weight (N,) its corners. For each image count
     the basis is the uncentred SVD over frames (eigenvectors of the frames' Gram matrix); the kept
     elements are those of largest residual, the fewest that bring every frame within the bound; the
-    basis is then fitted again to the other elements, and the kept ones chosen again."""
+    basis is then fitted again to the other elements, and the kept ones chosen again. The image
+    count is the one that stores the least."""
     x = np.asarray(element_values, dtype=np.float64)
     frames, count = x.shape[:2]
     w = np.asarray(weight, dtype=np.float64)
@@ -89,10 +90,8 @@ def compress(element_values: np.ndarray, weight: np.ndarray, bound: float, max_i
     every_frame = Compact(*nothing, np.arange(count), x.astype(np.float32), np.zeros(frames))
     allowance = (bound * level) ** 2 * 3 * w.sum()
     gram = flat @ flat.T
-
-    def basis_of(gram_matrix, k):
-        eigenvalues, vectors = np.linalg.eigh(gram_matrix)
-        return vectors[:, np.argsort(eigenvalues, kind="stable")[::-1][:k]]
+    eigenvalues, vectors = np.linalg.eigh(gram)
+    vectors = vectors[:, np.argsort(eigenvalues, kind="stable")[::-1]]
 
     def fewest_kept(basis):
         """The elements of largest residual, the fewest that bring every frame within the bound."""
@@ -103,15 +102,23 @@ def compress(element_values: np.ndarray, weight: np.ndarray, bound: float, max_i
         fits = np.all(left <= allowance, axis=0)
         return np.sort(order[:int(np.argmax(fits)) if fits.any() else count])
 
+    def refitted(kept, basis):
+        """The top images of the elements not kept (light that moves bends the basis of all): a few
+        steps of subspace iteration on their Gram matrix from the basis of all, then Rayleigh-Ritz.
+        Any basis is valid (the bound is checked on what it gives); this one is cheap and close."""
+        columns = (3 * kept[:, None] + np.arange(3)).ravel()
+        rest = gram - flat[:, columns] @ flat[:, columns].T
+        for _ in range(4):
+            basis, _r = np.linalg.qr(rest @ basis)
+        values, turn = np.linalg.eigh(basis.T @ rest @ basis)
+        return basis @ turn[:, np.argsort(values, kind="stable")[::-1]]
+
     best = None
     for k in range(min(max_images, frames) + 1):
-        basis = basis_of(gram, k)
+        basis = vectors[:, :k]
         kept = fewest_kept(basis)
-        if 0 < len(kept) < count and k > 0:
-            # Fit the images to the elements not kept (light that moves bends the basis of all), then
-            # choose the kept elements again against it.
-            columns = (3 * kept[:, None] + np.arange(3)).ravel()
-            basis = basis_of(gram - flat[:, columns] @ flat[:, columns].T, k)
+        if 0 < len(kept) < count and k > 0:  # fit the images to the other elements, choose again
+            basis = refitted(kept, basis)
             kept = fewest_kept(basis)
         stored = k * count + frames * k + frames * len(kept)
         if best is None or stored < best[0]:
