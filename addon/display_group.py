@@ -8,12 +8,15 @@ import bpy
 from .compact_storage import MAX_IMAGES
 from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, BAKED_FLAG_ATTRIBUTE, DISPLAY_ATTRIBUTE,
                             DISPLAY_GROUP_NAME, ELEMENT_ATTRIBUTE, FRAME_DIGITS, LIGHT_ATTRIBUTE,
-                            TEXTURED_FLAG_ATTRIBUTE, frame_prefix, image_attribute, slot_attribute)
+                            TEXTURED_FLAG_ATTRIBUTE, frame_prefix, frames_attribute, image_attribute,
+                            slot_attribute)
 
 DISPLAY_GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
 # 2: the baked flag; 3: the back of open surfaces; 4: carriers; 5: incoming light; 6: compact storage
 DISPLAY_GROUP_VERSION = 6
 # The group input that gives each display layer's image count in compact storage.
+# Stored on the display's own copies of the carriers (never in the file): see owned().
+OWNED_COPY_ATTRIBUTE = "radiosity_owned"
 IMAGE_COUNT_INPUTS = {DISPLAY_ATTRIBUTE: "Images", BACK_DISPLAY_ATTRIBUTE: "Back Images",
                       LIGHT_ATTRIBUTE: "Light Images", BACK_LIGHT_ATTRIBUTE: "Light Back Images"}
 
@@ -67,6 +70,7 @@ def build_display_group():
     new_group_socket(group, 'INPUT', 'NodeSocketBool', "Incoming Light")
     new_group_socket(group, 'INPUT', 'NodeSocketObject', "Elements")
     new_group_socket(group, 'INPUT', 'NodeSocketObject', "Frames")
+    new_group_socket(group, 'INPUT', 'NodeSocketInt', "Frame Points")
     for name in IMAGE_COUNT_INPUTS.values():
         new_group_socket(group, 'INPUT', 'NodeSocketInt', name)
     new_group_socket(group, 'OUTPUT', 'NodeSocketGeometry', "Geometry")
@@ -128,25 +132,51 @@ def build_display_group():
     element_of_corner = node('GeometryNodeInputNamedAttribute', -1000, -1300, data_type='INT')
     element_of_corner.inputs["Name"].default_value = ELEMENT_ATTRIBUTE
 
-    def sample(geometry_socket, value, index, data_type, socket_type, x, y):
-        sampled = node('GeometryNodeSampleIndex', x, y, data_type=data_type, domain='POINT')
-        links.new(geometry_socket, sampled.inputs["Geometry"])
-        links.new(value, _enabled(sampled.inputs, "Value", socket_type))
-        if isinstance(index, int):
-            sampled.inputs["Index"].default_value = index
-        else:
-            links.new(index, sampled.inputs["Index"])
-        return _enabled(sampled.outputs, "Value", socket_type)
+    def owned(geometry_socket, y):
+        """The carrier's geometry copied once: a sampler of a geometry it does not own copies it
+        (Blender 3.4), which for every image of every layer would cost a copy each frame."""
+        copy = node('GeometryNodeStoreNamedAttribute', -1200, y, data_type='FLOAT', domain='POINT')
+        links.new(geometry_socket, copy.inputs["Geometry"])
+        copy.inputs["Name"].default_value = OWNED_COPY_ATTRIBUTE
+        return copy.outputs["Geometry"]
 
-    def compact_value(layer, per_frame, y):
+    element_points, frame_points = owned(elements.outputs["Geometry"], -1500), owned(frames.outputs["Geometry"], -1700)
+    # The frame's run of points on the frames' carrier starts at (frame - first) x points a frame.
+    into_range = node('ShaderNodeMath', -800, -1500, operation='SUBTRACT')
+    links.new(floor.outputs[0], into_range.inputs[0])
+    links.new(group_in.outputs["First Frame"], into_range.inputs[1])
+    run_start = node('ShaderNodeMath', -600, -1500, operation='MULTIPLY')
+    links.new(into_range.outputs[0], run_start.inputs[0])
+    links.new(group_in.outputs["Frame Points"], run_start.inputs[1])
+
+    def at_run(offset, x, y):
+        """The index of a point of the frame's run: its start plus offset (a number or an int field)."""
+        index = node('ShaderNodeMath', x, y, operation='ADD')
+        links.new(run_start.outputs[0], index.inputs[0])
+        if isinstance(offset, int):
+            index.inputs[1].default_value = offset
+        else:
+            links.new(offset, index.inputs[1])
+        return index.outputs[0]
+
+    def sample(geometry_socket, value, index, x, y):
+        sampled = node('GeometryNodeSampleIndex', x, y, data_type='FLOAT_COLOR', domain='POINT')
+        links.new(geometry_socket, sampled.inputs["Geometry"])
+        links.new(value, _enabled(sampled.inputs, "Value", 'RGBA'))
+        links.new(index, sampled.inputs["Index"])
+        return _enabled(sampled.outputs, "Value", 'RGBA')
+
+    def compact_value(layer, y):
         """The layer at each corner from compact storage: its element's kept value in this frame's
-        attribute of the frames' carrier, else the sum of its images times their weights, which
-        lead that attribute. Images past the layer's count are not summed (the switches)."""
-        frame_points = frames.outputs["Geometry"]
+        run on the frames' carrier, else the sum of its images times their weights, which lead the
+        run. Images past the layer's count are not summed (the switches)."""
+        named = node('GeometryNodeInputNamedAttribute', -3200, y, data_type='FLOAT_COLOR')
+        named.inputs["Name"].default_value = frames_attribute(layer)
+        run = _enabled(named.outputs, "Attribute", 'RGBA')
         total = node('ShaderNodeCombineXYZ', -3000, y).outputs[0]  # zero
         for k in range(MAX_IMAGES):
             x = -3000 + 200 * (k + 1)
-            weight = sample(frame_points, per_frame, k, 'FLOAT_COLOR', 'RGBA', x, y - 300)
+            weight = sample(frame_points, run, at_run(k, x, y - 200), x, y - 300)
             image = node('GeometryNodeInputNamedAttribute', x, y - 500, data_type='FLOAT_COLOR')
             image.inputs["Name"].default_value = image_attribute(layer, k)
             term = node('ShaderNodeVectorMath', x, y - 700, operation='MULTIPLY_ADD')
@@ -164,13 +194,13 @@ def build_display_group():
         slot = node('GeometryNodeInputNamedAttribute', -1000, y - 300, data_type='INT')
         slot.inputs["Name"].default_value = slot_attribute(layer)
         slot_value = _enabled(slot.outputs, "Attribute", 'INT')
-        kept = sample(frame_points, per_frame, slot_value, 'FLOAT_COLOR', 'RGBA', -800, y - 300)
+        kept = sample(frame_points, run, at_run(slot_value, -1000, y - 500), -800, y - 300)
         is_kept = node('FunctionNodeCompare', -800, y - 500, data_type='INT', operation='GREATER_EQUAL')
         links.new(slot_value, _enabled(is_kept.inputs, "A", 'INT'))
         _enabled(is_kept.inputs, "B", 'INT').default_value = 0
         element_value = switch(is_kept.outputs["Result"], total, kept, -600, y - 300)
-        return sample(elements.outputs["Geometry"], element_value,
-                      _enabled(element_of_corner.outputs, "Attribute", 'INT'), 'FLOAT_COLOR', 'RGBA', -400, y - 300)
+        return sample(element_points, element_value, _enabled(element_of_corner.outputs, "Attribute", 'INT'),
+                      -400, y - 300)
 
     def store(geometry_socket, layer, y):
         """The layer's frame attribute (layer_NNNN) -> Named Attribute (own or the carrier's), or
@@ -185,7 +215,7 @@ def build_display_group():
         links.new(digits.outputs["String"], name.inputs["Replace"])
         links.new(name.outputs["String"], named.inputs["Name"])
         per_frame = _enabled(named.outputs, "Attribute", 'RGBA')
-        value = switch(compact.outputs["Result"], per_frame, compact_value(layer, per_frame, y - 200), -300, y - 100)
+        value = switch(compact.outputs["Result"], per_frame, compact_value(layer, y - 200), -300, y - 100)
         links.new(carrier.outputs["Geometry"], by_index.inputs["Geometry"])
         links.new(value, _enabled(by_index.inputs, "Value", 'RGBA'))
         links.new(corner_index.outputs["Index"], by_index.inputs["Index"])

@@ -25,7 +25,7 @@ CARRIER_MARKER = "animrad_carrier_of"         # on a carrier: the name of the ob
 CARRIER_SUFFIX_MARKER = "animrad_carrier_suffix"  # on a carrier: what follows that name in its own
 # Compact storage (addon/compact_storage.py): each corner's element, on the mesh (or its carrier);
 # the elements' images and slots in a carrier "Name Radiosity Elements", one point an element; the
-# per-frame weights and kept values in a carrier "Name Radiosity Frames".
+# per-frame weights and kept values in a carrier "Name Radiosity Frames", a run of points a frame.
 ELEMENT_ATTRIBUTE = "radiosity_element"
 ELEMENTS_SUFFIX = " Radiosity Elements"
 FRAMES_SUFFIX = " Radiosity Frames"
@@ -50,8 +50,13 @@ def image_attribute(layer: str, image: int) -> str:
 
 
 def slot_attribute(layer: str) -> str:
-    """Each element's point in the frames' carrier where it is kept in every frame, or -1."""
+    """Each element's point in a frame's run of the frames' carrier where it is kept, or -1."""
     return layer + "_slot"
+
+
+def frames_attribute(layer: str) -> str:
+    """A display layer's weights and kept values of every frame, on the frames' carrier."""
+    return layer + "_frames"
 
 
 _BAKED_NAME = re.compile("(%s)\\d{%d}" % ("|".join(re.escape(frame_prefix(name)) for name in DISPLAY_LAYERS),

@@ -20,7 +20,7 @@ from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, BAKED_
                             DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME, DISPLAY_MODIFIER_NAME,
                             ELEMENT_ATTRIBUTE, ELEMENTS_SUFFIX, FRAMES_SUFFIX, LIGHT_ATTRIBUTE, LIGHT_GROUP_MARKER,
                             LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE, TEXTURED_FLAG_ATTRIBUTE, frame_attribute,
-                            image_attribute, is_bake_attribute, slot_attribute)
+                            frames_attribute, image_attribute, is_bake_attribute, slot_attribute)
 from . import carriers, compact_storage, materials
 from .display_group import (DISPLAY_GROUP_VERSION, DISPLAY_GROUP_MARKER, IMAGE_COUNT_INPUTS, build_display_group,
                             group_input_identifier, new_group_socket, node_maker)
@@ -32,6 +32,9 @@ _CREATED_MARKER = "animrad_created"        # on a material the bake made for obj
 _NODES_MARKER = "animrad_enabled_nodes"    # on a material whose nodes the bake switched on
 _ADDED_SLOT_MARKER = "animrad_added_slot"  # on a mesh that got its only material slot from the bake
 _SET_ASIDE_PREFIX = ".radiosity_previous_"
+# The display computes a point's index on the frames' carrier in float32 (3.4's Math nodes), exact
+# below 2^24; an object whose frames would need more is stored per frame.
+_EXACT_FLOAT_INDEX = 1 << 24
 
 # Fault injection for tests/blender/test_faults.py: when set, called as hook(mesh name, attribute
 # name) after every attribute is written, so a test can fail the write midway and check the rollback.
@@ -427,19 +430,23 @@ class _Stored(NamedTuple):
     carrier: Optional[bpy.types.Object] = None   # the evaluated surface's (carriers.py)
     elements: Optional[bpy.types.Object] = None  # compact storage's carriers
     frames: Optional[bpy.types.Object] = None
+    frame_points: int = 0  # the points of a frame's run on the frames' carrier
     image_counts: Optional[Dict[str, int]] = None  # per display layer, in compact storage
 
 
 def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], corner_vertex,
              bound: float):
     """Compact storage of the layers (compact_storage.py) in two new carriers: the elements' images
-    and slots, and per frame (layer_NNNN) the images' weights then the kept elements' values.
-    Returns (each corner's element as int32, _Stored without the surface's carrier)."""
+    and slots, and a run of points a frame holding the images' weights then the kept elements'
+    values. Returns (each corner's element as int32, _Stored without the surface's carrier), or None
+    where the frames' points would pass what the display's float index reaches exactly."""
     elements = compact_storage.elements(list(layers.values()), corner_vertex)
     count = len(elements.corners)
     stored = {layer: compact_storage.compress(values[:, elements.first_corner, :], elements.corners, bound)
               for layer, values in layers.items()}
-    points = max([1] + [c.images.shape[0] + len(c.kept) for c in stored.values()])
+    run = max([1] + [c.images.shape[0] + len(c.kept) for c in stored.values()])
+    if run * len(frames) >= _EXACT_FLOAT_INDEX:
+        return None
     element_attributes, frame_attributes = {}, {}
     for layer, c in stored.items():
         images = c.images.shape[0]
@@ -447,15 +454,14 @@ def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str
         slots = np.full(count, -1, dtype=np.int32)
         slots[c.kept] = images + np.arange(len(c.kept), dtype=np.int32)
         element_attributes[slot_attribute(layer)] = slots
-        for index, frame in enumerate(frames):
-            values = np.zeros((points, 3), dtype=np.float32)
-            values[:images] = c.weights[index][:, None]
-            values[images:images + len(c.kept)] = c.kept_values[index]
-            frame_attributes[frame_attribute(layer, frame)] = _rgba(values[None])[0]
+        values = np.zeros((len(frames), run, 3), dtype=np.float32)
+        values[:, :images] = c.weights[:, :, None]
+        values[:, images:images + len(c.kept)] = c.kept_values
+        frame_attributes[frames_attribute(layer)] = _rgba(values.reshape(1, -1, 3))[0]
     made = _Stored(elements=carriers.new_points(obj, ELEMENTS_SUFFIX, count, element_attributes))
     transaction.created_carriers.append(made.elements)
-    made = made._replace(frames=carriers.new_points(obj, FRAMES_SUFFIX, points, frame_attributes),
-                         image_counts={layer: c.images.shape[0] for layer, c in stored.items()})
+    made = made._replace(frames=carriers.new_points(obj, FRAMES_SUFFIX, run * len(frames), frame_attributes),
+                         frame_points=run, image_counts={layer: c.images.shape[0] for layer, c in stored.items()})
     transaction.created_carriers.append(made.frames)
     return elements.of_corner.astype(np.int32), made
 
@@ -475,8 +481,9 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[
             corner_vertex = surface.corner_vertices
         else:
             mesh.loops.foreach_get("vertex_index", corner_vertex)
-        element_of_corner, stored = _compact(transaction, obj, frames, layers, corner_vertex, storage_bound)
-        per_corner = {ELEMENT_ATTRIBUTE: element_of_corner}
+        compact = _compact(transaction, obj, frames, layers, corner_vertex, storage_bound)
+        if compact is not None:
+            per_corner, stored = {ELEMENT_ATTRIBUTE: compact[0]}, compact[1]
     if mesh.name_full in written or mesh.library is not None:  # a linked mesh cannot take attributes
         stored = stored._replace(carrier=carriers.new_carrier(obj, surface, per_corner))
         transaction.created_carriers.append(stored.carrier)
@@ -534,7 +541,7 @@ def _attach_display(transaction: _Transaction, obj, group, frames: List[int], la
                         % (obj.name, DISPLAY_MODIFIER_NAME))
     inputs = {name: group_input_identifier(group, name)
               for name in ("First Frame", "Last Frame", "Two Sided", "Carrier", "Incoming Light", "Elements", "Frames",
-                           *IMAGE_COUNT_INPUTS.values())}
+                           "Frame Points", *IMAGE_COUNT_INPUTS.values())}
     if modifier is None:
         modifier = obj.modifiers.new(DISPLAY_MODIFIER_NAME, 'NODES')
         transaction.modifiers.append((obj, modifier.name, None))
@@ -555,6 +562,7 @@ def _attach_display(transaction: _Transaction, obj, group, frames: List[int], la
     modifier[inputs["Incoming Light"]] = LIGHT_ATTRIBUTE in layers
     modifier[inputs["Elements"]] = stored.elements
     modifier[inputs["Frames"]] = stored.frames
+    modifier[inputs["Frame Points"]] = stored.frame_points
     for layer, name in IMAGE_COUNT_INPUTS.items():
         modifier[inputs[name]] = int((stored.image_counts or {}).get(layer, 0))
     obj.update_tag()

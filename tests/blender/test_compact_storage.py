@@ -169,12 +169,17 @@ def test_compact_storage_shows_every_frame_within_its_bound(stored, fixture):
     exact, compact = made["shown"]["per_frame"], made["shown"]["compact"]
     assert sorted(exact) == sorted(compact) and exact
     layers = {key.rsplit("|", 1)[0] for key in exact}
+    worst = 0.0
     for layer in layers:
         keys = [key for key in exact if key.rsplit("|", 1)[0] == layer]
         level = np.sqrt(np.mean([np.mean(exact[key].astype(np.float64) ** 2) for key in keys]))
         for key in keys:
             error = np.sqrt(np.mean((compact[key].astype(np.float64) - exact[key]) ** 2))
             assert error <= BOUND * level * 1.001 + 1e-9, (key, error / level)
+            worst = max(worst, error / level if level > 0 else 0.0)
+    sizes = [made["files"][kind].stat().st_size for kind in ("per_frame", "compact")]
+    print("%s: %d layers, %d frames, largest error %.3g of the level; %d -> %d bytes"
+          % (fixture, len(layers), len(made["frames"]), worst, *sizes))
 
 
 @pytest.mark.parametrize("fixture", FIXTURES)
@@ -200,7 +205,7 @@ def test_a_compact_bake_is_replaced_and_removed_whole(stored, tmp_path):
     assert report["after_per_frame"]["carriers"] == [] and report["after_per_frame"]["elements"] == []
     assert report["after_per_frame"]["per_frame"]
     assert report["after_compact"]["carriers"] == compact_carriers
-    assert report["after_compact"]["per_frame"] == [name + " Radiosity Frames" for name in objects]
+    assert report["after_compact"]["per_frame"] == []  # the frames' carriers hold one attribute a layer
     assert report["after_compact"]["elements"]
     assert report["remove"] == ["FINISHED"]
     assert report["after_remove"] == {"carriers": [], "carrier_meshes": [], "per_frame": [], "elements": []}

@@ -1,0 +1,111 @@
+"""What a bake's storage costs the user against its frame count: every frame as it is, and compact
+storage (addon/compact_storage.py) within a bound. For each case, the same solve (a results file of
+the animrad CLI for the case's .blend) is imported both ways; measured per file: its size, the
+write-back and save of the import, loading it and saving a copy, the display's evaluation per frame
+(every object, every frame in turn, as an animation render does) and, with a window under Xvfb,
+the viewport's playback rate in Solid mode (bench/storage_in_blender.py). The two kinds run side by
+side in one run, so their ratios hold on a busy machine.
+
+/usr/bin/python3 bench/storage.py --out OUT --bound 0.002 --playback-seconds 20 \\
+    --case door_f40=door.blend:r40.bin --case door_f250=door250.blend:r250.bin ...
+
+(door250.blend: bench/make_variant.py door FRAMES=250; r250.bin: `animrad door250.animrad
+--max-shots 100 --ambient --results r250.bin` on its --export-scene.) Writes OUT/storage.json and
+OUT/storage.png.
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+
+import benchlib
+
+IN_BLENDER = os.path.join(benchlib.REPOSITORY, "bench", "storage_in_blender.py")
+KINDS = {"per_frame": (), "compact": ("--storage-bound",)}
+
+
+def blender(*arguments, window=False):
+    command = ["blender", *arguments]
+    if window:
+        command = ["xvfb-run", "-a", "-s", "-screen 0 1280x720x24", *command]
+    process = subprocess.run(command, capture_output=True, text=True, timeout=3600)
+    if process.returncode != 0:
+        raise SystemExit("failed: %s\n%s\n%s" % (" ".join(command), process.stdout[-3000:], process.stderr[-3000:]))
+    return process.stdout
+
+
+def measure(args, name, blend, results, kind):
+    folder = os.path.join(args.out, name)
+    os.makedirs(folder, exist_ok=True)
+    baked = os.path.join(folder, kind + ".blend")
+    options = [option for option in KINDS[kind]] + ([str(args.bound)] if KINDS[kind] else [])
+    printed = blender("-b", blend, "-P", os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--import-results",
+                      results, "--output", baked, "--no-viewing", *options)
+    row = {"case": name, "kind": kind,
+           "write_seconds": float(re.search(r"write ([0-9.]+) s", printed).group(1))}
+    report = os.path.join(folder, kind + "_measured.json")
+    blender("-b", "--factory-startup", baked, "-P", IN_BLENDER, "--", report, os.path.join(folder, "copy.blend"))
+    with open(report, encoding="utf-8") as file:
+        row.update(json.load(file))
+    if args.playback_seconds > 0 and shutil.which("xvfb-run"):
+        played = os.path.join(folder, kind + "_played.json")
+        blender("--factory-startup", baked, "-P", IN_BLENDER, "--", played, os.path.join(folder, "copy.blend"),
+                str(args.playback_seconds), window=True)
+        with open(played, encoding="utf-8") as file:
+            row["playback_fps"] = json.load(file)["playback_fps"]
+    os.remove(os.path.join(folder, "copy.blend"))
+    print("%-10s %-9s %4d frames: %8.2f MB, write %6.2f s, load %5.2f s, save %5.2f s, display %6.1f ms a frame%s"
+          % (name, kind, row["frames"], row["bytes"] / 1e6, row["write_seconds"], row["load_seconds"],
+             row["save_seconds"], 1000 * row["evaluation_seconds_per_frame"],
+             ", playback %.1f fps" % row["playback_fps"] if "playback_fps" in row else ""), flush=True)
+    return row
+
+
+def plot(args, rows):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    figure, (size, rate) = plt.subplots(1, 2, figsize=(10, 4))
+    for kind, label in (("per_frame", "every frame as it is"), ("compact", "compact, bound %g" % args.bound)):
+        mine = sorted((r for r in rows if r["kind"] == kind), key=lambda r: r["frames"])
+        frames = [r["frames"] for r in mine]
+        size.plot(frames, [r["bytes"] / 1e6 for r in mine], "o-", label=label)
+        if all("playback_fps" in r for r in mine):
+            rate.plot(frames, [r["playback_fps"] for r in mine], "o-", label=label + ": playback (Solid)")
+        rate.plot(frames, [1 / r["evaluation_seconds_per_frame"] for r in mine], "s--",
+                  label=label + ": display evaluation")
+    for axes in (size, rate):
+        axes.set_xscale("log")
+        axes.set_xlabel("frames")
+        axes.grid(True, which="both", alpha=0.3)
+        axes.legend(fontsize=8)
+    size.set_yscale("log")
+    size.set_ylabel(".blend size (MB)")
+    rate.axhline(24, color="black", linestyle=":")
+    rate.set_ylabel("frames per second")
+    figure.suptitle("The bake's storage against its frame count")
+    figure.tight_layout()
+    figure.savefig(os.path.join(args.out, "storage.png"), dpi=100)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--case", action="append", required=True, metavar="NAME=BLEND:RESULTS")
+    parser.add_argument("--bound", type=float, default=0.002)
+    parser.add_argument("--playback-seconds", type=float, default=20.0)
+    args = parser.parse_args()
+    rows = []
+    for case in args.case:
+        name, paths = case.split("=", 1)
+        blend, results = paths.split(":", 1)
+        for kind in KINDS:  # side by side
+            rows.append(measure(args, name, os.path.abspath(blend), os.path.abspath(results), kind))
+    benchlib.save_json(args.out, "storage", {"bound": args.bound, "rows": rows})
+    plot(args, rows)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+"""Inside Blender, for bench/storage.py, on the open baked file: the time to load it (again) and to
+save a copy, the display's evaluation time per frame (every frame evaluated in turn, as rendering
+an animation does), and with a window (no -b) the viewport's playback rate in Solid mode. Writes
+a JSON file. Arguments: OUT.json SAVE_COPY.blend [PLAYBACK_SECONDS] (the playback: Blender's
+redraw_timer ANIM_PLAY, every frame evaluated and drawn, repeated for at least that long)."""
+import json
+import os
+import sys
+import time
+
+import bpy
+
+out, copy, *rest = sys.argv[sys.argv.index("--") + 1:]
+playback_seconds = float(rest[0]) if rest else 0.0
+path = bpy.data.filepath
+result = {"file": path, "bytes": os.path.getsize(path)}
+
+started = time.perf_counter()
+bpy.ops.wm.open_mainfile(filepath=path)
+result["load_seconds"] = time.perf_counter() - started
+started = time.perf_counter()
+bpy.ops.wm.save_as_mainfile(filepath=copy, copy=True)
+result["save_seconds"] = time.perf_counter() - started
+result["saved_bytes"] = os.path.getsize(copy)
+
+scene = bpy.context.scene
+frames = list(range(scene.frame_start, scene.frame_end + 1))
+scene.frame_set(frames[0])
+started = time.perf_counter()
+for frame in frames:
+    scene.frame_set(frame)  # evaluates every object: the display modifiers read the frame's light
+result["evaluation_seconds_per_frame"] = (time.perf_counter() - started) / len(frames)
+result["frames"] = len(frames)
+
+
+def finish():
+    with open(out, "w", encoding="utf-8") as file:
+        json.dump(result, file)
+    bpy.ops.wm.quit_blender()
+
+
+if bpy.app.background or playback_seconds <= 0:
+    finish()
+else:
+    def play():
+        window = bpy.context.window_manager.windows[0]
+        area = next(a for a in window.screen.areas if a.type == 'VIEW_3D')
+        area.spaces[0].shading.type = 'SOLID'
+        area.spaces[0].shading.color_type = 'VERTEX'  # "Attribute"
+        region = next(r for r in area.regions if r.type == 'WINDOW')
+        played, started = 0, time.perf_counter()
+        with bpy.context.temp_override(window=window, area=area, region=region):
+            while time.perf_counter() - started < playback_seconds:
+                # Blender's own playback benchmark: every frame in turn, evaluated and drawn.
+                bpy.ops.wm.redraw_timer(type='ANIM_PLAY', iterations=1)
+                played += len(frames)
+        result["playback_fps"] = played / (time.perf_counter() - started)
+        result["playback_frames"] = played
+        finish()
+
+    bpy.app.timers.register(play, first_interval=1.0)
