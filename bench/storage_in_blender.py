@@ -1,6 +1,7 @@
 """Inside Blender, for bench/storage.py, on the open baked file: the time to load it (again) and to
-save a copy, the display's evaluation time per frame (every frame evaluated in turn, as rendering
-an animation does), and with a window (no -b) the viewport's playback rate in Solid mode. Writes
+save a copy, the display's evaluation time per frame (24 frames spread over the animation, each
+evaluated in turn as rendering an animation does), and with a window (no -b) the viewport's
+playback rate in Solid mode over the first 24 frames. Writes
 a JSON file. Arguments: OUT.json SAVE_COPY.blend [PLAYBACK_SECONDS] (the playback: Blender's
 redraw_timer ANIM_PLAY, every frame evaluated and drawn, repeated for at least that long)."""
 import json
@@ -10,6 +11,7 @@ import time
 
 import bpy
 
+MEASURED_FRAMES = 24  # evaluated, and played back: a second of animation
 out, copy, *rest = sys.argv[sys.argv.index("--") + 1:]
 playback_seconds = float(rest[0]) if rest else 0.0
 path = bpy.data.filepath
@@ -24,13 +26,15 @@ result["save_seconds"] = time.perf_counter() - started
 result["saved_bytes"] = os.path.getsize(copy)
 
 scene = bpy.context.scene
-frames = list(range(scene.frame_start, scene.frame_end + 1))
-scene.frame_set(frames[0])
+every = list(range(scene.frame_start, scene.frame_end + 1))
+result["frames"] = len(every)
+frames = every[::max(1, len(every) // MEASURED_FRAMES)][:MEASURED_FRAMES]  # spread over the animation
+scene.frame_set(frames[-1])
 started = time.perf_counter()
 for frame in frames:
     scene.frame_set(frame)  # evaluates every object: the display modifiers read the frame's light
 result["evaluation_seconds_per_frame"] = (time.perf_counter() - started) / len(frames)
-result["frames"] = len(frames)
+scene.frame_end = scene.frame_start + len(frames) - 1  # the playback's frames: its first ones
 
 
 def finish():
