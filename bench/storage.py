@@ -11,7 +11,7 @@ side in one run, so their ratios hold on a busy machine.
 
 (door250.blend: bench/make_variant.py door FRAMES=250; r250.bin: `animrad door250.animrad
 --max-shots 100 --ambient --results r250.bin` on its --export-scene.) Writes OUT/storage.json and
-OUT/storage.png.
+OUT/storage.png (with the rows of other cases measured into OUT before); --reuse measures an earlier run's files again (the playback on an idle machine).
 """
 import argparse
 import json
@@ -40,11 +40,14 @@ def measure(args, name, blend, results, kind):
     folder = os.path.join(args.out, name)
     os.makedirs(folder, exist_ok=True)
     baked = os.path.join(folder, kind + ".blend")
-    options = [option for option in KINDS[kind]] + ([str(args.bound)] if KINDS[kind] else [])
-    printed = blender("-b", blend, "-P", os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--import-results",
-                      results, "--output", baked, "--no-viewing", *options)
-    row = {"case": name, "kind": kind,
-           "write_seconds": float(re.search(r"write ([0-9.]+) s", printed).group(1))}
+    written = benchlib.load_json(folder, kind + "_written") if args.reuse and os.path.exists(baked) else None
+    if written is None:  # import the solve
+        options = [option for option in KINDS[kind]] + ([str(args.bound)] if KINDS[kind] else [])
+        printed = blender("-b", blend, "-P", os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--import-results",
+                          results, "--output", baked, "--no-viewing", *options)
+        written = {"write_seconds": float(re.search(r"write ([0-9.]+) s", printed).group(1))}
+        benchlib.save_json(folder, kind + "_written", written)
+    row = {"case": name, "kind": kind, **written}
     report = os.path.join(folder, kind + "_measured.json")
     blender("-b", "--factory-startup", baked, "-P", IN_BLENDER, "--", report, os.path.join(folder, "copy.blend"))
     with open(report, encoding="utf-8") as file:
@@ -96,8 +99,12 @@ def main():
     parser.add_argument("--case", action="append", required=True, metavar="NAME=BLEND:RESULTS")
     parser.add_argument("--bound", type=float, default=0.002)
     parser.add_argument("--playback-seconds", type=float, default=20.0)
+    parser.add_argument("--reuse", action="store_true",
+                        help="measure the files an earlier run of the same OUT imported (its write times) again")
     args = parser.parse_args()
-    rows = []
+    earlier = benchlib.load_json(args.out, "storage") or {"rows": []}
+    names = [case.split("=", 1)[0] for case in args.case]
+    rows = [row for row in earlier["rows"] if row["case"] not in names]  # other cases of OUT stay
     for case in args.case:
         name, paths = case.split("=", 1)
         blend, results = paths.split(":", 1)

@@ -52,8 +52,9 @@ else:
         area.spaces[0].shading.type = 'SOLID'
         area.spaces[0].shading.color_type = 'VERTEX'  # "Attribute"
         region = next(r for r in area.regions if r.type == 'WINDOW')
-        played, started = 0, time.perf_counter()
         with bpy.context.temp_override(window=window, area=area, region=region):
+            bpy.ops.wm.redraw_timer(type='ANIM_PLAY', iterations=1)  # untimed: compiles the shaders
+            played, started = 0, time.perf_counter()
             while time.perf_counter() - started < playback_seconds:
                 # Blender's own playback benchmark: every frame in turn, evaluated and drawn.
                 bpy.ops.wm.redraw_timer(type='ANIM_PLAY', iterations=1)
