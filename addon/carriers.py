@@ -16,7 +16,8 @@ from typing import Dict, List, Optional
 import bpy
 import numpy as np
 
-from .display_names import CARRIER_MARKER, CARRIER_SUFFIX, CARRIER_SUFFIX_MARKER
+from .display_names import CARRIER_MARKER, CARRIER_SUFFIX
+from .storage_names import CARRIER_SUFFIX_MARKER
 from .scene_data import BakeError, EvaluatedSurface
 
 # The kind of each attribute a carrier holds: (Blender's data type, the property foreach_set fills).

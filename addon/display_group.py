@@ -7,9 +7,8 @@ import bpy
 
 from .compact_storage import MAX_IMAGES
 from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, BAKED_FLAG_ATTRIBUTE, DISPLAY_ATTRIBUTE,
-                            DISPLAY_GROUP_NAME, ELEMENT_ATTRIBUTE, FRAME_DIGITS, LIGHT_ATTRIBUTE,
-                            TEXTURED_FLAG_ATTRIBUTE, frame_prefix, frames_attribute, image_attribute,
-                            slot_attribute)
+                            DISPLAY_GROUP_NAME, FRAME_DIGITS, LIGHT_ATTRIBUTE, TEXTURED_FLAG_ATTRIBUTE, frame_prefix)
+from .storage_names import ELEMENT_ATTRIBUTE, frames_attribute, image_attribute, slot_attribute
 
 DISPLAY_GROUP_MARKER = "animrad_display_version"  # identifies our node group; bump when its graph changes
 # 2: the baked flag; 3: the back of open surfaces; 4: carriers; 5: incoming light; 6: compact storage

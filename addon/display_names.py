@@ -22,13 +22,6 @@ LIGHT_SWITCH_NODE = "Baked Light"             # the group's Value node: 1 baked 
 BAKED_MATERIAL_NAME = "Radiosity Surface"     # made for baked objects without a material
 CARRIER_SUFFIX = " Radiosity"                 # the carrier of an object's bake (carriers.py): "Name Radiosity"
 CARRIER_MARKER = "animrad_carrier_of"         # on a carrier: the name of the object it was made for
-CARRIER_SUFFIX_MARKER = "animrad_carrier_suffix"  # on a carrier: what follows that name in its own
-# Compact storage (addon/compact_storage.py): each corner's element, on the mesh (or its carrier);
-# the elements' images and slots in a carrier "Name Radiosity Elements", one point an element; the
-# per-frame weights and kept values in a carrier "Name Radiosity Frames", a run of points a frame.
-ELEMENT_ATTRIBUTE = "radiosity_element"
-ELEMENTS_SUFFIX = " Radiosity Elements"
-FRAMES_SUFFIX = " Radiosity Frames"
 
 FRAME_DIGITS = 4  # names stay fixed-width, so the display's node group can build them from the frame
 LAST_FRAME = 10 ** FRAME_DIGITS - 1
@@ -44,24 +37,9 @@ def frame_attribute(layer: str, frame: int) -> str:
     return "%s%0*d" % (frame_prefix(layer), FRAME_DIGITS, frame)
 
 
-def image_attribute(layer: str, image: int) -> str:
-    """A display layer's image of compact storage, on the elements' carrier: radiosity_image_0, ..."""
-    return "%s_image_%d" % (layer, image)
-
-
-def slot_attribute(layer: str) -> str:
-    """Each element's point in a frame's run of the frames' carrier where it is kept, or -1."""
-    return layer + "_slot"
-
-
-def frames_attribute(layer: str) -> str:
-    """A display layer's weights and kept values of every frame, on the frames' carrier."""
-    return layer + "_frames"
-
-
 _BAKED_NAME = re.compile("(%s)\\d{%d}" % ("|".join(re.escape(frame_prefix(name)) for name in DISPLAY_LAYERS),
                                           FRAME_DIGITS))
 
 
 def is_bake_attribute(name: str) -> bool:
-    return name in DISPLAY_LAYERS or name == ELEMENT_ATTRIBUTE or _BAKED_NAME.fullmatch(name) is not None
+    return name in DISPLAY_LAYERS or _BAKED_NAME.fullmatch(name) is not None

@@ -18,9 +18,10 @@ import numpy as np
 
 from .display_names import (BACK_DISPLAY_ATTRIBUTE, BACK_LIGHT_ATTRIBUTE, BAKED_FLAG_ATTRIBUTE, BAKED_MATERIAL_NAME,
                             DISPLAY_ATTRIBUTE, DISPLAY_GROUP_NAME, DISPLAY_MATERIAL_NAME, DISPLAY_MODIFIER_NAME,
-                            ELEMENT_ATTRIBUTE, ELEMENTS_SUFFIX, FRAMES_SUFFIX, LIGHT_ATTRIBUTE, LIGHT_GROUP_MARKER,
-                            LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE, TEXTURED_FLAG_ATTRIBUTE, frame_attribute,
-                            frames_attribute, image_attribute, is_bake_attribute, slot_attribute)
+                            LIGHT_ATTRIBUTE, LIGHT_GROUP_MARKER, LIGHT_GROUP_NAME, LIGHT_SWITCH_NODE,
+                            TEXTURED_FLAG_ATTRIBUTE, frame_attribute, is_bake_attribute)
+from .storage_names import (ELEMENT_ATTRIBUTE, ELEMENTS_SUFFIX, FRAMES_SUFFIX, frames_attribute, image_attribute,
+                            slot_attribute)
 from . import carriers, compact_storage, materials
 from .display_group import (DISPLAY_GROUP_VERSION, DISPLAY_GROUP_MARKER, IMAGE_COUNT_INPUTS, build_display_group,
                             group_input_identifier, new_group_socket, node_maker)
@@ -35,6 +36,12 @@ _SET_ASIDE_PREFIX = ".radiosity_previous_"
 # The display computes a point's index on the frames' carrier in float32 (3.4's Math nodes), exact
 # below 2^24; an object whose frames would need more is stored per frame.
 _EXACT_FLOAT_INDEX = 1 << 24
+
+
+def _is_ours(name: str) -> bool:
+    """An attribute a bake writes on a mesh."""
+    return is_bake_attribute(name) or name == ELEMENT_ATTRIBUTE
+
 
 # Fault injection for tests/blender/test_faults.py: when set, called as hook(mesh name, attribute
 # name) after every attribute is written, so a test can fail the write midway and check the rollback.
@@ -492,7 +499,7 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[
     colors = mesh.color_attributes
     active = colors.active_color.name if colors.active_color is not None else None
     transaction.active_colors.append((mesh, active, colors.render_color_index))
-    for name in [a.name for a in mesh.attributes if is_bake_attribute(a.name)]:
+    for name in [a.name for a in mesh.attributes if _is_ours(a.name)]:
         temporary = _SET_ASIDE_PREFIX + name
         mesh.attributes[name].name = temporary
         transaction.set_aside.append((mesh, temporary, name))
@@ -648,7 +655,7 @@ def remove_bake(objects) -> int:
         if any(user.data == mesh and user.modifiers.get(DISPLAY_MODIFIER_NAME) is not None
                for user in bpy.data.objects):
             continue  # a linked duplicate keeps its bake: the mesh's display attributes are its too
-        for name in [a.name for a in mesh.attributes if is_bake_attribute(a.name)]:
+        for name in [a.name for a in mesh.attributes if _is_ours(a.name)]:
             mesh.attributes.remove(mesh.attributes[name])
         for obj in objects:
             if obj.data == mesh:
