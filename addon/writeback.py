@@ -481,16 +481,18 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[
     attributes, written once: written holds the meshes done) or linked from a library (it then
     holds nothing), a carrier of the evaluated surface holds what is per corner."""
     mesh = obj.data
-    per_corner, stored = _per_frame(frames, layers), _Stored()
+    compact = None
     if storage_bound > 0:
-        corner_vertex = np.empty(len(mesh.loops), dtype=np.int64)
         if surface is not None:
             corner_vertex = surface.corner_vertices
         else:
+            corner_vertex = np.empty(len(mesh.loops), dtype=np.int64)
             mesh.loops.foreach_get("vertex_index", corner_vertex)
         compact = _compact(transaction, obj, frames, layers, corner_vertex, storage_bound)
-        if compact is not None:
-            per_corner, stored = {ELEMENT_ATTRIBUTE: compact[0]}, compact[1]
+    if compact is not None:
+        per_corner, stored = {ELEMENT_ATTRIBUTE: compact[0]}, compact[1]
+    else:  # every frame as it is (also where compact storage gives way)
+        per_corner, stored = _per_frame(frames, layers), _Stored()
     if mesh.name_full in written or mesh.library is not None:  # a linked mesh cannot take attributes
         stored = stored._replace(carrier=carriers.new_carrier(obj, surface, per_corner))
         transaction.created_carriers.append(stored.carrier)
