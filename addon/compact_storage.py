@@ -15,6 +15,9 @@ import numpy as np
 # The display sums at most this many images per frame (its cost grows with the images: Geometry
 # Nodes evaluates about 10,000 element values in 0.3 to 0.8 ms an image on this project's machine).
 MAX_IMAGES = 16
+# Elements per block of the residuals (_residuals): a block's frames fit in a few MB of cache-friendly
+# temporaries at 1,000 frames.
+_RESIDUAL_BLOCK = 1024
 
 
 class Elements(NamedTuple):
@@ -79,7 +82,7 @@ def compress(element_values: np.ndarray, weight: np.ndarray, bound: float, max_i
     elements are those of largest residual, the fewest that bring every frame within the bound; the
     basis is then fitted again to the other elements, and the kept ones chosen again. The image
     count is the one that stores the least."""
-    x = np.asarray(element_values, dtype=np.float64)
+    x = np.ascontiguousarray(element_values, dtype=np.float64)  # so that flat and x's blocks are views
     frames, count = x.shape[:2]
     w = np.asarray(weight, dtype=np.float64)
     flat = x.reshape(frames, -1)
@@ -95,8 +98,7 @@ def compress(element_values: np.ndarray, weight: np.ndarray, bound: float, max_i
 
     def fewest_kept(basis):
         """The elements of largest residual, the fewest that bring every frame within the bound."""
-        residual = (flat - basis @ (basis.T @ flat)).reshape(frames, count, 3)
-        r = np.einsum("fnc,fnc,n->fn", residual, residual, w)
+        r = _residuals(flat, basis, w)
         order = np.argsort(-r.sum(axis=0), kind="stable")
         left = np.c_[r.sum(axis=1)[:, None], r.sum(axis=1)[:, None] - np.cumsum(r[:, order], axis=1)]
         fits = np.all(left <= allowance, axis=0)
@@ -105,16 +107,21 @@ def compress(element_values: np.ndarray, weight: np.ndarray, bound: float, max_i
     def refitted(kept, basis):
         """The top images of the elements not kept (light that moves bends the basis of all): a few
         steps of subspace iteration on their Gram matrix from the basis of all, then Rayleigh-Ritz.
+        Their Gram matrix is the whole one less the kept elements', applied without forming it.
         Any basis is valid (the bound is checked on what it gives); this one is cheap and close."""
-        columns = (3 * kept[:, None] + np.arange(3)).ravel()
-        rest = gram - flat[:, columns] @ flat[:, columns].T
+        held = x[:, kept, :].reshape(frames, -1)
+
+        def rest_times(b):
+            return gram @ b - held @ (held.T @ b)
         for _ in range(4):
-            basis, _r = np.linalg.qr(rest @ basis)
-        values, turn = np.linalg.eigh(basis.T @ rest @ basis)
+            basis, _r = np.linalg.qr(rest_times(basis))
+        values, turn = np.linalg.eigh(basis.T @ rest_times(basis))
         return basis @ turn[:, np.argsort(values, kind="stable")[::-1]]
 
     best = None
     for k in range(min(max_images, frames) + 1):
+        if best is not None and k * (count + frames) >= best[0]:
+            break  # the images alone would store more than the best so far, and more with every k
         basis = vectors[:, :k]
         kept = fewest_kept(basis)
         if 0 < len(kept) < count and k > 0:  # fit the images to the other elements, choose again
@@ -130,6 +137,20 @@ def compress(element_values: np.ndarray, weight: np.ndarray, bound: float, max_i
     if np.any(errors > bound):  # float32 rounding took a frame past the bound: every frame its own
         return every_frame
     return compact._replace(errors=errors)
+
+
+def _residuals(flat, basis, weight):
+    """(F, N): each frame's and element's weighted squared residual off the basis, flat (F, 3N) the
+    elements' light, a block of elements at a time so that no temporary holds every frame of every
+    element."""
+    frames, count = flat.shape[0], flat.shape[1] // 3
+    r = np.empty((frames, count))
+    for first in range(0, count, _RESIDUAL_BLOCK):
+        block = flat[:, 3 * first:3 * (first + _RESIDUAL_BLOCK)]
+        residual = (block - basis @ (basis.T @ block)).reshape(frames, -1, 3)
+        r[:, first:first + _RESIDUAL_BLOCK] = np.einsum("fnc,fnc,n->fn", residual, residual,
+                                                        weight[first:first + _RESIDUAL_BLOCK])
+    return r
 
 
 def reconstruct(compact: Compact, frame_index: int) -> np.ndarray:
