@@ -3,8 +3,9 @@ storage (addon/compact_storage.py) within a bound. For each case, the same solve
 the animrad CLI for the case's .blend) is imported both ways; measured per file: its size, the
 write-back and save of the import, loading it and saving a copy, the display's evaluation per frame
 (every object, every frame in turn, as an animation render does) and, with a window under Xvfb,
-the viewport's playback rate in Solid mode (bench/storage_in_blender.py). The two kinds run side by
-side in one run, so their ratios hold on a busy machine.
+the viewport's playback rate in Solid mode (bench/storage_in_blender.py), beside that of Blender's
+default cube, the most this machine's drawing allows. The two kinds run side by side in one run,
+so their ratios hold on a busy machine.
 
 /usr/bin/python3 bench/storage.py --out OUT --bound 0.002 --playback-seconds 20 \\
     --case door_f40=door.blend:r40.bin --case door_f250=door250.blend:r250.bin ...
@@ -66,7 +67,23 @@ def measure(args, name, blend, results, kind):
     return row
 
 
-def plot(args, rows):
+def default_cube_playback(args):
+    """The playback rate of Blender's default scene in the same window: what drawing alone allows."""
+    folder = os.path.join(args.out, "default_cube")
+    os.makedirs(folder, exist_ok=True)
+    cube = os.path.join(folder, "default_cube.blend")
+    blender("-b", "--factory-startup", "--python-expr",
+            "import bpy; bpy.ops.wm.save_as_mainfile(filepath=%r)" % cube)
+    played = os.path.join(folder, "played.json")
+    blender("--factory-startup", cube, "-P", IN_BLENDER, "--", played, os.path.join(folder, "copy.blend"),
+            str(args.playback_seconds), window=True)
+    with open(played, encoding="utf-8") as file:
+        fps = json.load(file)["playback_fps"]
+    print("default cube: playback %.1f fps" % fps, flush=True)
+    return fps
+
+
+def plot(args, rows, cube_fps):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -87,6 +104,9 @@ def plot(args, rows):
     size.set_yscale("log")
     size.set_ylabel(".blend size (MB)")
     rate.axhline(24, color="black", linestyle=":")
+    if cube_fps is not None:
+        rate.axhline(cube_fps, color="grey", linestyle="-.", label="Blender's default cube: playback")
+        rate.legend(fontsize=8)
     rate.set_ylabel("frames per second")
     figure.suptitle("The bake's storage against its frame count")
     figure.tight_layout()
@@ -105,13 +125,17 @@ def main():
     earlier = benchlib.load_json(args.out, "storage") or {"rows": []}
     names = [case.split("=", 1)[0] for case in args.case]
     rows = [row for row in earlier["rows"] if row["case"] not in names]  # other cases of OUT stay
+    cube_fps = earlier.get("default_cube_playback_fps")
+    if args.playback_seconds > 0 and shutil.which("xvfb-run"):
+        cube_fps = default_cube_playback(args)
     for case in args.case:
         name, paths = case.split("=", 1)
         blend, results = paths.split(":", 1)
         for kind in KINDS:  # side by side
             rows.append(measure(args, name, os.path.abspath(blend), os.path.abspath(results), kind))
-    benchlib.save_json(args.out, "storage", {"bound": args.bound, "rows": rows})
-    plot(args, rows)
+    benchlib.save_json(args.out, "storage", {"bound": args.bound, "rows": rows,
+                                             "default_cube_playback_fps": cube_fps})
+    plot(args, rows, cube_fps)
 
 
 if __name__ == "__main__":

@@ -2,8 +2,10 @@
 save a copy, the display's evaluation time per frame (24 frames spread over the animation, each
 evaluated in turn as rendering an animation does), and with a window (no -b) the viewport's
 playback rate in Solid mode over the first 24 frames. Writes
-a JSON file. Arguments: OUT.json SAVE_COPY.blend [PLAYBACK_SECONDS] (the playback: Blender's
-redraw_timer ANIM_PLAY, every frame evaluated and drawn, repeated for at least that long)."""
+a JSON file. Arguments: OUT.json SAVE_COPY.blend [PLAYBACK_SECONDS] (the playback: the viewport's
+Play, as a user starts it, at the scene's frame rate with every frame drawn (sync "Play Every
+Frame"), the 24 frames in a loop for that long; the rate is counted after the first loop, which
+compiles the shaders)."""
 import json
 import os
 import sys
@@ -46,21 +48,31 @@ def finish():
 if bpy.app.background or playback_seconds <= 0:
     finish()
 else:
+    stamps = []
+
+    def frame_changed(_scene, *_):
+        stamps.append(time.perf_counter())
+
     def play():
         window = bpy.context.window_manager.windows[0]
         area = next(a for a in window.screen.areas if a.type == 'VIEW_3D')
         area.spaces[0].shading.type = 'SOLID'
         area.spaces[0].shading.color_type = 'VERTEX'  # "Attribute"
         region = next(r for r in area.regions if r.type == 'WINDOW')
+        scene.sync_mode = 'NONE'  # every frame evaluated and drawn, none skipped to keep time
+        bpy.app.handlers.frame_change_post.append(frame_changed)
         with bpy.context.temp_override(window=window, area=area, region=region):
-            bpy.ops.wm.redraw_timer(type='ANIM_PLAY', iterations=1)  # untimed: compiles the shaders
-            played, started = 0, time.perf_counter()
-            while time.perf_counter() - started < playback_seconds:
-                # Blender's own playback benchmark: every frame in turn, evaluated and drawn.
-                bpy.ops.wm.redraw_timer(type='ANIM_PLAY', iterations=1)
-                played += len(frames)
-        result["playback_fps"] = played / (time.perf_counter() - started)
-        result["playback_frames"] = played
+            bpy.ops.screen.animation_play()
+        bpy.app.timers.register(stop, first_interval=playback_seconds)
+
+    def stop():
+        with bpy.context.temp_override(window=bpy.context.window_manager.windows[0]):
+            bpy.ops.screen.animation_cancel(restore_frame=True)
+        played = stamps[len(frames):]  # after the first loop, if it ended (else all but the first frame)
+        played = played if len(played) > 1 else stamps[1:]
+        result["playback_fps"] = (len(played) - 1) / (played[-1] - played[0]) if len(played) > 1 else 0.0
+        result["playback_frames"] = len(played)
+        result["scene_fps"] = scene.render.fps / scene.render.fps_base
         finish()
 
     bpy.app.timers.register(play, first_interval=1.0)
