@@ -442,17 +442,22 @@ class _Stored(NamedTuple):
 
 
 def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], corner_vertex,
-             bound: float):
+             bound: float, warnings: List[str]):
     """Compact storage of the layers (compact_storage.py) in two new carriers: the elements' images
     and slots, and a run of points a frame holding the images' weights then the kept elements'
     values. Returns (each corner's element as int32, _Stored without the surface's carrier), or None
-    where the frames' points would pass what the display's float index reaches exactly."""
+    with a warning where the frames' points would pass what the display's float index reaches
+    exactly."""
     elements = compact_storage.elements(list(layers.values()), corner_vertex)
     count = len(elements.corners)
     stored = {layer: compact_storage.compress(values[:, elements.first_corner, :], elements.corners, bound)
               for layer, values in layers.items()}
     run = max([1] + [c.images.shape[0] + len(c.kept) for c in stored.values()])
     if run * len(frames) >= _EXACT_FLOAT_INDEX:
+        warnings.append("object '%s': compact storage would need %d values for its %d frames, more than the "
+                        "display indexes exactly (%d); its light is stored every frame as it is (a larger "
+                        "Storage Error keeps fewer values)" % (obj.name, run * len(frames), len(frames),
+                                                               _EXACT_FLOAT_INDEX))
         return None
     element_attributes, frame_attributes = {}, {}
     for layer, c in stored.items():
@@ -474,7 +479,8 @@ def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str
 
 
 def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], shown_frame: int,
-                surface: Optional[EvaluatedSurface], written: Set[str], storage_bound: float) -> _Stored:
+                surface: Optional[EvaluatedSurface], written: Set[str], storage_bound: float,
+                warnings: List[str]) -> _Stored:
     """Writes each display layer's light (layers: layer name -> (frames, corners, 3)): per frame, or
     with storage_bound > 0 in compact storage within that bound. Where the object's modifiers give
     it other corners than its mesh, or its mesh is shared (the mesh then holds only the display
@@ -488,7 +494,7 @@ def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[
         else:
             corner_vertex = np.empty(len(mesh.loops), dtype=np.int64)
             mesh.loops.foreach_get("vertex_index", corner_vertex)
-        compact = _compact(transaction, obj, frames, layers, corner_vertex, storage_bound)
+        compact = _compact(transaction, obj, frames, layers, corner_vertex, storage_bound, warnings)
     if compact is not None:
         per_corner, stored = {ELEMENT_ATTRIBUTE: compact[0]}, compact[1]
     else:  # every frame as it is (also where compact storage gives way)
@@ -606,7 +612,7 @@ def write_results(scene, frames: List[int], results: Dict[str, Dict[str, np.ndar
         _show_light_in_materials(transaction, [obj for obj, _layers in targets], textured or set(), warnings)
         written = set()
         carried = {obj.name: _write_mesh(transaction, obj, frames, layers, shown_frame, surfaces.get(obj.name),
-                                         written, storage_bound)
+                                         written, storage_bound, warnings)
                    for obj, layers in targets}
         group = _display_group(transaction)
         for obj, layers in targets:

@@ -218,3 +218,14 @@ def test_a_storage_bound_out_of_range_is_a_usage_error(tmp_path, value):
     assert process.returncode == 2, blender_run.describe(process)
     blender_run.check_refused(process, "--storage-bound", "must lie in [0, 0.1]")
     assert not (tmp_path / "out.blend").exists()
+
+
+def test_an_object_past_the_displays_exact_index_is_stored_per_frame_and_named(tmp_path):
+    # The limit lowered to one value stands for an animation whose frames' runs pass 2^24 points.
+    source = blender_run.copy_fixture("moving_emitter", tmp_path)
+    result = blender_run.run_script("compact_index_limit", "1", blend=source)
+    assert result["baked"] and result["elements"] == []
+    for name in result["baked"]:
+        assert name in result["per_frame"], name
+        assert any(warning.startswith("object '%s': compact storage would need" % name)
+                   and "stored every frame as it is" in warning for warning in result["warnings"]), name
