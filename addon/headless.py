@@ -141,8 +141,8 @@ def parse_arguments(argv, prog):
     parser.add_argument("--storage-bound", type=_storage_bound, metavar="B",
                         help="compact storage: a few images per object with a weight per frame, and per frame only "
                              "what they cannot hold, within B of the light's level in every frame (0.002 is 0.2 %%); "
-                             "0 stores every frame's light as it is (default: the scene's Compact Storage setting, off "
-                             "unless changed)")
+                             "0 stores every frame's light as it is, one attribute a frame (default: the scene's "
+                             "Compact Storage and Storage Error, on and 0.2 %% unless changed)")
     parser.add_argument("--material-override", action="store_true",
                         help="make the view layer render the baked light alone (a material override)")
     arguments = parser.parse_args(argv)

@@ -66,10 +66,11 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
         description="Add an even estimate of the light not yet shot, so a bake stopped at its error target "
                     "is not too dark; costs nothing")
     compact_storage: BoolProperty(
-        name="Compact Storage", default=False,
+        name="Compact Storage", default=True,
         description="Store the light of all frames in a few images per object with a weight per frame, and "
-                    "per frame only what they cannot hold, within the Storage Error: far smaller files for "
-                    "long animations. Off, every frame's light is stored as it is, one attribute a frame")
+                    "per frame only what they cannot hold, within the Storage Error: far smaller files and "
+                    "faster playback for long animations. Off, every frame's light is stored as it is, one "
+                    "attribute a frame (radiosity_NNNN), for scripts that read it")
     storage_error: FloatProperty(
         name="Storage Error", subtype='PERCENTAGE', default=0.2, min=0.01, max=10.0, soft_max=2.0, precision=2,
         step=10, description="In every frame, the largest RMS error of the stored light over an object's "

@@ -27,6 +27,7 @@ RESULT_PREFIX = "RESULT "
 # moving emitter, whose mirror-symmetry check needs a closer answer.
 DRAFT = ("--tolerance", "0.05", "--samples", "8")
 MOVING_EMITTER = ("--tolerance", "0.01", "--samples", "8")
+PER_FRAME = ("--storage-bound", "0")  # every frame's light as it is, one attribute a frame
 
 
 @functools.lru_cache(maxsize=None)
@@ -77,8 +78,12 @@ def run_script(script, *arguments, blend=None, env=None, gl=False):
 
 
 def bake(blend, *arguments):
-    """Runs bake.py on blend with the given options; returns the CompletedProcess (not checked)."""
-    return blender("-P", BAKE_SCRIPT, "--", *arguments, blend=blend)
+    """Runs bake.py on blend with the given options; returns the CompletedProcess (not checked).
+    Stores every frame as it is (PER_FRAME) unless the options give a --storage-bound: most tests
+    read the light of each frame from its attribute, radiosity_NNNN; compact storage, the default,
+    is held to what every frame as it is shows by tests/blender/test_compact_storage.py."""
+    storage = () if "--storage-bound" in map(str, arguments) else PER_FRAME
+    return blender("-P", BAKE_SCRIPT, "--", *arguments, *storage, blend=blend)
 
 
 def error_lines(process):

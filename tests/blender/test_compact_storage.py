@@ -229,3 +229,18 @@ def test_an_object_past_the_displays_exact_index_is_stored_per_frame_and_named(t
         assert name in result["per_frame"], name
         assert any(warning.startswith("object '%s': compact storage would need" % name)
                    and "stored every frame as it is" in warning for warning in result["warnings"]), name
+
+
+def test_bake_py_stores_compact_by_default_and_every_frame_with_a_bound_of_zero(tmp_path, summary_of):
+    source = blender_run.copy_fixture("moving_emitter", tmp_path)
+    for name, options in (("default", ()), ("zero", ("--storage-bound", "0"))):
+        output = tmp_path / (name + ".blend")
+        # blender_run.blender, not blender_run.bake: that one stores every frame unless told
+        blender_run.check(blender_run.blender("-P", blender_run.BAKE_SCRIPT, "--", "--output", output,
+                                              *blender_run.DRAFT, *options, blend=source))
+        for obj, mesh in summary_of(output)["objects"].items():
+            frame_attributes = [a for a in mesh["attributes"] if a[len("radiosity_"):].isdigit()]
+            if name == "default":
+                assert "radiosity_element" in mesh["attributes"] and not frame_attributes, obj
+            else:
+                assert "radiosity_element" not in mesh["attributes"] and frame_attributes, obj

@@ -107,7 +107,8 @@ def test_ctrl_c_stops_the_solve_and_saves_the_results_so_far(tmp_path, summary_o
     digest = blender_run.file_digest(source)
     output, stats = tmp_path / "stopped.blend", tmp_path / "stats.json"
     command = [blender_run.BLENDER, "-b", "--factory-startup", "--python-exit-code", "1", source,
-               "-P", blender_run.BAKE_SCRIPT, "--", "--output", output, "--stats", stats, *LONG_SOLVE]
+               "-P", blender_run.BAKE_SCRIPT, "--", "--output", output, "--stats", stats, *LONG_SOLVE,
+               *blender_run.PER_FRAME]
     process = run_until_progress_then_interrupt(command)
 
     assert process.returncode == EXIT_STOPPED, blender_run.describe(process)

@@ -54,6 +54,7 @@ def test_installed_package_enables_and_bakes(kind, has_extensions, tmp_path):
     assert result["outcome"] == ["FINISHED"]
     for name in MESHES:
         mesh = result["objects"][name]
+        assert mesh["storage"] == "compact", name  # the add-on's default
         values = mesh["radiosity"]["radiosity_0001"]
         assert values["count"] == mesh["corners"] and values["finite"], name
         assert max(values["max"]) > 0.0, f"{name} receives no light"
@@ -157,8 +158,8 @@ def test_headless_entry_of_the_installed_package_bakes_with_the_installed_add_on
     output = tmp_path / "baked.blend"
     run = (["-P", entries[0]] if entry == "script"
            else ["--python-expr", "import %s.headless as h; h.main()" % MODULES[kind]])
-    process = blender_run.blender(*run, "--", "--output", output, *blender_run.DRAFT, blend=source, env=env,
-                                  factory_startup=False)
+    process = blender_run.blender(*run, "--", "--output", output, *blender_run.DRAFT, *blender_run.PER_FRAME,
+                                  blend=source, env=env, factory_startup=False)
 
     assert process.returncode == 0, blender_run.describe(process)
     lines = process.stdout.splitlines()

@@ -1,7 +1,9 @@
 """Installs a packaged add-on the way a user does, enables it, bakes the open file with the
 installed copy and reports what it wrote and which shared library files the process maps.
-Arguments: legacy|extension PACKAGE.zip [VALUES.npz]; with VALUES.npz, every radiosity attribute's
-values go there too, under OBJECT/ATTRIBUTE.
+Arguments: legacy|extension PACKAGE.zip [VALUES.npz]. The bake keeps the add-on's defaults (compact
+storage among them), so what it wrote is read as the display shows it at the current frame: the
+evaluated "radiosity" layer, reported under the name of that frame's attribute, radiosity_NNNN; with
+VALUES.npz its values go there too, under OBJECT/radiosity_NNNN.
 
 legacy installs the add-on zip (Preferences > Add-ons > Install), extension the 4.2+ extension
 package into the local "user_default" repository (Get Extensions > Install from Disk). Run it with
@@ -31,16 +33,18 @@ scene = bpy.context.scene
 scene.animrad.tolerance = 0.05  # the Draft preset
 outcome = bpy.ops.radiosity.bake()
 objects, values = {}, {}
+depsgraph = bpy.context.evaluated_depsgraph_get()
+frame_attribute = "radiosity_%04d" % scene.frame_current
 for obj in scene.objects:
     if obj.type == "MESH":
-        mesh = obj.data
+        shown = obj.evaluated_get(depsgraph).data.attributes.get("radiosity")
         objects[obj.name] = {
-            "corners": len(mesh.loops),
-            "radiosity": {name: util.summary(util.rgb_values(mesh.attributes[name]))
-                          for name in util.radiosity_attributes(mesh)},
+            "corners": len(obj.data.loops),
+            "storage": "compact" if "radiosity_element" in obj.data.attributes else "per frame",
+            "radiosity": {frame_attribute: util.summary(util.rgb_values(shown))} if shown is not None else {},
         }
-        values.update({"%s/%s" % (obj.name, name): np.array(util.rgb_values(mesh.attributes[name]), dtype=np.float32)
-                       for name in util.radiosity_attributes(mesh)})
+        if shown is not None:
+            values["%s/%s" % (obj.name, frame_attribute)] = np.array(util.rgb_values(shown), dtype=np.float32)
 if values_path:
     np.savez(values_path[0], **values)
 with open("/proc/self/maps") as maps:

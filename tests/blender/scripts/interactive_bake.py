@@ -144,6 +144,7 @@ class Session:
     def start(self):
         self.addon = util.load_addon(lambda module: observe_modal(module.operators.RADIOSITY_OT_bake, self.observed))
         scene = bpy.context.scene
+        scene.animrad.compact_storage = False  # the test reads radiosity_NNNN: every frame as it is
         if self.mode == "finish":
             scene.animrad.tolerance, scene.animrad.samples = 0.05, 8  # blender_run.DRAFT: fast
         else:

@@ -22,6 +22,7 @@ def holdings():
 util.load_addon()
 scene = bpy.context.scene
 scene.animrad.tolerance = 0.05
+scene.animrad.compact_storage = False  # the carriers it reports are the evaluated surface's
 smooth = scene.objects["Smooth"]
 smooth.modifiers.new("Triangulate", 'TRIANGULATE')
 result = {"rebake": sorted(bpy.ops.radiosity.bake()), "after_rebake": holdings(),

@@ -39,6 +39,7 @@ scene.collection.objects.link(lamp_object)
 
 util.load_addon()
 scene.animrad.tolerance = 1e-4
+scene.animrad.compact_storage = False  # the test reads radiosity_NNNN: every frame as it is
 outcome = sorted(bpy.ops.radiosity.bake())
 mesh = bpy.data.objects["Floor"].data
 corner_vertices = [loop.vertex_index for loop in mesh.loops]

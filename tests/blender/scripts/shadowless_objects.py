@@ -32,6 +32,7 @@ box.visible_shadow = False
 
 util.load_addon()
 scene.animrad.tolerance = 0.01
+scene.animrad.compact_storage = False  # the test reads radiosity_NNNN: every frame as it is
 outcome = sorted(bpy.ops.radiosity.bake())
 
 room = bpy.data.objects["Room"].data

@@ -56,7 +56,9 @@ for obj in scene.objects:
     obj.matrix_world.identity()
 
 util.load_addon()
-report = sys.modules[util.ADDON_PACKAGE].bake_job.run_bake(bpy.context, tolerance=1e-6, ambient=False)
+# storage_bound 0: every frame as it is, the radiosity_NNNN read below
+report = sys.modules[util.ADDON_PACKAGE].bake_job.run_bake(bpy.context, tolerance=1e-6, ambient=False,
+                                                           storage_bound=0.0)
 result = {"emission": EMISSION_STRENGTH, "albedo": ALBEDO}
 for name in ("Leaf", "Ceiling", "Cube"):
     mesh = bpy.data.objects[name].data

@@ -53,7 +53,9 @@ def new_scene():
 
 def bake(**options):
     util.load_addon()
-    return sys.modules[util.ADDON_PACKAGE].bake_job.run_bake(bpy.context, tolerance=1e-6, ambient=False, **options)
+    # storage_bound 0: every frame as it is, the radiosity_NNNN read below
+    return sys.modules[util.ADDON_PACKAGE].bake_job.run_bake(bpy.context, tolerance=1e-6, ambient=False,
+                                                             storage_bound=0.0, **options)
 
 
 def corner_values(name):
