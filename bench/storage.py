@@ -24,7 +24,7 @@ import subprocess
 import benchlib
 
 IN_BLENDER = os.path.join(benchlib.REPOSITORY, "bench", "storage_in_blender.py")
-KINDS = {"per_frame": (), "compact": ("--storage-bound",)}
+KINDS = {"per_frame": ("--storage-bound", "0"), "compact": ("--storage-bound", None)}  # None: --bound
 
 
 def blender(*arguments, window=False):
@@ -43,7 +43,7 @@ def measure(args, name, blend, results, kind):
     baked = os.path.join(folder, kind + ".blend")
     written = benchlib.load_json(folder, kind + "_written") if args.reuse and os.path.exists(baked) else None
     if written is None:  # import the solve
-        options = [option for option in KINDS[kind]] + ([str(args.bound)] if KINDS[kind] else [])
+        options = [str(args.bound) if option is None else option for option in KINDS[kind]]
         printed = blender("-b", blend, "-P", os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--import-results",
                           results, "--output", baked, "--no-viewing", *options)
         written = {"write_seconds": float(re.search(r"write ([0-9.]+) s", printed).group(1))}

@@ -83,7 +83,7 @@ def variant(args, room_step, ground_step, samples):
         tolerance = "1e-4" if samples <= 16 else "1e-5"
         blender("-P", os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--output", baked, "--no-viewing",
                 "--frames", "%d:%d" % (args.frame, args.frame), "--tolerance", tolerance, "--samples", samples,
-                blend=source)
+                "--storage-bound", "0", blend=source)  # every frame as it is: the attribute read below
         script = os.path.join(ours_folder, "values.py")
         with open(script, "w", encoding="utf-8") as file:
             file.write(VALUES_SCRIPT)
