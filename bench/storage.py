@@ -4,7 +4,8 @@ the animrad CLI for the case's .blend) is imported both ways; measured per file:
 write-back and save of the import, loading it and saving a copy, the display's evaluation per frame
 (every object, every frame in turn, as an animation render does) and, with a window under Xvfb,
 the viewport's playback rate in Solid mode (bench/storage_in_blender.py), beside that of Blender's
-default cube, the most this machine's drawing allows. The two kinds run side by side in one run,
+default cube, the most this machine's drawing allows; and compact storage's largest error at the
+measured frames against every frame as it is, on what the two files' displays show. The two kinds run side by side in one run,
 so their ratios hold on a busy machine.
 
 /usr/bin/python3 bench/storage.py --out OUT --bound 0.002 --playback-seconds 20 \\
@@ -20,6 +21,8 @@ import os
 import re
 import shutil
 import subprocess
+
+import numpy as np
 
 import benchlib
 
@@ -50,7 +53,8 @@ def measure(args, name, blend, results, kind):
         benchlib.save_json(folder, kind + "_written", written)
     row = {"case": name, "kind": kind, **written}
     report = os.path.join(folder, kind + "_measured.json")
-    blender("-b", "--factory-startup", baked, "-P", IN_BLENDER, "--", report, os.path.join(folder, "copy.blend"))
+    blender("-b", "--factory-startup", baked, "-P", IN_BLENDER, "--", report, os.path.join(folder, "copy.blend"),
+            "0", os.path.join(folder, kind + "_shown.npz"))
     with open(report, encoding="utf-8") as file:
         row.update(json.load(file))
     if args.playback_seconds > 0 and shutil.which("xvfb-run"):
@@ -65,6 +69,27 @@ def measure(args, name, blend, results, kind):
              row["save_seconds"], 1000 * row["evaluation_seconds_per_frame"],
              ", playback %.1f fps" % row["playback_fps"] if "playback_fps" in row else ""), flush=True)
     return row
+
+
+def largest_error(args, name):
+    """Compact storage's largest error over the measured frames, against every frame as it is: per
+    object and display layer, each frame's RMS error over the corners relative to the layer's RMS
+    level over all frames (the bound's measure, on what the two files' displays show)."""
+    folder = os.path.join(args.out, name)
+    with np.load(os.path.join(folder, "per_frame_shown.npz")) as exact, \
+            np.load(os.path.join(folder, "compact_shown.npz")) as compact:
+        shown = sorted(key for key in exact.files if not key.endswith("|level"))
+        if shown != sorted(compact.files):
+            raise SystemExit("%s: the two files show different objects or layers" % name)
+        worst = 0.0
+        for layer in {key.rsplit("|", 1)[0] for key in shown}:
+            keys = [key for key in shown if key.rsplit("|", 1)[0] == layer]
+            level = float(exact[layer + "|level"])
+            if level > 0:
+                worst = max(worst, max(np.sqrt(np.mean((compact[key].astype(np.float64) - exact[key]) ** 2))
+                                       for key in keys) / level)
+    print("%-10s compact storage's largest error: %.5f %% of the level" % (name, 100 * worst), flush=True)
+    return worst
 
 
 def default_cube_playback(args):
@@ -133,6 +158,7 @@ def main():
         blend, results = paths.split(":", 1)
         for kind in KINDS:  # side by side
             rows.append(measure(args, name, os.path.abspath(blend), os.path.abspath(results), kind))
+        rows[-1]["largest_error"] = largest_error(args, name)
     benchlib.save_json(args.out, "storage", {"bound": args.bound, "rows": rows,
                                              "default_cube_playback_fps": cube_fps})
     plot(args, rows, cube_fps)
