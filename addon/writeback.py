@@ -36,6 +36,11 @@ _SET_ASIDE_PREFIX = ".radiosity_previous_"
 # The display computes a point's index on the frames' carrier in float32 (3.4's Math nodes), exact
 # below 2^24; an object whose frames would need more is stored per frame.
 _EXACT_FLOAT_INDEX = 1 << 24
+# Bytes in the file: an RGBA float value (a frame's corner, an image's or a run's point), an INT
+# attribute's value, a carrier's point (Blender 3.4's vertex), a carrier's object, mesh and layers.
+_PER_FRAME_BYTES, _INDEX_BYTES, _POINT_BYTES, _CARRIER_BYTES = 16, 4, 16, 4096
+# Compact storage, exact only to its bound, is used where it at least halves an object's light.
+_LEAST_SAVING = 2
 
 
 def _is_ours(name: str) -> bool:
@@ -446,13 +451,17 @@ def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str
     """Compact storage of the layers (compact_storage.py) in two new carriers: the elements' images
     and slots, and a run of points a frame holding the images' weights then the kept elements'
     values. Returns (each corner's element as int32, _Stored without the surface's carrier), or None
-    with a warning where the frames' points would pass what the display's float index reaches
-    exactly."""
+    where it would not store at most half of every frame as it is (a still, or light that changes
+    everywhere: the exact form then costs little more), or with a warning where the frames' points
+    would pass what the display's float index reaches exactly."""
     elements = compact_storage.elements(list(layers.values()), corner_vertex)
     count = len(elements.corners)
     stored = {layer: compact_storage.compress(values[:, elements.first_corner, :], elements.corners, bound)
               for layer, values in layers.items()}
     run = max([1] + [c.images.shape[0] + len(c.kept) for c in stored.values()])
+    if _compact_bytes(stored, count, len(elements.of_corner), run, len(frames)) * _LEAST_SAVING >= \
+            _PER_FRAME_BYTES * len(frames) * len(elements.of_corner) * len(layers):
+        return None
     if run * len(frames) >= _EXACT_FLOAT_INDEX:
         warnings.append("object '%s': compact storage would need %d values for its %d frames, more than the "
                         "display indexes exactly (%d); its light is stored every frame as it is (a larger "
@@ -476,6 +485,15 @@ def _compact(transaction: _Transaction, obj, frames: List[int], layers: Dict[str
                          frame_points=run, image_counts={layer: c.images.shape[0] for layer, c in stored.items()})
     transaction.created_carriers.append(made.frames)
     return elements.of_corner.astype(np.int32), made
+
+
+def _compact_bytes(stored, count: int, corners: int, run: int, frames: int) -> int:
+    """What compact storage adds to the file: each corner's element, the elements' points with the
+    layers' images and slots, and the frames' points with the layers' runs."""
+    images = sum(c.images.shape[0] for c in stored.values())
+    return (2 * _CARRIER_BYTES + _INDEX_BYTES * corners
+            + count * (_POINT_BYTES + _PER_FRAME_BYTES * images + _INDEX_BYTES * len(stored))
+            + run * frames * (_POINT_BYTES + _PER_FRAME_BYTES * len(stored)))
 
 
 def _write_mesh(transaction: _Transaction, obj, frames: List[int], layers: Dict[str, np.ndarray], shown_frame: int,

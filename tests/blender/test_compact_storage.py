@@ -130,7 +130,10 @@ def test_one_or_two_frames(frames):
 # compact storage. What the display shows is read without the add-on, as playback and renders do.
 
 BOUND = 0.002
-FIXTURES = ("moving_emitter", "textured", "modifiers")
+ELEMENTS, FRAMES = " Radiosity Elements", " Radiosity Frames"  # compact storage's carriers of an object
+# Where a bake is held: the mesh; a carrier of the evaluated surface (modifiers); a carrier beside a
+# mesh linked from a library (linked, its library copied beside it); instances that only block.
+FIXTURES = ("moving_emitter", "textured", "modifiers", "linked", "instances")
 
 
 @pytest.fixture(scope="module")
@@ -141,6 +144,8 @@ def stored(tmp_path_factory):
         if name not in made:
             folder = tmp_path_factory.mktemp("compact_" + name)
             source = blender_run.copy_fixture(name, folder)
+            if name == "linked":
+                shutil.copy(blender_run.FIXTURES / "linked_library.blend", folder / "linked_library.blend")
             scene, results = folder / "scene.animrad", folder / "results.bin"
             blender_run.check(blender_run.bake(source, "--export-scene", scene, "--export-only"))
             blender_run.check(subprocess.run(
@@ -182,15 +187,23 @@ def test_compact_storage_shows_every_frame_within_its_bound(stored, fixture):
           % (fixture, len(layers), len(made["frames"]), worst, *sizes))
 
 
+def compact_objects(made):
+    """The objects a compact import stored compactly: those with an elements' carrier."""
+    return {name[:-len(ELEMENTS)] for name in made["carriers"]["compact"] if name.endswith(ELEMENTS)}
+
+
 @pytest.mark.parametrize("fixture", FIXTURES)
-def test_compact_storage_is_two_carriers_an_object_and_a_smaller_file(stored, fixture):
+def test_compact_storage_is_two_carriers_an_object_where_it_stores_less(stored, fixture):
     made = stored(fixture)
-    objects = {key.split("|")[0] for key in made["shown"]["compact"]}
-    expected = {name + suffix for name in objects for suffix in (" Radiosity Elements", " Radiosity Frames")}
+    objects = compact_objects(made)
+    expected = {name + suffix for name in objects for suffix in (ELEMENTS, FRAMES)}
     # Beside the carriers of evaluated surfaces (modifiers), which hold each corner's element instead.
     assert set(made["carriers"]["compact"]) == expected | set(made["carriers"]["per_frame"])
+    sizes = [made["files"][kind].stat().st_size for kind in ("per_frame", "compact")]
+    if len(made["frames"]) == 1:  # a still: every frame as it is stores less, and exactly
+        assert not objects and sizes[1] <= sizes[0] * 1.01, sizes
     if len(made["frames"]) > 2:
-        assert made["files"]["compact"].stat().st_size < made["files"]["per_frame"].stat().st_size
+        assert objects and sizes[1] < sizes[0], sizes
 
 
 def test_a_compact_bake_is_replaced_and_removed_whole(stored, tmp_path):
@@ -198,15 +211,15 @@ def test_a_compact_bake_is_replaced_and_removed_whole(stored, tmp_path):
     baked = tmp_path / "compact.blend"
     shutil.copy(made["files"]["compact"], baked)
     report = blender_run.run_script("compact_rebake_and_remove", blend=baked)
-    objects = sorted({key.split("|")[0] for key in made["shown"]["compact"]})
-    compact_carriers = sorted(name + suffix for name in objects for suffix in (" Radiosity Elements",
-                                                                               " Radiosity Frames"))
-    assert report["before"]["carriers"] == compact_carriers
+    compact_carriers = sorted(name + suffix for name in compact_objects(made) for suffix in (ELEMENTS, FRAMES))
+    assert compact_carriers and report["before"]["carriers"] == compact_carriers
     assert report["after_per_frame"]["carriers"] == [] and report["after_per_frame"]["elements"] == []
     assert report["after_per_frame"]["per_frame"]
     assert report["after_compact"]["carriers"] == compact_carriers
-    assert report["after_compact"]["per_frame"] == []  # the frames' carriers hold one attribute a layer
+    # The frames' carriers hold one attribute a layer; the objects compact storage would not halve
+    # keep every frame as it is.
     assert report["after_compact"]["elements"]
+    assert set(report["after_compact"]["per_frame"]).isdisjoint(report["after_compact"]["elements"])
     assert report["remove"] == ["FINISHED"]
     assert report["after_remove"] == {"carriers": [], "carrier_meshes": [], "per_frame": [], "elements": []}
 
@@ -225,22 +238,27 @@ def test_an_object_past_the_displays_exact_index_is_stored_per_frame_and_named(t
     source = blender_run.copy_fixture("moving_emitter", tmp_path)
     result = blender_run.run_script("compact_index_limit", "1", blend=source)
     assert result["baked"] and result["elements"] == []
-    for name in result["baked"]:
-        assert name in result["per_frame"], name
-        assert any(warning.startswith("object '%s': compact storage would need" % name)
-                   and "stored every frame as it is" in warning for warning in result["warnings"]), name
+    assert set(result["per_frame"]) >= set(result["baked"])
+    # Named: the objects that compact storage would have stored (not those it would not halve).
+    warned = {warning.split("'")[1] for warning in result["warnings"]
+              if "compact storage would need" in warning and "stored every frame as it is" in warning}
+    assert warned and warned <= set(result["baked"]), result["warnings"]
 
 
 def test_bake_py_stores_compact_by_default_and_every_frame_with_a_bound_of_zero(tmp_path, summary_of):
+    # moving_emitter: 10 frames, so compact storage stores less for most of its objects
     source = blender_run.copy_fixture("moving_emitter", tmp_path)
     for name, options in (("default", ()), ("zero", ("--storage-bound", "0"))):
         output = tmp_path / (name + ".blend")
         # blender_run.blender, not blender_run.bake: that one stores every frame unless told
         blender_run.check(blender_run.blender("-P", blender_run.BAKE_SCRIPT, "--", "--output", output,
                                               *blender_run.DRAFT, *options, blend=source))
+        compact = []
         for obj, mesh in summary_of(output)["objects"].items():
             frame_attributes = [a for a in mesh["attributes"] if a[len("radiosity_"):].isdigit()]
-            if name == "default":
-                assert "radiosity_element" in mesh["attributes"] and not frame_attributes, obj
-            else:
-                assert "radiosity_element" not in mesh["attributes"] and frame_attributes, obj
+            if "radiosity_element" in mesh["attributes"]:
+                compact.append(obj)
+                assert not frame_attributes, obj
+            else:  # every frame as it is, where compact storage would not store less
+                assert frame_attributes, obj
+        assert bool(compact) == (name == "default"), compact

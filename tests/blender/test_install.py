@@ -54,7 +54,8 @@ def test_installed_package_enables_and_bakes(kind, has_extensions, tmp_path):
     assert result["outcome"] == ["FINISHED"]
     for name in MESHES:
         mesh = result["objects"][name]
-        assert mesh["storage"] == "compact", name  # the add-on's default
+        # The add-on's default, compact storage, keeps a still (the Cornell room) every frame as it is.
+        assert mesh["storage"] == "per frame", name
         values = mesh["radiosity"]["radiosity_0001"]
         assert values["count"] == mesh["corners"] and values["finite"], name
         assert max(values["max"]) > 0.0, f"{name} receives no light"
