@@ -127,6 +127,7 @@ def plot(args, rows, cube_fps):
         axes.grid(True, which="both", alpha=0.3)
         axes.legend(fontsize=8)
     size.set_yscale("log")
+    rate.set_yscale("log")  # every frame as it is falls below 1 frame a second
     size.set_ylabel(".blend size (MB)")
     rate.axhline(24, color="black", linestyle=":")
     if cube_fps is not None:
