@@ -262,3 +262,29 @@ def test_bake_py_stores_compact_by_default_and_every_frame_with_a_bound_of_zero(
             else:  # every frame as it is, where compact storage would not store less
                 assert frame_attributes, obj
         assert bool(compact) == (name == "default"), compact
+
+
+def test_a_render_of_compact_storage_without_the_addon_shows_each_frames_light(baked, summary_of, tmp_path):
+    """test_display's command-line render (Cycles, the floor of animated_material through its own
+    material and the bake's light group), of the same bake stored compactly and every frame as it
+    is: the two images' means agree within the bound in every frame, and follow the floor's light."""
+    exact = baked("animated_material", *blender_run.DRAFT)
+    compact = baked("animated_material", *blender_run.DRAFT, "--storage-bound", str(BOUND))
+    assert "radiosity_element" in summary_of(compact.output)["objects"]["Floor"]["attributes"]
+    frames = (1, 10)
+    means = {}
+    for kind, bake in (("exact", exact), ("compact", compact)):
+        view = tmp_path / (kind + "_view.blend")
+        setup = blender_run.run_script("attribute_render_setup", "as-baked", "Floor", "radiosity", "2.0", "4.0",
+                                       view, blend=bake.output)
+        assert setup["addon_loaded"] is False
+        blender_run.check(blender_run.blender("-o", tmp_path / (kind + "_####"), "-f", ",".join(map(str, frames)),
+                                              blend=view))
+        images = [tmp_path / f"{kind}_{frame:04d}.exr" for frame in frames]
+        shown = blender_run.run_script("image_mean", *images)
+        means[kind] = [np.array(shown[image.name][:3]) for image in images]
+    floor = summary_of(exact.output)["objects"]["Floor"]["radiosity"]
+    for frame, exact_mean, compact_mean in zip(frames, means["exact"], means["compact"]):
+        assert np.abs(compact_mean - exact_mean).max() <= BOUND * exact_mean.max(), frame
+        assert compact_mean == pytest.approx(floor[f"radiosity_{frame:04d}"]["mean"], rel=0.03), frame
+    assert means["compact"][1][1] < 0.5 * means["compact"][0][1], "the floor must turn red"
