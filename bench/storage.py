@@ -27,6 +27,8 @@ import numpy as np
 import benchlib
 
 IN_BLENDER = os.path.join(benchlib.REPOSITORY, "bench", "storage_in_blender.py")
+# What the display shows at given frames, read without the add-on (the tests' reader).
+DISPLAY_VALUES = os.path.join(benchlib.REPOSITORY, "tests", "blender", "scripts", "display_values.py")
 KINDS = {"per_frame": ("--storage-bound", "0"), "compact": ("--storage-bound", None)}  # None: --bound
 
 
@@ -53,10 +55,11 @@ def measure(args, name, blend, results, kind):
         benchlib.save_json(folder, kind + "_written", written)
     row = {"case": name, "kind": kind, **written}
     report = os.path.join(folder, kind + "_measured.json")
-    blender("-b", "--factory-startup", baked, "-P", IN_BLENDER, "--", report, os.path.join(folder, "copy.blend"),
-            "0", os.path.join(folder, kind + "_shown.npz"))
+    blender("-b", "--factory-startup", baked, "-P", IN_BLENDER, "--", report, os.path.join(folder, "copy.blend"))
     with open(report, encoding="utf-8") as file:
         row.update(json.load(file))
+    blender("-b", "--factory-startup", baked, "-P", DISPLAY_VALUES, "--", os.path.join(folder, kind + "_shown.npz"),
+            *map(str, row.pop("measured_frames")))
     if args.playback_seconds > 0 and shutil.which("xvfb-run"):
         played = os.path.join(folder, kind + "_played.json")
         blender("--factory-startup", baked, "-P", IN_BLENDER, "--", played, os.path.join(folder, "copy.blend"),
@@ -71,20 +74,19 @@ def measure(args, name, blend, results, kind):
     return row
 
 
-def largest_error(args, name):
+def largest_error(args, name, levels):
     """Compact storage's largest error over the measured frames, against every frame as it is: per
     object and display layer, each frame's RMS error over the corners relative to the layer's RMS
-    level over all frames (the bound's measure, on what the two files' displays show)."""
+    level over all frames, levels (the bound's measure, on what the two files' displays show)."""
     folder = os.path.join(args.out, name)
     with np.load(os.path.join(folder, "per_frame_shown.npz")) as exact, \
             np.load(os.path.join(folder, "compact_shown.npz")) as compact:
-        shown = sorted(key for key in exact.files if not key.endswith("|level"))
-        if shown != sorted(compact.files):
+        if sorted(exact.files) != sorted(compact.files):
             raise SystemExit("%s: the two files show different objects or layers" % name)
         worst = 0.0
-        for layer in {key.rsplit("|", 1)[0] for key in shown}:
-            keys = [key for key in shown if key.rsplit("|", 1)[0] == layer]
-            level = float(exact[layer + "|level"])
+        for layer in {key.rsplit("|", 1)[0] for key in exact.files}:
+            keys = [key for key in exact.files if key.rsplit("|", 1)[0] == layer]
+            level = levels[layer]
             if level > 0:
                 worst = max(worst, max(np.sqrt(np.mean((compact[key].astype(np.float64) - exact[key]) ** 2))
                                        for key in keys) / level)
@@ -157,9 +159,12 @@ def main():
     for case in args.case:
         name, paths = case.split("=", 1)
         blend, results = paths.split(":", 1)
-        for kind in KINDS:  # side by side
-            rows.append(measure(args, name, os.path.abspath(blend), os.path.abspath(results), kind))
-        rows[-1]["largest_error"] = largest_error(args, name)
+        measured = {kind: measure(args, name, os.path.abspath(blend), os.path.abspath(results), kind)
+                    for kind in KINDS}  # side by side
+        levels = measured["per_frame"].pop("levels")
+        measured["compact"].pop("levels")
+        measured["compact"]["largest_error"] = largest_error(args, name, levels)
+        rows += measured.values()
     benchlib.save_json(args.out, "storage", {"bound": args.bound, "rows": rows,
                                              "default_cube_playback_fps": cube_fps})
     plot(args, rows, cube_fps)

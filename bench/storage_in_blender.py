@@ -2,27 +2,28 @@
 save a copy, the display's evaluation time per frame (24 frames spread over the animation, each
 evaluated in turn as rendering an animation does), and with a window (no -b) the viewport's
 playback rate in Solid mode over the first 24 frames. Writes
-a JSON file. Arguments: OUT.json SAVE_COPY.blend [PLAYBACK_SECONDS [SHOWN.npz]] (the playback: the
-viewport's Play, as a user starts it, at the scene's frame rate with every frame drawn (sync "Play
-Every Frame"), the 24 frames in a loop for that long; the rate is counted after the first loop,
-which compiles the shaders). With SHOWN.npz, what the display shows at the 24 frames goes there
-after the timing: float32 (corners, 3) arrays named "OBJECT|LAYER|FRAME", and where the file stores
-every frame as it is, each layer's RMS level over all its frames and corners as "OBJECT|LAYER|level"
-(the level compact storage's bound is relative to)."""
+a JSON file, with the measured frames and, where the file stores every frame as it is, each
+display layer's RMS level over all its frames and corners (what compact storage's bound is relative
+to). Arguments: OUT.json SAVE_COPY.blend [PLAYBACK_SECONDS] (the playback: the viewport's Play, as a
+user starts it, at the scene's frame rate with every frame drawn (sync "Play Every Frame"), the 24
+frames in a loop for that long; the rate is counted after the first loop, which compiles the
+shaders)."""
 import json
 import os
-import re
 import sys
 import time
 
 import bpy
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import benchlib  # noqa: E402
+
+display_names = benchlib.addon_module("display_names")
+
 MEASURED_FRAMES = 24  # evaluated, and played back: a second of animation
 out, copy, *rest = sys.argv[sys.argv.index("--") + 1:]
 playback_seconds = float(rest[0]) if rest else 0.0
-shown_path = rest[1] if len(rest) > 1 else None
-DISPLAY_LAYERS = ("radiosity", "radiosity_back", "radiosity_light", "radiosity_light_back")
 path = bpy.data.filepath
 result = {"file": path, "bytes": os.path.getsize(path)}
 
@@ -43,33 +44,19 @@ started = time.perf_counter()
 for frame in frames:
     scene.frame_set(frame)  # evaluates every object: the display modifiers read the frame's light
 result["evaluation_seconds_per_frame"] = (time.perf_counter() - started) / len(frames)
-if shown_path:
-    shown = {}
-    for frame in frames:
-        scene.frame_set(frame)
-        depsgraph = bpy.context.evaluated_depsgraph_get()
-        for obj in scene.objects:
-            if obj.type != 'MESH' or obj.modifiers.get("Radiosity Display") is None:
-                continue
-            attributes = obj.evaluated_get(depsgraph).data.attributes
-            for layer in DISPLAY_LAYERS:
-                if layer in attributes:
-                    values = np.empty(4 * len(attributes[layer].data), dtype=np.float32)
-                    attributes[layer].data.foreach_get("color", values)
-                    shown["%s|%s|%d" % (obj.name, layer, frame)] = values.reshape(-1, 4)[:, :3]
-    for obj in scene.objects:
-        if obj.type == 'MESH' and obj.modifiers.get("Radiosity Display") is not None:
-            for layer in DISPLAY_LAYERS:
-                stored = [a for a in obj.data.attributes if re.fullmatch(re.escape(layer) + r"_\d{4,}", a.name)]
-                if stored:
-                    squares = 0.0
-                    for attribute in stored:
-                        values = np.empty(4 * len(attribute.data), dtype=np.float32)
-                        attribute.data.foreach_get("color", values)
-                        squares += float(np.sum(values.reshape(-1, 4)[:, :3].astype(np.float64) ** 2))
-                    level = np.sqrt(squares / (3 * len(stored) * len(obj.data.loops)))
-                    shown["%s|%s|level" % (obj.name, layer)] = np.array(level)
-    np.savez(shown_path, **shown)
+result["measured_frames"] = frames
+result["levels"] = {}  # stored every frame as it is: each layer's RMS over all its frames and corners
+for obj in scene.objects:
+    if obj.type == 'MESH' and obj.modifiers.get("Radiosity Display") is not None:
+        for layer in display_names.DISPLAY_LAYERS:
+            stored = [obj.data.attributes.get(display_names.frame_attribute(layer, frame)) for frame in every]
+            if all(attribute is not None for attribute in stored):
+                squares = 0.0
+                for attribute in stored:
+                    values = np.empty(4 * len(attribute.data), dtype=np.float32)
+                    attribute.data.foreach_get("color", values)
+                    squares += float(np.sum(values.reshape(-1, 4)[:, :3].astype(np.float64) ** 2))
+                result["levels"]["%s|%s" % (obj.name, layer)] = (squares / (3 * len(stored) * len(obj.data.loops))) ** 0.5
 scene.frame_end = scene.frame_start + len(frames) - 1  # the playback's frames: its first ones
 
 
