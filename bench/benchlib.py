@@ -188,10 +188,11 @@ def timed(command, **kwargs):
 
 
 def animrad_options(max_shots=0, tolerance=0.0, samples=16, patch_faces=1, mode="simultaneous",
-                    ambient=False, overshoot=False, threads=THREADS):
+                    ambient=False, overshoot=False, threads=THREADS, links=True, seed=0):
     options = ["--max-shots", str(max_shots), "--tolerance", repr(tolerance), "--samples", str(samples),
-               "--patch-faces", str(patch_faces), "--mode", mode, "--threads", str(threads)]
-    return options + (["--ambient"] if ambient else []) + (["--overshoot"] if overshoot else [])
+               "--patch-faces", str(patch_faces), "--mode", mode, "--threads", str(threads), "--seed", str(seed)]
+    return (options + (["--ambient"] if ambient else []) + (["--overshoot"] if overshoot else []) +
+            ([] if links else ["--no-links"]))
 
 
 def run_animrad(build, scene_path, results_path=None, **options):

@@ -4,13 +4,17 @@ bakes in seconds). Equal tolerance and equal time, on one exported scene:
 /usr/bin/python3 bench/hierarchy.py --build B --out OUT --name cornell --scene cornell.animrad \
     [--tolerances 0.1,0.03,0.01,0.003,0.001,0.0001] [--threads 1] [--reference FILE]
 
-1. The fine answer: single faces (--patch-faces 1), 64 samples, tolerance 1e-5, cached in OUT/ref/
-   under a digest of the scene and the options (or --reference, a results file made that way).
-   It is made by neither method measured: their 16 samples a face give other noise.
-2. For each tolerance, single faces (--patch-faces 1) and the library's default (patches of up to
-   64 faces with their faces' own radiance), both with the ambient term as the add-on's presets
-   bake: shots, rays, solve time and the largest relative RMS error over frames against the fine
-   answer. Runs alternate between the methods, so both see the same machine load.
+1. The fine answer: single faces (--patch-faces 1), 64 samples, tolerance 1e-5 and another sample
+   pattern (--seed 99), cached in OUT/ref/ under a digest of the scene and the options (or
+   --reference, a results file made that way). It is made by none of the methods measured: their
+   16 points a face of seed 0 would share their Cranley-Patterson shift and radical-inverse
+   coordinates with a 64-point set of seed 0.
+2. For each tolerance, single faces (--patch-faces 1), the library's default (patches of up to
+   64 faces with their faces' own radiance, each patch's later shots taken from its kept links)
+   and the same with every shot traced (--no-links: the same results), all with the ambient term
+   as the add-on's presets bake: shots, rays, solve time, links kept and the largest relative RMS
+   error over frames against the fine answer. Runs alternate between the methods, so all see the
+   same machine load.
 Writes OUT/hierarchy_NAME.json and OUT/hierarchy_NAME.png (error against time).
 """
 import os
@@ -18,13 +22,14 @@ import time
 
 import benchlib
 
-METHODS = {"faces": ("single faces", 1), "hierarchy": ("hierarchical patches (default)", 0)}
+METHODS = {"faces": ("single faces", 1, True), "hierarchy": ("hierarchical patches (default)", 0, True),
+           "traced": ("hierarchical, every shot traced", 0, False)}
 
 
 def fine_reference(args):
     if args.reference:
         return args.reference
-    options = {"patch_faces": 1, "samples": 64, "tolerance": 1e-5, "threads": 0}
+    options = {"patch_faces": 1, "samples": 64, "tolerance": 1e-5, "threads": 0, "seed": 99}
     folder = os.path.join(args.out, "ref")
     os.makedirs(folder, exist_ok=True)
     path = os.path.join(folder, "%s_%s.bin" % (args.name, benchlib.file_digest(args.scene, sorted(options.items()))))
@@ -54,14 +59,15 @@ def main():
     runs = {key: [] for key in METHODS}
     results_path = os.path.join(args.out, "hierarchy_run.bin")
     for tolerance in [float(t) for t in args.tolerances.split(",")]:
-        for key, (_label, patch_faces) in METHODS.items():
+        for key, (_label, patch_faces, links) in METHODS.items():
             stats = benchlib.run_animrad(args.build, args.scene, results_path, tolerance=tolerance,
-                                         patch_faces=patch_faces, ambient=True, threads=args.threads)
+                                         patch_faces=patch_faces, ambient=True, threads=args.threads, links=links)
             run = {"tolerance": tolerance, "shots": stats["shots"], "rays": stats["rays"],
-                   "seconds": stats["seconds_total"], "error": error_of(scene, masks, reference, results_path)}
+                   "seconds": stats["seconds_total"], "link_mb": stats["link_bytes"] / 1e6,
+                   "peak_mib": stats["peak_mib"], "error": error_of(scene, masks, reference, results_path)}
             runs[key].append(run)
-            print("%-10s tolerance %-7g %6d shots %11d rays %8.2f s  error %6.3f %%" %
-                  (key, tolerance, run["shots"], run["rays"], run["seconds"], 100 * run["error"]))
+            print("%-10s tolerance %-7g %6d shots %11d rays %8.2f s  links %7.1f MB  error %6.3f %%" %
+                  (key, tolerance, run["shots"], run["rays"], run["seconds"], run["link_mb"], 100 * run["error"]))
     os.remove(results_path)
     benchlib.save_json(args.out, "hierarchy_" + args.name, {"scene": args.scene, "threads": args.threads,
                                                            "runs": runs})
@@ -73,7 +79,7 @@ def plot(args, runs):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     figure, axes = plt.subplots(figsize=(6, 4))
-    for key, (label, _patch_faces) in METHODS.items():
+    for key, (label, _patch_faces, _links) in METHODS.items():
         axes.loglog([r["seconds"] for r in runs[key]], [100 * r["error"] for r in runs[key]], "o-", label=label)
     axes.set_xlabel("solve time (s, %d thread%s)" % (args.threads, "" if args.threads == 1 else "s"))
     axes.set_ylabel("largest RMS error over frames (% of level)")

@@ -23,6 +23,7 @@ set(ANIMRAD_SOURCE_FILES
   csrc/solver/form_factor_pass.c
   csrc/solver/visibility_pass.c
   csrc/solver/hierarchy.c
+  csrc/solver/links.c
   csrc/solver/face_energy.c
   csrc/solver/transfer.c
   csrc/solver/components.c

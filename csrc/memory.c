@@ -157,6 +157,7 @@ static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_
     add_bytes(c, shared_N, frames, 3 * ELEMENT(solve_state, unshot) + 3 * ELEMENT(shot_buffers, face_energy) +
                                        ELEMENT(solve_state, patch_power));
     add_bytes(c, N, ELEMENT(solve_state, max_power), 1);
+    add_bytes(c, N, (frames + 63) / 64, ELEMENT(solve_state, patch_frames)); /* the frames each patch shot into */
     add_bytes(c, shared_N, ELEMENT(shot_buffers, face_uniform), 1);
     if (o->processes > 1) {
         /* The share's maps (home, row and traced flag a receiver, row a face) and, on process 0, every
@@ -223,6 +224,8 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
                              3 * ELEMENT(solve_state, unshot_sum) + ELEMENT(solve_state, area_total) +
                              3 * ELEMENT(solve_state, rho_average) + ELEMENT(solve_state, relative) +
                              ELEMENT(shot_buffers, active_frames) + ELEMENT(shot_buffers, frame_mask) +
+                             ELEMENT(shot_buffers, frame_slot) + ELEMENT(shot_buffers, link_frames) +
+                             ELEMENT(shot_buffers, link_mask) +
                              3 * ELEMENT(shot_buffers, shot_radiance) + 3 * ELEMENT(shot_buffers, shot_power) +
                              ELEMENT(shot_buffers, shooter), 1);
     /* The shooting patch's tree nodes (2 per face) per frame: radiance and power centres. */
@@ -244,13 +247,15 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
                   3 * ELEMENT(shooter_frame, targets));
     /* Per thread: the rays of one receiver's cut and what got through per frame, frame masks of a
      * packet and of one frame, and polygon scratch. */
-    add_bytes(c, o->threads, mul_checked(c, nodes, frames), ELEMENT(thread_state, visible));
+    add_bytes(c, o->threads, mul_checked(c, nodes, frames), ELEMENT(thread_state, visible) + ELEMENT(thread_state, cut_pool));
     add_bytes(c, o->threads, frames, (VISIBILITY_PACKET + 1) * sizeof(uint64_t));
     add_bytes(c, o->threads, totals->largest_loop_vertices, 9 * ELEMENT(thread_state, polygon_scratch));
     add_bytes(c, o->threads, mul_checked(c, nodes, o->samples),
               ELEMENT(thread_state, weights) + ELEMENT(thread_state, ray_sample));
     add_bytes(c, o->threads, nodes, ELEMENT(thread_state, cut) + ELEMENT(thread_state, cut_factor) +
-                                        ELEMENT(thread_state, cut_weight));
+                                        ELEMENT(thread_state, cut_weight) + ELEMENT(thread_state, cut_entries));
+    /* The links a simultaneous solve keeps (§10b) are not here: they take what their own budget
+     * allows, and a traced shot needs none of them. */
     add_bytes(c, lights, frames, 48); /* the scene's copies of per-frame light values: 4 vectors of 3 floats */
     /* A distant set's rays per receiver and thread: at most one per light value (direction). */
     add_bytes(c, o->threads, mul_checked(c, lights, frames), ELEMENT(thread_state, visible));

@@ -45,6 +45,9 @@ static const char usage_text[] =
     "  --overshoot        shoot the ambient estimate too\n"
     "  --opening R        a patch's node is one source where its radius < R * distance,\n"
     "                     nearer it shoots face by face (0, 1] [0 = the library's default]\n"
+    "  --link-memory MB   most memory kept for links (what receivers take from a patch, traced\n"
+    "                     once for all its shots) [0 = a quarter of the machine's]\n"
+    "  --no-links         keep no links: trace every shot (the same results, slower)\n"
     "  --results OUT.bin  write the corner radiance of every mesh and frame\n"
     "  --stats STATS.json write the statistics and the shot history\n"
     "  --quiet            print nothing but errors\n"
@@ -146,6 +149,8 @@ typedef enum option_id {
     OPTION_AMBIENT,
     OPTION_OVERSHOOT,
     OPTION_OPENING,
+    OPTION_LINK_MEMORY,
+    OPTION_NO_LINKS,
     OPTION_QUIET,
     OPTION_HELP
 } option_id;
@@ -159,6 +164,7 @@ static const struct {
     {"--samples", OPTION_SAMPLES, 1}, {"--patch-faces", OPTION_PATCH_FACES, 1}, {"--threads", OPTION_THREADS, 1},     {"--seed", OPTION_SEED, 1},
     {"--results", OPTION_RESULTS, 1}, {"--stats", OPTION_STATS, 1},         {"--ambient", OPTION_AMBIENT, 0},
     {"--overshoot", OPTION_OVERSHOOT, 0}, {"--opening", OPTION_OPENING, 1}, {"--quiet", OPTION_QUIET, 0},
+    {"--link-memory", OPTION_LINK_MEMORY, 1}, {"--no-links", OPTION_NO_LINKS, 0},
     {"--help", OPTION_HELP, 0},
     {"-h", OPTION_HELP, 0},
 };
@@ -196,6 +202,14 @@ static int apply_option(cli_arguments *args, option_id id, const char *name, con
         if (!parse_nonnegative(value, &args->experimental.opening) || args->experimental.opening > 1)
             return usage_error("--opening needs a number in [0, 1], not '%s'", value);
         return EXIT_SOLVED;
+    case OPTION_LINK_MEMORY: {
+        uint64_t megabytes = 0;
+        if (!parse_unsigned(value, UINT64_MAX >> 20, &megabytes))
+            return usage_error("--link-memory needs a whole number of megabytes >= 0, not '%s'", value);
+        args->experimental.link_budget = megabytes << 20;
+        return EXIT_SOLVED;
+    }
+    case OPTION_NO_LINKS: args->experimental.no_links = 1; return EXIT_SOLVED;
     case OPTION_QUIET: args->quiet = 1; return EXIT_SOLVED;
     case OPTION_HELP: fputs(usage_text, stdout); return -1;
     }
@@ -381,9 +395,9 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     fprintf(file, ", \"max_shots\": %llu, \"tolerance\": ", (unsigned long long)o->max_shots);
     json_number(file, o->tolerance);
     fprintf(file, ", \"samples\": %u, \"patch_faces\": %u, \"threads\": %u, \"seed\": %u, \"ambient\": %s, "
-                  "\"overshoot\": %s, \"opening\": ",
+                  "\"overshoot\": %s, \"links\": %s, \"opening\": ",
             o->samples, o->patch_faces, o->threads, o->seed, o->ambient ? "true" : "false",
-            args->experimental.overshoot ? "true" : "false");
+            args->experimental.overshoot ? "true" : "false", args->experimental.no_links ? "false" : "true");
     json_number(file, args->experimental.opening);
     fputs("},\n", file);
     json_double_field(file, "seconds_read", seconds_read);
@@ -393,6 +407,8 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     json_u64_field(file, "dynamic_rays", stats->dynamic_rays);
     json_u64_field(file, "filter_calls", experimental_stats->filter_calls);
     json_u64_field(file, "largest_process_rays", experimental_stats->largest_process_rays);
+    json_u64_field(file, "link_bytes", experimental_stats->link_bytes);
+    json_u64_field(file, "linked_shots", experimental_stats->linked_shots);
     json_u64_field(file, "form_factors", stats->form_factors);
     json_double_field(file, "residual", stats->residual);
     json_double_field(file, "seconds_build", stats->seconds_build);
@@ -506,6 +522,8 @@ static void print_summary(const cli_arguments *args, const animrad_scene *scene,
     printf("rays       %llu (%llu reached dynamic geometry, %llu dynamic hits), %llu form factors\n",
            (unsigned long long)stats->rays, (unsigned long long)stats->dynamic_rays,
            (unsigned long long)experimental_stats->filter_calls, (unsigned long long)stats->form_factors);
+    printf("links      %.1f MB kept, %llu shots took light from them\n", (double)experimental_stats->link_bytes / 1e6,
+           (unsigned long long)experimental_stats->linked_shots);
     printf("seconds    read %.3f, build %.3f (BVHs %.3f), visibility %.3f, form factors %.3f, bookkeeping %.3f, "
            "total %.3f (%u threads, %u processes)\n",
            seconds_read, stats->seconds_build, stats->seconds_bvh, stats->seconds_visibility, stats->seconds_form_factors,

@@ -59,9 +59,17 @@ typedef struct animrad_experimental_options {
     /* The processes sharing this solve; NULL: this process solves alone. Checked: size in
      * 1 .. ANIMRAD_MAX_PROCESSES, rank < size, every function set (ANIMRAD_ERROR_INVALID_ARGUMENT). */
     const animrad_distribution *distribution;
+    /* Links (docs/ALGORITHM.md §10b): a simultaneous solve keeps what each receiver takes from a
+     * patch (its cut of the patch and the visible form factors) from the patch's first shot, so
+     * its later shots trace no rays. link_budget is the most bytes kept, per process
+     * [0 = ANIMRAD_DEFAULT_LINK_SHARE of animrad_memory_budget()]; no_links keeps none [off].
+     * Results do not depend on either: a shot made from kept links is bitwise the one traced. */
+    uint64_t link_budget;
+    uint8_t no_links;
 } animrad_experimental_options;
 
 #define ANIMRAD_DEFAULT_OPENING 0.15
+#define ANIMRAD_DEFAULT_LINK_SHARE 0.25
 
 /* Zeroes *experimental (all off) and sets its struct_size. */
 ANIMRAD_API void animrad_experimental_options_init(animrad_experimental_options *experimental);
@@ -78,6 +86,8 @@ typedef struct animrad_experimental_stats {
     uint64_t filter_calls; /* dynamic-geometry hits: a ray blocked in a frame by that frame's moving geometry
                             * (the name is from the mask filter the per-frame scenes replaced) */
     uint64_t largest_process_rays; /* a shared solve: the most rays one process traced (rays, alone) */
+    uint64_t link_bytes;           /* the links kept at the end (§10b), this process's */
+    uint64_t linked_shots;         /* patch shots that took any receiver's light from kept links */
 } animrad_experimental_stats;
 
 /* Copies the last solve's experimental counters; as animrad_get_stats (struct_size checked, after a

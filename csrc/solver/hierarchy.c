@@ -15,7 +15,9 @@
  * whose rays disagree in any frame (a shadow's edge crosses it) is replaced by its children with
  * rays of their own, down to single faces, which then have as many rays as a face shooting alone.
  * So penumbrae get the rays of single-face shooting, and a receiver that sees the whole patch, or
- * none of it, pays for one node. The same rays in every frame: no noise between frames.
+ * none of it, pays for one node. The same rays in every frame: no noise between frames. The cut
+ * and its rays depend on the geometry alone, not on the light the nodes carry, so the patch's
+ * later shots take them from its kept links (links.c).
  */
 #include <math.h>
 #include <string.h>
@@ -23,9 +25,6 @@
 #include "formfactor.h"
 #include "geometry.h"
 #include "solver.h"
-
-/* The fewest rays a node of a receiver's cut sends (or all of `samples` if fewer). */
-#define MIN_NODE_RAYS 4u
 
 /* Whether node i is one source for a receiver at p with normal n: small against its distance and
  * wholly in front of the receiver's tangent plane (a node the plane cuts is seen only in part,
@@ -110,42 +109,26 @@ static uint32_t hierarchy_cut(const topology *t, const patch_set *ps, const shot
     return count;
 }
 
-/* The weights of cut node k's `rays` rays (slots k * samples .. + samples; unused slots weigh 0)
- * and their sum. Ray i goes to stratum s = the i-th of `rays` even steps over `samples`: sample s
- * of the face holding the s-th of `samples` even steps over the node's faces. So the rays spread
- * over the node and over the faces' own stratified points (a single face with all its rays
- * takes exactly its own samples). */
+/* The weights of cut node k's `samples` rays (slots k * samples .. + samples) and their sum. Ray i
+ * goes to sample i of the face holding the i-th of `samples` even steps over the node's faces, so
+ * the rays spread over the node and over the faces' own stratified points (a single face takes
+ * exactly its own samples). Every node sends them all, whatever light it carries: the cut and its
+ * rays are then the same in every shot of the patch, and are kept (links.c). */
 static void node_rays(const patch_node *nodes, const shooter_frame *sf, uint32_t samples, const double p[3],
-                      const double n[3], uint32_t k, uint32_t rays, thread_state *own)
+                      const double n[3], uint32_t k, thread_state *own)
 {
     const patch_node *node = &nodes[own->cut[k]];
-    double sample_area = sf->node_area[own->cut[k]] / rays, total = 0;
+    double sample_area = sf->node_area[own->cut[k]] / samples, total = 0;
     for (uint32_t i = 0; i < samples; i++) {
         size_t ray = (size_t)k * samples + i;
-        own->weights[ray] = 0;
-        if (i >= rays)
-            continue;
-        uint32_t stratum = (uint32_t)(((uint64_t)2 * i + 1) * samples / (2 * (uint64_t)rays));
-        uint32_t face = node->first + (uint32_t)(((uint64_t)2 * stratum + 1) * node->count / (2 * (uint64_t)samples));
-        uint32_t sample = face * samples + stratum;
+        uint32_t face = node->first + (uint32_t)(((uint64_t)2 * i + 1) * node->count / (2 * (uint64_t)samples));
+        uint32_t sample = face * samples + i;
         own->ray_sample[ray] = sample;
         own->weights[ray] = ff_disk_sample(p, n, sf->points + 3 * (size_t)sample, sf->normals + 3 * (size_t)sample,
                                            sample_area);
         total += own->weights[ray];
     }
     own->cut_weight[k] = total;
-}
-
-/* How many of its rays a cut node sends: a face all of its own (as when it shoots alone); a group
- * of faces in proportion to what it can deliver (twice its share of the receiver's `samples`), at
- * least MIN_NODE_RAYS so a shadow's edge across it shows, at most `samples`. */
-static uint32_t node_ray_count(bool leaf, double node_reach, double reach, uint32_t samples)
-{
-    if (leaf)
-        return samples;
-    double share = reach > 0 ? 2.0 * samples * node_reach / reach : samples;
-    uint32_t least = samples < MIN_NODE_RAYS ? samples : MIN_NODE_RAYS;
-    return share >= samples ? samples : share <= least ? least : (uint32_t)ceil(share);
 }
 
 /* Whether cut node k's rays disagree in any of the frame slots. */
@@ -157,18 +140,6 @@ static bool partly_visible(const thread_state *own, uint32_t k, uint32_t frame_c
             return true;
     }
     return false;
-}
-
-/* What cut node k can deliver at most over the receiver's frame slots: its form factor times its
- * largest radiance (summed over channels). */
-static double node_reach(const shot *sh, const thread_state *own, const receiver_rays *rr, uint32_t k)
-{
-    double largest = 0;
-    for (uint32_t f = 0; f < rr->frame_count; f++) {
-        const double *radiance = sh->node_radiance + ((size_t)own->cut[k] * sh->active_count + rr->first + f) * 3;
-        largest = fmax(largest, fabs(radiance[0]) + fabs(radiance[1]) + fabs(radiance[2]));
-    }
-    return own->cut_factor[k] * largest;
 }
 
 /* Replaces cut node k by its children (the right one appended at *count), sharing its form factor
@@ -202,58 +173,95 @@ static void split_cut_node(const topology *t, const patch_set *ps, const shot *s
 }
 
 /* Per channel, how much more a receiver at p takes from node i in active frame j than if its power
- * sat at the node's centre: the kernel at the power's centre over the kernel at the centre. */
+ * sat at the node's centre: the kernel at the power's centre over the kernel at the centre,
+ * at_center. */
 static void dipole_factor(const shot *sh, const shooter_frame *sf, uint32_t i, uint32_t j, const double p[3],
-                          const double n[3], double out[3])
+                          const double n[3], double at_center, double out[3])
 {
     const double *centroid = sh->node_centroid + ((size_t)i * sh->active_count + j) * 9;
-    double at_center = kernel_at(sf, sf->node_center + 3 * (size_t)i, p, n);
     for (int c = 0; c < 3; c++)
         out[c] = at_center > 0 ? kernel_at(sf, centroid + 3 * c, p, n) / at_center : 1;
 }
 
-void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
-                      const shooter_frame *sf, uint32_t geo, const receiver_rays *rr, thread_state *own, double *out)
+/* Cut node k's visible form factor in each frame slot, as link entry k: one value when all slots
+ * agree, else a run over the frames by frame number in own->cut_pool (0 where not traced). */
+static void cut_entry(const thread_state *own, const receiver_rays *rr, uint32_t k, uint32_t frames,
+                      link_entry *entry)
+{
+    uint32_t n = rr->frame_count;
+    float first = (float)(own->cut_factor[k] * (own->visible[(size_t)k * n] / own->cut_weight[k]));
+    bool uniform = true;
+    for (uint32_t f = 1; f < n && uniform; f++)
+        uniform = (float)(own->cut_factor[k] * (own->visible[(size_t)k * n + f] / own->cut_weight[k])) == first;
+    entry->node = own->cut[k];
+    if (uniform) {
+        entry->value.seen = first;
+        return;
+    }
+    float *run = own->cut_pool + (size_t)k * frames;
+    memset(run, 0, frames * sizeof *run);
+    for (uint32_t f = 0; f < n; f++)
+        run[rr->frame_numbers[f]] = (float)(own->cut_factor[k] * (own->visible[(size_t)k * n + f] / own->cut_weight[k]));
+    entry->node |= LINK_PER_FRAME;
+    entry->value.pool = (uint32_t)((size_t)k * frames);
+}
+
+uint32_t hierarchy_link(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
+                        const shooter_frame *sf, uint32_t geo, const receiver_rays *rr, thread_state *own)
 {
     const patch_node *nodes = ps->nodes + ps->patches[sh->patch].first_node;
     uint32_t samples = st->samples, n = rr->frame_count;
     uint32_t count = hierarchy_cut(t, ps, sh, sf, geo, rr->point, rr->normal, rr->factor, own);
-    double reach = 0;
     for (uint32_t k = 0; k < count; k++)
-        reach += node_reach(sh, own, rr, k);
-    for (uint32_t k = 0; k < count; k++)
-        node_rays(nodes, sf, samples, rr->point, rr->normal, k,
-                  node_ray_count(nodes[own->cut[k]].left == 0, node_reach(sh, own, rr, k), reach, samples), own);
+        node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
     trace_rays(t, own, rr, sf->targets, own->ray_sample, 0, count * samples, samples);
-    /* Split where a shadow's edge crosses a node that can deliver more than one ray's share of the
-     * patch (less is below what the patch's own rays resolve), in cut order: deterministic. */
+    /* Split wherever a shadow's edge crosses a node, in cut order: deterministic. */
     for (uint32_t k = 0; k < count; k++) {
-        while (nodes[own->cut[k]].left != 0 && partly_visible(own, k, n) &&
-               node_reach(sh, own, rr, k) * samples > reach) {
+        while (nodes[own->cut[k]].left != 0 && partly_visible(own, k, n)) {
             uint32_t right = count;
             split_cut_node(t, ps, sh, sf, geo, rr->point, rr->normal, k, &count, own);
-            node_rays(nodes, sf, samples, rr->point, rr->normal, k,
-                      node_ray_count(nodes[own->cut[k]].left == 0, node_reach(sh, own, rr, k), reach, samples), own);
-            node_rays(nodes, sf, samples, rr->point, rr->normal, right,
-                      node_ray_count(nodes[own->cut[right]].left == 0, node_reach(sh, own, rr, right), reach, samples), own);
+            node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
+            node_rays(nodes, sf, samples, rr->point, rr->normal, right, own);
             trace_rays(t, own, rr, sf->targets, own->ray_sample, k * samples, samples, samples);
             trace_rays(t, own, rr, sf->targets, own->ray_sample, right * samples, samples, samples);
         }
     }
-    memset(out, 0, (size_t)n * 3 * sizeof *out);
-    for (uint32_t k = 0; k < count; k++) {
-        uint32_t i = own->cut[k];
-        if (!(own->cut_factor[k] > 0 && own->cut_weight[k] > 0))
-            continue;
-        for (uint32_t f = 0; f < n; f++) {
-            uint32_t j = rr->first + f;
-            double seen = own->cut_factor[k] * (own->visible[(size_t)k * n + f] / own->cut_weight[k]);
-            const double *radiance = sh->node_radiance + ((size_t)i * sh->active_count + j) * 3;
+    uint32_t kept = 0;
+    for (uint32_t k = 0; k < count; k++)
+        if (own->cut_factor[k] > 0 && own->cut_weight[k] > 0)
+            cut_entry(own, rr, k, t->frames, &own->cut_entries[kept++]);
+    return kept;
+}
+
+void hierarchy_apply(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, const link_record *rec,
+                     const link_entry *entries, const float *pool)
+{
+    const patch_node *nodes = ps->nodes + ps->patches[sh->patch].first_node;
+    uint32_t n = sh->active_count, r = rec->receiver;
+    bool all = rec->frame == LINK_ALL_FRAMES;
+    uint32_t first = all ? 0 : sh->frame_slot[rec->frame], end = all ? n : first + 1;
+    if (first == UINT32_MAX)
+        return;
+    /* A record of every frame is a static pair: one receiver point, one shooter geometry. */
+    size_t row = receiver_row(sh->share, r), slot = receiver_slot(t, r, sh->active_frames[first]);
+    const double *p = t->receiver_point + 3 * slot, *normal = t->receiver_normal + 3 * slot;
+    const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : first];
+    double *out = b->contrib + (row * n + first) * 3;
+    memset(out, 0, (size_t)(end - first) * 3 * sizeof *out);
+    /* Node by node, each frame adding in cut order: the sums of a traced shot. */
+    for (uint32_t k = 0; k < rec->count; k++) {
+        const link_entry *e = &entries[k];
+        uint32_t i = e->node & ~LINK_PER_FRAME;
+        bool leaf = nodes[i].left == 0;
+        double at_center = leaf ? 0 : kernel_at(sf, sf->node_center + 3 * (size_t)i, p, normal);
+        for (uint32_t j = first; j < end; j++) {
+            double seen = e->node & LINK_PER_FRAME ? pool[e->value.pool + sh->active_frames[j]] : e->value.seen;
+            const double *radiance = sh->node_radiance + ((size_t)i * n + j) * 3;
             double dipole[3] = {1, 1, 1};
-            if (nodes[i].left != 0)
-                dipole_factor(sh, sf, i, j, rr->point, rr->normal, dipole);
+            if (!leaf)
+                dipole_factor(sh, sf, i, j, p, normal, at_center, dipole);
             for (int c = 0; c < 3; c++)
-                out[3 * (size_t)f + c] += seen * radiance[c] * dipole[c];
+                out[3 * (size_t)(j - first) + c] += seen * radiance[c] * dipole[c];
         }
     }
 }

@@ -110,11 +110,11 @@ static void shooter_prepare(const topology *t, const patch_set *ps, const solve_
     }
 }
 
-static void set_active_mask(shot_buffers *b, uint32_t frames, uint32_t n)
+static void set_frame_mask(uint64_t *mask, const uint32_t *frame_list, uint32_t frames, uint32_t n)
 {
-    memset(b->frame_mask, 0, (frames + 63) / 64 * sizeof *b->frame_mask);
+    memset(mask, 0, (frames + 63) / 64 * sizeof *mask);
     for (uint32_t j = 0; j < n; j++)
-        b->frame_mask[b->active_frames[j] >> 6] |= (uint64_t)1 << (b->active_frames[j] & 63);
+        mask[frame_list[j] >> 6] |= (uint64_t)1 << (frame_list[j] & 63);
 }
 
 /* Runs both passes, the energy bound and the transfer of a prepared shot. */
@@ -124,14 +124,25 @@ static void run_shot(solve_run *run, shot *sh)
     const topology *t = &s->topology;
     const patch_set *ps = &s->patches;
     shot_buffers *b = &s->shot;
-    set_active_mask(b, t->frames, sh->active_count);
+    set_frame_mask(b->frame_mask, b->active_frames, t->frames, sh->active_count);
+    for (uint32_t f = 0; f < t->frames; f++)
+        b->frame_slot[f] = UINT32_MAX;
+    for (uint32_t j = 0; j < sh->active_count; j++)
+        b->frame_slot[b->active_frames[j]] = j;
     sh->active_frames = b->active_frames;
     sh->frames = b->frame_mask;
+    sh->frame_slot = b->frame_slot;
+    if (!sh->link_frames) {
+        sh->link_frames = b->active_frames;
+        sh->link_frame_count = sh->active_count;
+    }
+    set_frame_mask(b->link_mask, sh->link_frames, t->frames, sh->link_frame_count);
+    sh->link_mask = b->link_mask;
     sh->share = &s->share;
     double t0 = animrad_now_seconds();
     form_factor_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t1 = animrad_now_seconds();
-    visibility_pass(t, ps, &s->state, sh, b, run->threads, run->thread_count);
+    visibility_pass(t, ps, &s->state, sh, b, run->threads, run->thread_count, &s->links);
     double t2 = animrad_now_seconds();
     face_energy_pass(t, ps, sh, b, run->threads, run->thread_count);
     double t3 = animrad_now_seconds();
@@ -230,6 +241,19 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
             shooter_prepare(t, &s->patches, &s->state, patch, b->active_frames[j], sf);
         if (mine)
             take_patch_unshot(run, patch, j, n, sf);
+    }
+    /* In a simultaneous solve a static pair is traced in every frame the patch has shot into so far
+     * or shoots into now, whatever this shot's frames are: the cut and its values are then the same
+     * in every shot until the patch shoots into a new frame, so one kept record serves them all
+     * (§10b). Per frame, each frame alone. */
+    if (run->settings.mode == ANIMRAD_MODE_SIMULTANEOUS) {
+        uint64_t *shot_into = s->state.patch_frames + (size_t)patch * ((t->frames + 63) / 64);
+        for (uint32_t j = 0; j < n; j++)
+            shot_into[b->active_frames[j] >> 6] |= (uint64_t)1 << (b->active_frames[j] & 63);
+        for (uint32_t f = 0; f < t->frames; f++)
+            if (shot_into[f >> 6] >> (f & 63) & 1)
+                b->link_frames[sh.link_frame_count++] = f;
+        sh.link_frames = b->link_frames;
     }
     size_t nodes = s->patches.patches[patch].node_count;
     work_share_broadcast(&s->share, b->node_radiance, nodes * n * 3 * sizeof *b->node_radiance, owner);

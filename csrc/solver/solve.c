@@ -43,6 +43,10 @@ static animrad_result copy_settings(animrad_scene *scene, const animrad_options 
                             .samples = o.samples, .threads = o.threads, .seed = o.seed,
                             .patch_faces = o.patch_faces, .opening = x.opening, .ambient = o.ambient != 0,
                             .overshoot = x.overshoot != 0,
+                            .link_budget = x.no_links ? 0
+                                           : x.link_budget ? x.link_budget
+                                                           : (uint64_t)(ANIMRAD_DEFAULT_LINK_SHARE *
+                                                                        (double)animrad_memory_budget()),
                             .sequence = x.shooter_sequence, .sequence_length = x.shooter_sequence_length,
                             .progress = o.progress, .progress_user_data = o.progress_user_data,
                             .distribution = x.distribution};
@@ -140,8 +144,10 @@ static bool thread_state_init(thread_state *ts, const solver *s, size_t directio
     ts->cut = animrad_calloc(nodes, sizeof *ts->cut);
     ts->cut_factor = animrad_calloc(nodes, sizeof *ts->cut_factor);
     ts->cut_weight = animrad_calloc(nodes, sizeof *ts->cut_weight);
+    ts->cut_entries = animrad_calloc(nodes, sizeof *ts->cut_entries);
+    ts->cut_pool = animrad_calloc(nodes * s->topology.frames, sizeof *ts->cut_pool);
     return ok && ts->single_frame && ts->visible && ts->weights && ts->ray_sample && ts->targets &&
-           ts->polygon_scratch && ts->cut && ts->cut_factor && ts->cut_weight;
+           ts->polygon_scratch && ts->cut && ts->cut_factor && ts->cut_weight && ts->cut_entries && ts->cut_pool;
 }
 
 /* Adds a worker's counters to the statistics and frees its scratch. */
@@ -161,6 +167,9 @@ static void thread_state_finish(thread_state *ts, animrad_stats *stats, animrad_
     free(ts->cut);
     free(ts->cut_factor);
     free(ts->cut_weight);
+    free(ts->cut_entries);
+    free(ts->cut_pool);
+    link_list_free(&ts->pending);
 }
 
 /* The solver of the scene with patches for this solve's size and a fresh state. */
@@ -233,6 +242,11 @@ static animrad_result run_solve(solve_run *run)
         animrad_set_error(run->scene, "out of memory for the worker threads");
         result = ANIMRAD_ERROR_OUT_OF_MEMORY;
     }
+    uint64_t link_budget = run->settings.mode == ANIMRAD_MODE_SIMULTANEOUS ? run->settings.link_budget : 0;
+    if (ok && !links_init(&run->s->links, run->s->patches.count, run->s->topology.frames, link_budget)) {
+        animrad_set_error(run->scene, "out of memory for the links' index (one entry a patch)");
+        result = ANIMRAD_ERROR_OUT_OF_MEMORY;
+    }
     run->scene->stats.seconds_build = animrad_now_seconds() - run->start;
     if (result == ANIMRAD_OK) {
         shoot_lights(run);
@@ -256,6 +270,9 @@ static animrad_result run_solve(solve_run *run)
         run->scene->experimental_stats.filter_calls = counters[3];
     }
     run->scene->results_here = w->rank == 0;
+    run->scene->experimental_stats.link_bytes = run->s->links.bytes;
+    run->scene->experimental_stats.linked_shots = run->s->links.linked_shots;
+    links_free(&run->s->links);
     work_share_free(w);
     free(run->threads);
     return result;

@@ -130,6 +130,7 @@ typedef struct solve_state {
     double *unshot;            /* face_count * frames * 3: each face's unshot radiance */
     double *patch_power;       /* patch count * frames: a patch's unshot power, summed over its faces */
     double *max_power;         /* patch count: largest unshot power over frames */
+    uint64_t *patch_frames;    /* every patch * mask words: the frames it has shot into (§10b) */
     double *residual;          /* frames: unshot power */
     double *initial;           /* frames: unshot power after the lights */
     double *unshot_sum;        /* frames * 3: sum of unshot radiance * area (ambient) */
@@ -180,6 +181,9 @@ typedef struct shot_buffers {
     bool *face_uniform;      /* face_count: the same energy in every active frame (stored once) */
     uint32_t *active_frames; /* frames shot in this step */
     uint64_t *frame_mask;    /* the same as a mask */
+    uint32_t *frame_slot;    /* frames: each frame's active slot in this step, or UINT32_MAX */
+    uint32_t *link_frames;   /* frames a patch's static pairs are traced in (§10b) */
+    uint64_t *link_mask;     /* the same as a mask */
     double *shot_radiance;   /* frames * 3: a light's intensity per active frame */
     double *node_radiance;   /* largest patch's nodes * frames * 3: each node's, per active frame */
     double *node_centroid;   /* largest patch's nodes * frames * 9: per channel, the centre of its power */
@@ -242,6 +246,51 @@ static inline size_t patch_row(const work_share *w, uint32_t patch)
     return patch - w->patch_first;
 }
 
+/* Links (links.c, §10b): what a receiver takes from a patch, kept from the patch's first shot. A
+ * record is one receiver's cut of one patch, for every frame (a static pair, frame
+ * LINK_ALL_FRAMES) or one frame; its entries are the cut's nodes with their visible form factor,
+ * one value for all frames or (node | LINK_PER_FRAME) a run of `frames` values in the pool. */
+#define LINK_ALL_FRAMES UINT32_MAX
+#define LINK_PER_FRAME 0x80000000u
+
+typedef struct link_record {
+    uint32_t receiver, frame;
+    uint32_t first, count; /* its entries */
+} link_record;
+
+typedef struct link_entry {
+    uint32_t node; /* in the patch's tree, | LINK_PER_FRAME when its value differs between frames */
+    union {
+        float seen;    /* its form factor times the visible fraction of its rays */
+        uint32_t pool; /* LINK_PER_FRAME: the first of its `frames` values in the pool */
+    } value;
+} link_entry;
+
+/* Records, entries and per-frame values, growing. */
+typedef struct link_list {
+    link_record *records;
+    link_entry *entries;
+    float *pool;
+    size_t record_count, entry_count, pool_count;
+    size_t record_capacity, entry_capacity, pool_capacity;
+    bool failed; /* an append ran out of memory: the list is incomplete */
+} link_list;
+
+typedef struct patch_links {
+    link_list static_list;   /* the static receivers' records, of every frame */
+    uint64_t *static_frames; /* mask words: the frames they were traced in, or NULL: none kept */
+    link_list frame_list;    /* the records of one frame each */
+    uint64_t *frames_built;  /* mask words: frames whose records of one frame all exist */
+} patch_links;
+
+typedef struct link_store {
+    patch_links *patches; /* patch_set.count, or NULL: nothing is kept (per-frame mode, a budget of none) */
+    uint32_t patch_count, mask_words;
+    size_t bytes, budget;
+    uint64_t linked_shots; /* shots that took light from kept links */
+    bool full; /* the budget was reached: no more patches are kept */
+} link_store;
+
 struct solver {
     topology topology;
     patch_set patches;
@@ -249,6 +298,7 @@ struct solver {
     solve_state state;
     components components;
     shot_buffers shot;
+    link_store links;
 };
 
 /* What is being shot: a patch, or a light, into the frames active_frames[0 .. active_count). */
@@ -260,6 +310,12 @@ typedef struct shot {
     uint32_t active_count;
     const uint32_t *active_frames;
     const uint64_t *frames; /* the active frames as a mask */
+    const uint32_t *frame_slot; /* each frame's active slot, or UINT32_MAX */
+    /* The frames a patch's static pairs are traced in: where its mesh is present when links are
+     * kept (so one record serves every later shot), the active frames otherwise. */
+    const uint32_t *link_frames;
+    const uint64_t *link_mask;
+    uint32_t link_frame_count;
     const double *radiance; /* a light's: active_count * 3, its intensity per active frame */
     const double *node_radiance; /* a patch's: node_count * active_count * 3, the nodes' radiance */
     const double *node_centroid; /* node_count * active_count * 9: per channel, their power's centre */
@@ -279,6 +335,9 @@ typedef struct thread_state {
     uint32_t *cut;           /* largest patch's nodes: the nodes a receiver takes the shot from */
     double *cut_factor;      /* the same: each one's unoccluded form factor */
     double *cut_weight;      /* the same: the sum of its rays' weights */
+    link_entry *cut_entries; /* the same: the cut as a link's entries */
+    float *cut_pool;         /* largest patch's nodes * frames: their per-frame values */
+    link_list pending;       /* the records traced in this shot, to be kept */
     uint64_t form_factors;
 } thread_state;
 
@@ -289,6 +348,7 @@ typedef struct solve_settings {
     double tolerance;
     uint32_t samples, threads, seed, patch_faces;
     double opening; /* §10a: where a patch's node is one source */
+    uint64_t link_budget; /* §10b: bytes the links may take (0: none kept) */
     bool ambient, overshoot;
     const uint64_t *sequence; /* replay: shoot exactly these faces' patches in order */
     uint64_t sequence_length;
@@ -416,7 +476,7 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
 /* Pass 2: the radiance each receiver gathers, its form factor times the visible fraction of its
  * rays in its frame times the shot's radiance, face by face near a patch (§8, §10a). */
 void visibility_pass(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh, shot_buffers *b,
-                     thread_state *ts, uint32_t threads);
+                     thread_state *ts, uint32_t threads, link_store *links);
 
 /* One receiver's rays in a shot: from origin, in the frames set in `frames` (frame_count slots,
  * frame_numbers their frames, first the first slot's active frame). */
@@ -437,10 +497,33 @@ typedef struct receiver_rays {
  * (visibility_pass.c). */
 void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, const float *targets,
                 const uint32_t *ray_target, uint32_t first_ray, uint32_t ray_count, uint32_t group_size);
-/* The radiance a receiver gathers from the patch being shot in each of its frame slots, into out
- * (frame_count * 3), node by node of the patch where it is near (hierarchy.c, §10a). */
-void hierarchy_gather(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
-                      const shooter_frame *sf, uint32_t geo, const receiver_rays *rr, thread_state *own, double *out);
+/* A receiver's link to the patch being shot (hierarchy.c, §10a): its cut, traced in its frame
+ * slots, as entries in own->cut_entries and own->cut_pool (per-frame values by frame number);
+ * returns their count. */
+uint32_t hierarchy_link(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
+                        const shooter_frame *sf, uint32_t geo, const receiver_rays *rr, thread_state *own);
+/* The radiance a record's receiver gathers from the patch being shot, in each active frame the
+ * record holds: written to its slots of b->contrib. */
+void hierarchy_apply(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, const link_record *rec,
+                     const link_entry *entries, const float *pool);
+
+/* The link store (links.c, §10b). Init keeps nothing when budget is 0 (false when out of memory). */
+bool links_init(link_store *store, uint32_t patch_count, uint32_t frames, uint64_t budget);
+void links_free(link_store *store);
+/* The store's links of a patch, or NULL when they are not kept and will not be. */
+patch_links *links_of(link_store *store, uint32_t patch);
+/* Whether the records of the patch's static pairs traced in the shot's link frames (static_pair),
+ * or of its pairs in one frame, are kept. */
+bool links_kept(const patch_links *pl, const shot *sh, bool static_pair, uint32_t frame, uint32_t mask_words);
+/* Appends a record and its entries to a list; sets list->failed when out of memory. */
+void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
+                      uint32_t frames);
+/* Moves the threads' pending records into the patch's links (its static ones replacing those of
+ * other link frames), within the budget (else drops them and keeps no more patches), and marks
+ * what the shot traced as kept. */
+void links_keep(link_store *store, patch_links *pl, thread_state *ts, uint32_t threads, const shot *sh,
+                uint32_t frames);
+void link_list_free(link_list *list);
 
 /* Pass 3: the power each face takes from the shot, per active frame (§9). */
 void face_energy_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,

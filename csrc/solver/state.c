@@ -32,6 +32,7 @@ static bool allocate_state(solve_state *st, const topology *t, const patch_set *
     ALLOCATE(st->unshot, face_rows(w, t) * frames * 3)
     ALLOCATE(st->patch_power, (size_t)(w->patch_end > w->patch_first ? w->patch_end - w->patch_first : 1) * frames)
     ALLOCATE(st->max_power, ps->count)
+    ALLOCATE(st->patch_frames, (size_t)ps->count * ((frames + 63) / 64))
     ALLOCATE(st->residual, frames)
     ALLOCATE(st->initial, frames)
     ALLOCATE(st->unshot_sum, frames * 3)
@@ -76,6 +77,9 @@ static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patc
     ALLOCATE(b->face_uniform, face_rows(w, t))
     ALLOCATE(b->active_frames, frames)
     ALLOCATE(b->frame_mask, (frames + 63) / 64)
+    ALLOCATE(b->frame_slot, frames)
+    ALLOCATE(b->link_frames, frames)
+    ALLOCATE(b->link_mask, (frames + 63) / 64)
     ALLOCATE(b->shot_radiance, frames * 3)
     ALLOCATE(b->node_radiance, nodes * frames * 3)
     ALLOCATE(b->node_centroid, nodes * frames * 9)
@@ -163,6 +167,7 @@ void solve_state_free(solver *s)
     free(st->unshot);
     free(st->patch_power);
     free(st->max_power);
+    free(st->patch_frames);
     free(st->residual);
     free(st->initial);
     free(st->unshot_sum);
@@ -199,6 +204,9 @@ void solve_state_free(solver *s)
     free(b->face_uniform);
     free(b->active_frames);
     free(b->frame_mask);
+    free(b->frame_slot);
+    free(b->link_frames);
+    free(b->link_mask);
     free(b->shot_radiance);
     free(b->node_radiance);
     free(b->node_centroid);

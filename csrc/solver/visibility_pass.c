@@ -80,9 +80,10 @@ static void distant_set_gather(const topology *t, const light *l, thread_state *
     }
 }
 
-/* The radiance receiver r gathers in active frame j (in all active frames when `once`). */
+/* The radiance receiver r gathers in active frame j (in all active frames when `once`); a patch's
+ * record of it goes to own->pending when `keep`. */
 static void receiver_gather(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
-                            const shot_buffers *b, thread_state *own, uint32_t r, uint32_t j, bool once)
+                            shot_buffers *b, thread_state *own, uint32_t r, uint32_t j, bool once, bool keep)
 {
     uint32_t n = sh->active_count, frame = sh->active_frames[j];
     size_t slot = receiver_slot(t, r, frame), row = receiver_row(sh->share, r);
@@ -103,9 +104,19 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
     }
     double *contrib = b->contrib + (row * n + rr.first) * 3;
     if (sh->patch != UINT32_MAX) {
+        /* A static pair is traced in the link frames, which hold the active ones. */
+        if (once) {
+            rr.frames = sh->link_mask;
+            rr.frame_numbers = sh->link_frames;
+            rr.frame_count = sh->link_frame_count;
+        }
         const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
         uint32_t geo = sh->shooter_static || t->meshes[ps->patches[sh->patch].mesh].geo_frames == 1 ? 0 : frame;
-        hierarchy_gather(t, ps, st, sh, sf, geo, &rr, own, contrib);
+        link_record rec = {.receiver = r, .frame = once ? LINK_ALL_FRAMES : frame};
+        rec.count = hierarchy_link(t, ps, st, sh, sf, geo, &rr, own);
+        hierarchy_apply(t, ps, sh, b, &rec, own->cut_entries, own->cut_pool);
+        if (keep)
+            link_list_append(&own->pending, &rec, own->cut_entries, own->cut_pool, t->frames);
         return;
     }
     if (sh->light->desc.type == ANIMRAD_LIGHT_DISTANT_SET) {
@@ -123,10 +134,14 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
 }
 
 void visibility_pass(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh, shot_buffers *b,
-                     thread_state *ts, uint32_t threads)
+                     thread_state *ts, uint32_t threads, link_store *links)
 {
     uint32_t n = sh->active_count;
     uint32_t count = share_receiver_count(sh->share, t);
+    patch_links *pl = sh->patch != UINT32_MAX ? links_of(links, sh->patch) : NULL;
+    bool keep = pl && !links->full, static_kept = pl && links_kept(pl, sh, true, 0, links->mask_words);
+    size_t kept_static = static_kept ? pl->static_list.record_count : 0;
+    size_t kept_frames = pl ? pl->frame_list.record_count : 0;
 #pragma omp parallel for schedule(dynamic, 32) num_threads(threads) if (count >= PARALLEL_MINIMUM)
     for (uint32_t i = 0; i < count; i++) {
         uint32_t r = share_receiver(sh->share, i);
@@ -134,12 +149,27 @@ void visibility_pass(const topology *t, const patch_set *ps, const solve_state *
         size_t row = receiver_row(sh->share, r);
         const double *unoccluded = b->unoccluded + row * n;
         bool once = t->receiver_static[r] && sh->shooter_static;
-        /* Static pair: one ray set for all frames. Otherwise one per frame. */
+        /* Static pair: one ray set for all frames. Otherwise one per frame. What the patch's kept
+         * links hold is taken from them below. */
         for (uint32_t j = 0; j < (once ? 1 : n); j++) {
-            if (unoccluded[j] > 0)
-                receiver_gather(t, ps, st, sh, b, own, r, j, once);
+            bool kept = once ? static_kept : pl && links_kept(pl, sh, false, sh->active_frames[j], 0);
+            if (unoccluded[j] > 0 && !kept)
+                receiver_gather(t, ps, st, sh, b, own, r, j, once, keep);
             else
                 memset(b->contrib + (row * n + j) * 3, 0, (once ? n : 1) * 3 * sizeof *b->contrib);
         }
     }
+    if (!pl)
+        return;
+    links->linked_shots += kept_static + kept_frames > 0;
+    const link_list *lists[2] = {&pl->static_list, &pl->frame_list};
+    size_t counts[2] = {kept_static, kept_frames};
+    for (int l = 0; l < 2; l++) {
+        const link_list *list = lists[l];
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (counts[l] >= PARALLEL_MINIMUM)
+        for (size_t k = 0; k < counts[l]; k++)
+            hierarchy_apply(t, ps, sh, b, &list->records[k], list->entries + list->records[k].first, list->pool);
+    }
+    if (keep)
+        links_keep(links, pl, ts, threads, sh, t->frames);
 }

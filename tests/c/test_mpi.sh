@@ -15,7 +15,7 @@ strip_times() { /usr/bin/python3 - "$1" <<'PY'
 import json, sys
 stats = json.load(open(sys.argv[1]))
 for key in [k for k in stats if k.startswith("seconds")] + ["processes", "threads", "exchange_calls", "exchange_bytes",
-                                                            "largest_process_rays"]:
+                                                            "largest_process_rays", "link_bytes", "linked_shots"]:
     stats.pop(key)
 work = {key: stats.pop(key) for key in ("rays", "dynamic_rays", "filter_calls", "form_factors")}
 json.dump(work, open(sys.argv[1] + ".work", "w"))
