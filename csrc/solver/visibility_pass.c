@@ -115,7 +115,7 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
         link_record rec = {.receiver = r, .frame = once ? LINK_ALL_FRAMES : frame};
         rec.count = hierarchy_link(t, ps, st, sh, sf, geo, &rr, own);
         hierarchy_apply(t, ps, sh, b, &rec, own->cut_entries, own->cut_pool);
-        if (keep)
+        if (keep && rec.count > 0) /* a record of no node adds nothing: the pair reads 0 when kept */
             link_list_append(&own->pending, &rec, own->cut_entries, own->cut_pool, t->frames);
         return;
     }
