@@ -98,7 +98,7 @@ static void face_light_energy(const mesh *m, uint32_t geo, const topology *t, co
             visibility_local_point(t->vis, start, origin);
             visibility_local_point(t->vis, target, end[0]);
             visibility_trace(t->vis, &own->query, origin, (const float(*)[3])end, 1, own->single_frame);
-            if (own->query.masks[frame >> 6] >> (frame & 63) & 1)
+            if (frame_in_mask(own->query.masks, frame))
                 lit += area * factor / EDGE_POINTS;
         }
     }

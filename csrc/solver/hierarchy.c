@@ -14,8 +14,10 @@
  * Visibility. Each node of the cut sends `samples` rays, spread over its faces' samples; a node
  * whose rays disagree in any frame (a shadow's edge crosses it) is replaced by its children with
  * rays of their own, down to single faces, which then have as many rays as a face shooting alone.
- * So penumbrae get the rays of single-face shooting, and a receiver that sees the whole patch, or
- * none of it, pays for one node. The same rays in every frame: no noise between frames. The cut
+ * The children trace in the frames where the node's rays disagreed; in the others the node's
+ * verdict stands for them. So penumbrae get the rays of single-face shooting in the frames that
+ * have them, and a receiver that sees the whole patch, or none of it, pays for one node. The same
+ * rays in every frame: no noise between frames. The cut
  * and its rays depend on the geometry alone, not on the light the nodes carry, so the patch's
  * later shots take them from its kept links (links.c).
  */
@@ -206,6 +208,37 @@ static void cut_entry(const thread_state *own, const receiver_rays *rr, uint32_t
     entry->value.pool = (uint32_t)((size_t)k * frames);
 }
 
+/* Replaces cut node k, whose rays disagree in some frame slots, by its children, and traces their
+ * rays in those slots alone. In every other slot the node's verdict (all its rays through, or none)
+ * stands for both children, as it stood for the node: a moving object crossing the node in a few
+ * frames costs rays in those frames only. */
+static void refine_cut_node(const topology *t, const patch_set *ps, const shot *sh, const shooter_frame *sf,
+                            uint32_t geo, uint32_t samples, const receiver_rays *rr, uint32_t k, uint32_t *count,
+                            thread_state *own)
+{
+    const patch_node *nodes = ps->nodes + ps->patches[sh->patch].first_node;
+    uint32_t n = rr->frame_count, right = *count;
+    double *parent = own->split_seen, parent_weight = own->cut_weight[k];
+    memcpy(parent, own->visible + (size_t)k * n, n * sizeof *parent);
+    receiver_rays partial = *rr;
+    memset(own->split_frames, 0, own->query.mask_words * sizeof *own->split_frames);
+    for (uint32_t j = 0; j < n; j++)
+        if (parent[j] > 0 && parent[j] < parent_weight)
+            frame_mask_add(own->split_frames, rr->frame_numbers[j]);
+    partial.frames = own->split_frames;
+    split_cut_node(t, ps, sh, sf, geo, rr->point, rr->normal, k, count, own);
+    node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
+    node_rays(nodes, sf, samples, rr->point, rr->normal, right, own);
+    trace_rays(t, own, &partial, sf->targets, own->ray_sample, k * samples, samples, samples);
+    trace_rays(t, own, &partial, sf->targets, own->ray_sample, right * samples, samples, samples);
+    for (uint32_t j = 0; j < n; j++) {
+        if (parent[j] > 0 && parent[j] < parent_weight)
+            continue;
+        own->visible[(size_t)k * n + j] = parent[j] > 0 ? own->cut_weight[k] : 0;
+        own->visible[(size_t)right * n + j] = parent[j] > 0 ? own->cut_weight[right] : 0;
+    }
+}
+
 uint32_t hierarchy_link(const topology *t, const patch_set *ps, const solve_state *st, const shot *sh,
                         const shooter_frame *sf, uint32_t geo, const receiver_rays *rr, thread_state *own)
 {
@@ -216,16 +249,9 @@ uint32_t hierarchy_link(const topology *t, const patch_set *ps, const solve_stat
         node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
     trace_rays(t, own, rr, sf->targets, own->ray_sample, 0, count * samples, samples);
     /* Split wherever a shadow's edge crosses a node, in cut order: deterministic. */
-    for (uint32_t k = 0; k < count; k++) {
-        while (nodes[own->cut[k]].left != 0 && partly_visible(own, k, n)) {
-            uint32_t right = count;
-            split_cut_node(t, ps, sh, sf, geo, rr->point, rr->normal, k, &count, own);
-            node_rays(nodes, sf, samples, rr->point, rr->normal, k, own);
-            node_rays(nodes, sf, samples, rr->point, rr->normal, right, own);
-            trace_rays(t, own, rr, sf->targets, own->ray_sample, k * samples, samples, samples);
-            trace_rays(t, own, rr, sf->targets, own->ray_sample, right * samples, samples, samples);
-        }
-    }
+    for (uint32_t k = 0; k < count; k++)
+        while (nodes[own->cut[k]].left != 0 && partly_visible(own, k, n))
+            refine_cut_node(t, ps, sh, sf, geo, samples, rr, k, &count, own);
     uint32_t kept = 0;
     for (uint32_t k = 0; k < count; k++)
         if (own->cut_factor[k] > 0 && own->cut_weight[k] > 0)

@@ -13,7 +13,7 @@
 bool links_init(link_store *store, uint32_t patch_count, uint32_t frames, uint64_t budget)
 {
     memset(store, 0, sizeof *store);
-    store->mask_words = (frames + 63) / 64;
+    store->mask_words = (uint32_t)frame_mask_words(frames); /* frames < 2^32 */
     store->budget = budget > SIZE_MAX ? SIZE_MAX : (size_t)budget;
     if (budget == 0 || patch_count == 0)
         return true;
@@ -54,11 +54,14 @@ patch_links *links_of(link_store *store, uint32_t patch)
     return any || !store->full ? pl : NULL;
 }
 
-bool links_kept(const patch_links *pl, const shot *sh, bool static_pair, uint32_t frame, uint32_t mask_words)
+bool links_static_kept(const link_store *store, const patch_links *pl, const shot *sh)
 {
-    if (static_pair)
-        return pl->static_frames && memcmp(pl->static_frames, sh->link_mask, mask_words * sizeof *sh->link_mask) == 0;
-    return pl->frames_built && (pl->frames_built[frame >> 6] >> (frame & 63) & 1);
+    return pl->static_frames && memcmp(pl->static_frames, sh->link_mask, store->mask_words * sizeof *sh->link_mask) == 0;
+}
+
+bool links_frame_kept(const patch_links *pl, uint32_t frame)
+{
+    return pl->frames_built && frame_in_mask(pl->frames_built, frame);
 }
 
 /* Grows *array to hold at least `needed` items of `size` bytes, doubling (a thread's pending list,
@@ -79,23 +82,18 @@ static bool reserve(void **array, size_t *capacity, size_t needed, size_t size, 
     return true;
 }
 
-void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
-                      uint32_t frames)
+static size_t pool_values(const link_record *rec, const link_entry *entries, uint32_t frames)
 {
-    size_t per_frame = 0;
+    size_t values = 0;
     for (uint32_t k = 0; k < rec->count; k++)
-        per_frame += (entries[k].node & LINK_PER_FRAME) != 0;
-    if (list->failed || list->entry_count + rec->count > UINT32_MAX ||
-        list->pool_count + per_frame * frames > UINT32_MAX ||
-        !reserve((void **)&list->records, &list->record_capacity, list->record_count + 1, sizeof *list->records,
-                 false) ||
-        !reserve((void **)&list->entries, &list->entry_capacity, list->entry_count + rec->count,
-                 sizeof *list->entries, false) ||
-        !reserve((void **)&list->pool, &list->pool_capacity, list->pool_count + per_frame * frames,
-                 sizeof *list->pool, false)) {
-        list->failed = true;
-        return;
-    }
+        values += entries[k].node & LINK_PER_FRAME ? frames : 0;
+    return values;
+}
+
+/* Copies a record, its entries and its pool runs into room reserved for them. */
+static void append_record(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
+                          uint32_t frames)
+{
     link_record *kept = &list->records[list->record_count++];
     *kept = *rec;
     kept->first = (uint32_t)list->entry_count;
@@ -108,6 +106,30 @@ void link_list_append(link_list *list, const link_record *rec, const link_entry 
         }
         list->entries[list->entry_count++] = e;
     }
+}
+
+/* Reserves room for records, entries and pool values more (exactly, or by doubling); false when out
+ * of memory or past the 32-bit indices. */
+static bool reserve_list(link_list *list, size_t records, size_t entries, size_t pool, bool exact)
+{
+    return list->entry_count + entries <= UINT32_MAX && list->pool_count + pool <= UINT32_MAX &&
+           reserve((void **)&list->records, &list->record_capacity, list->record_count + records,
+                   sizeof *list->records, exact) &&
+           reserve((void **)&list->entries, &list->entry_capacity, list->entry_count + entries,
+                   sizeof *list->entries, exact) &&
+           reserve((void **)&list->pool, &list->pool_capacity, list->pool_count + pool, sizeof *list->pool, exact);
+}
+
+void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
+                      uint32_t frames)
+{
+    if (rec->count == 0) /* a record of no node adds nothing: the pair reads 0 when kept */
+        return;
+    if (list->failed || !reserve_list(list, 1, rec->count, pool_values(rec, entries, frames), false)) {
+        list->failed = true;
+        return;
+    }
+    append_record(list, rec, entries, pool, frames);
 }
 
 static size_t list_bytes(const link_list *list)
@@ -127,28 +149,22 @@ static bool append_list(link_list *dst, const link_list *src, bool all_frames, u
             continue;
         records++;
         entries += rec->count;
-        for (uint32_t k = 0; k < rec->count; k++)
-            pool += src->entries[rec->first + k].node & LINK_PER_FRAME ? frames : 0;
+        pool += pool_values(rec, src->entries + rec->first, frames);
     }
     if (records == 0)
         return true;
-    if (dst->entry_count + entries > UINT32_MAX || dst->pool_count + pool > UINT32_MAX ||
-        !reserve((void **)&dst->records, &dst->record_capacity, dst->record_count + records, sizeof *dst->records,
-                 true) ||
-        !reserve((void **)&dst->entries, &dst->entry_capacity, dst->entry_count + entries, sizeof *dst->entries,
-                 true) ||
-        !reserve((void **)&dst->pool, &dst->pool_capacity, dst->pool_count + pool, sizeof *dst->pool, true))
+    if (!reserve_list(dst, records, entries, pool, true))
         return false;
     for (size_t i = 0; i < src->record_count; i++)
         if ((src->records[i].frame == LINK_ALL_FRAMES) == all_frames)
-            link_list_append(dst, &src->records[i], src->entries + src->records[i].first, src->pool, frames);
-    return !dst->failed;
+            append_record(dst, &src->records[i], src->entries + src->records[i].first, src->pool, frames);
+    return true;
 }
 
 void links_keep(link_store *store, patch_links *pl, thread_state *ts, uint32_t threads, const shot *sh,
                 uint32_t frames)
 {
-    bool ok = !store->full, traced_static = !links_kept(pl, sh, true, 0, store->mask_words);
+    bool ok = !store->full, traced_static = !links_static_kept(store, pl, sh);
     for (uint32_t k = 0; k < threads; k++)
         ok = ok && !ts[k].pending.failed;
     /* Static records traced in other frames than now are replaced (the patch shot into new frames). */
@@ -176,8 +192,7 @@ void links_keep(link_store *store, patch_links *pl, thread_state *ts, uint32_t t
             pl->static_list = fresh;
             memcpy(pl->static_frames, sh->link_mask, store->mask_words * sizeof *pl->static_frames);
         }
-        for (uint32_t j = 0; j < sh->active_count; j++)
-            pl->frames_built[sh->active_frames[j] >> 6] |= (uint64_t)1 << (sh->active_frames[j] & 63);
+        frame_mask_add_list(pl->frames_built, sh->active_frames, sh->active_count);
     } else {
         /* What is kept stays complete for what it claims: this shot's records all go. */
         link_list_free(&fresh);

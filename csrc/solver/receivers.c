@@ -71,7 +71,7 @@ static void find_separated(const topology *t, grouping *g, uint32_t mesh_index, 
     for (uint32_t geo = 0; geo < ms->geo_frames; geo++) {
         memset(g->frames, 0, q->mask_words * sizeof *g->frames);
         for (uint32_t f = ms->geo_frames > 1 ? geo : 0; f < (ms->geo_frames > 1 ? geo + 1 : t->frames); f++)
-            g->frames[f >> 6] |= (uint64_t)1 << (f & 63);
+            frame_mask_add(g->frames, f);
         corner_probe(t, m, ms, vertex, seed, geo, origin);
         for (uint32_t k = 0; k < count; k++)
             corner_probe(t, m, ms, vertex, candidates[k], geo, targets[k]);

@@ -112,9 +112,8 @@ static void shooter_prepare(const topology *t, const patch_set *ps, const solve_
 
 static void set_frame_mask(uint64_t *mask, const uint32_t *frame_list, uint32_t frames, uint32_t n)
 {
-    memset(mask, 0, (frames + 63) / 64 * sizeof *mask);
-    for (uint32_t j = 0; j < n; j++)
-        mask[frame_list[j] >> 6] |= (uint64_t)1 << (frame_list[j] & 63);
+    memset(mask, 0, frame_mask_words(frames) * sizeof *mask);
+    frame_mask_add_list(mask, frame_list, n);
 }
 
 /* Runs both passes, the energy bound and the transfer of a prepared shot. */
@@ -247,11 +246,10 @@ void shoot_patch(solve_run *run, uint32_t patch, const uint32_t *frames, uint32_
      * in every shot until the patch shoots into a new frame, so one kept record serves them all
      * (§10b). Per frame, each frame alone. */
     if (run->settings.mode == ANIMRAD_MODE_SIMULTANEOUS) {
-        uint64_t *shot_into = s->state.patch_frames + (size_t)patch * ((t->frames + 63) / 64);
-        for (uint32_t j = 0; j < n; j++)
-            shot_into[b->active_frames[j] >> 6] |= (uint64_t)1 << (b->active_frames[j] & 63);
+        uint64_t *shot_into = s->state.patch_frames + patch * frame_mask_words(t->frames);
+        frame_mask_add_list(shot_into, b->active_frames, n);
         for (uint32_t f = 0; f < t->frames; f++)
-            if (shot_into[f >> 6] >> (f & 63) & 1)
+            if (frame_in_mask(shot_into, f))
                 b->link_frames[sh.link_frame_count++] = f;
         sh.link_frames = b->link_frames;
     }

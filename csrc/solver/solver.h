@@ -337,6 +337,8 @@ typedef struct thread_state {
     double *cut_weight;      /* the same: the sum of its rays' weights */
     link_entry *cut_entries; /* the same: the cut as a link's entries */
     float *cut_pool;         /* largest patch's nodes * frames: their per-frame values */
+    double *split_seen;      /* frames: a node's visible weight per frame slot, as its children replace it */
+    uint64_t *split_frames;  /* mask_words: the frames its children trace */
     link_list pending;       /* the records traced in this shot, to be kept */
     uint64_t form_factors;
 } thread_state;
@@ -409,11 +411,34 @@ static inline const float *patch_reflectance(const topology *t, const patch_set 
     return mesh_reflectance(&t->scene_meshes[pr->mesh], frame) + 3 * (size_t)t->faces[ps->faces[pr->first_face]].local;
 }
 
+/* Frame masks: one bit a frame, 64 frames a word. */
+static inline size_t frame_mask_words(size_t frames)
+{
+    return (frames + 63) / 64;
+}
+
+static inline bool frame_in_mask(const uint64_t *mask, uint32_t frame)
+{
+    return mask[frame >> 6] >> (frame & 63) & 1;
+}
+
+static inline void frame_mask_add(uint64_t *mask, uint32_t frame)
+{
+    mask[frame >> 6] |= (uint64_t)1 << (frame & 63);
+}
+
+/* Adds the n frames of frame_list to mask. */
+static inline void frame_mask_add_list(uint64_t *mask, const uint32_t *frame_list, uint32_t n)
+{
+    for (uint32_t j = 0; j < n; j++)
+        frame_mask_add(mask, frame_list[j]);
+}
+
 /* Sets own->single_frame to the mask of one frame. */
 static inline void set_single_frame(thread_state *own, uint32_t frame)
 {
     memset(own->single_frame, 0, own->query.mask_words * sizeof *own->single_frame);
-    own->single_frame[frame >> 6] = (uint64_t)1 << (frame & 63);
+    frame_mask_add(own->single_frame, frame);
 }
 
 static inline double unshot_power(const double *dl, double area)
@@ -512,10 +537,12 @@ bool links_init(link_store *store, uint32_t patch_count, uint32_t frames, uint64
 void links_free(link_store *store);
 /* The store's links of a patch, or NULL when they are not kept and will not be. */
 patch_links *links_of(link_store *store, uint32_t patch);
-/* Whether the records of the patch's static pairs traced in the shot's link frames (static_pair),
- * or of its pairs in one frame, are kept. */
-bool links_kept(const patch_links *pl, const shot *sh, bool static_pair, uint32_t frame, uint32_t mask_words);
-/* Appends a record and its entries to a list; sets list->failed when out of memory. */
+/* Whether the records of the patch's static pairs traced in the shot's link frames are kept. */
+bool links_static_kept(const link_store *store, const patch_links *pl, const shot *sh);
+/* Whether the records of the patch's pairs in one frame are kept. */
+bool links_frame_kept(const patch_links *pl, uint32_t frame);
+/* Appends a record and its entries to a list (nothing for a record of no node); sets list->failed
+ * when out of memory. */
 void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
                       uint32_t frames);
 /* Moves the threads' pending records into the patch's links (its static ones replacing those of

@@ -42,7 +42,7 @@ void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, c
             double *group = own->visible + (size_t)(ray / group_size) * n;
             bool everywhere = memcmp(mask, rr->frames, words * sizeof *mask) == 0;
             for (uint32_t j = 0; j < n; j++)
-                if (everywhere || (mask[rr->frame_numbers[j] >> 6] >> (rr->frame_numbers[j] & 63) & 1))
+                if (everywhere || frame_in_mask(mask, rr->frame_numbers[j]))
                     group[j] += own->weights[ray];
         }
     }
@@ -115,7 +115,7 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
         link_record rec = {.receiver = r, .frame = once ? LINK_ALL_FRAMES : frame};
         rec.count = hierarchy_link(t, ps, st, sh, sf, geo, &rr, own);
         hierarchy_apply(t, ps, sh, b, &rec, own->cut_entries, own->cut_pool);
-        if (keep && rec.count > 0) /* a record of no node adds nothing: the pair reads 0 when kept */
+        if (keep)
             link_list_append(&own->pending, &rec, own->cut_entries, own->cut_pool, t->frames);
         return;
     }
@@ -139,7 +139,7 @@ void visibility_pass(const topology *t, const patch_set *ps, const solve_state *
     uint32_t n = sh->active_count;
     uint32_t count = share_receiver_count(sh->share, t);
     patch_links *pl = sh->patch != UINT32_MAX ? links_of(links, sh->patch) : NULL;
-    bool keep = pl && !links->full, static_kept = pl && links_kept(pl, sh, true, 0, links->mask_words);
+    bool keep = pl && !links->full, static_kept = pl && links_static_kept(links, pl, sh);
     size_t kept_static = static_kept ? pl->static_list.record_count : 0;
     size_t kept_frames = pl ? pl->frame_list.record_count : 0;
 #pragma omp parallel for schedule(dynamic, 32) num_threads(threads) if (count >= PARALLEL_MINIMUM)
@@ -152,7 +152,7 @@ void visibility_pass(const topology *t, const patch_set *ps, const solve_state *
         /* Static pair: one ray set for all frames. Otherwise one per frame. What the patch's kept
          * links hold is taken from them below. */
         for (uint32_t j = 0; j < (once ? 1 : n); j++) {
-            bool kept = once ? static_kept : pl && links_kept(pl, sh, false, sh->active_frames[j], 0);
+            bool kept = once ? static_kept : pl && links_frame_kept(pl, sh->active_frames[j]);
             if (unoccluded[j] > 0 && !kept)
                 receiver_gather(t, ps, st, sh, b, own, r, j, once, keep);
             else
