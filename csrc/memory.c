@@ -225,7 +225,7 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
                              3 * ELEMENT(solve_state, rho_average) + ELEMENT(solve_state, relative) +
                              ELEMENT(shot_buffers, active_frames) + ELEMENT(shot_buffers, frame_mask) +
                              ELEMENT(shot_buffers, frame_slot) + ELEMENT(shot_buffers, link_frames) +
-                             ELEMENT(shot_buffers, link_mask) +
+                             ELEMENT(shot_buffers, link_mask) + ELEMENT(shot_buffers, link_slot) +
                              3 * ELEMENT(shot_buffers, shot_radiance) + 3 * ELEMENT(shot_buffers, shot_power) +
                              ELEMENT(shot_buffers, shooter), 1);
     /* The shooting patch's tree nodes (2 per face) per frame: radiance and power centres. */

@@ -136,7 +136,10 @@ static void run_shot(solve_run *run, shot *sh)
         sh->link_frame_count = sh->active_count;
     }
     set_frame_mask(b->link_mask, sh->link_frames, t->frames, sh->link_frame_count);
+    for (uint32_t j = 0; j < sh->link_frame_count; j++)
+        b->link_slot[sh->link_frames[j]] = j;
     sh->link_mask = b->link_mask;
+    sh->link_slot = b->link_slot;
     sh->share = &s->share;
     double t0 = animrad_now_seconds();
     form_factor_pass(t, ps, sh, b, run->threads, run->thread_count);

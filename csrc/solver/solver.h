@@ -184,6 +184,7 @@ typedef struct shot_buffers {
     uint32_t *frame_slot;    /* frames: each frame's active slot in this step, or UINT32_MAX */
     uint32_t *link_frames;   /* frames a patch's static pairs are traced in (§10b) */
     uint64_t *link_mask;     /* the same as a mask */
+    uint32_t *link_slot;     /* frames: each link frame's slot in link_frames */
     double *shot_radiance;   /* frames * 3: a light's intensity per active frame */
     double *node_radiance;   /* largest patch's nodes * frames * 3: each node's, per active frame */
     double *node_centroid;   /* largest patch's nodes * frames * 9: per channel, the centre of its power */
@@ -315,6 +316,7 @@ typedef struct shot {
      * kept (so one record serves every later shot), the active frames otherwise. */
     const uint32_t *link_frames;
     const uint64_t *link_mask;
+    const uint32_t *link_slot; /* each link frame's slot in link_frames */
     uint32_t link_frame_count;
     const double *radiance; /* a light's: active_count * 3, its intensity per active frame */
     const double *node_radiance; /* a patch's: node_count * active_count * 3, the nodes' radiance */
@@ -504,13 +506,15 @@ void visibility_pass(const topology *t, const patch_set *ps, const solve_state *
                      thread_state *ts, uint32_t threads, link_store *links);
 
 /* One receiver's rays in a shot: from origin, in the frames set in `frames` (frame_count slots,
- * frame_numbers their frames, first the first slot's active frame). */
+ * frame_numbers their frames, frame_slot each of those frames' slot, first the first slot's active
+ * frame). */
 typedef struct receiver_rays {
     const double *point, *normal;
     double factor; /* its unoccluded form factor to the shooter */
     float origin[3];
     const uint64_t *frames;
     const uint32_t *frame_numbers;
+    const uint32_t *frame_slot; /* frame -> slot, for the frames of frame_numbers (unused with one slot) */
     uint32_t frame_count, first;
     bool unshadowed; /* nothing blocks the shooter's light (it casts no shadows): no ray is traced */
 } receiver_rays;

@@ -80,6 +80,7 @@ static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patc
     ALLOCATE(b->frame_slot, frames)
     ALLOCATE(b->link_frames, frames)
     ALLOCATE(b->link_mask, frame_mask_words(frames))
+    ALLOCATE(b->link_slot, frames)
     ALLOCATE(b->shot_radiance, frames * 3)
     ALLOCATE(b->node_radiance, nodes * frames * 3)
     ALLOCATE(b->node_centroid, nodes * frames * 9)
@@ -207,6 +208,7 @@ void solve_state_free(solver *s)
     free(b->frame_slot);
     free(b->link_frames);
     free(b->link_mask);
+    free(b->link_slot);
     free(b->shot_radiance);
     free(b->node_radiance);
     free(b->node_centroid);

@@ -40,10 +40,16 @@ void trace_rays(const topology *t, thread_state *own, const receiver_rays *rr, c
             const uint64_t *mask = own->query.masks + (size_t)i * words;
             uint32_t ray = packet_ray[i];
             double *group = own->visible + (size_t)(ray / group_size) * n;
-            bool everywhere = memcmp(mask, rr->frames, words * sizeof *mask) == 0;
-            for (uint32_t j = 0; j < n; j++)
-                if (everywhere || frame_in_mask(mask, rr->frame_numbers[j]))
-                    group[j] += own->weights[ray];
+            double weight = own->weights[ray];
+            /* Each slot adds its rays in ray order, whichever branch: the same sums. */
+            if (memcmp(mask, rr->frames, words * sizeof *mask) == 0) {
+                for (uint32_t j = 0; j < n; j++)
+                    group[j] += weight;
+                continue;
+            }
+            for (uint32_t w = 0; w < words && n > 1; w++)
+                for (uint64_t bits = mask[w]; bits; bits &= bits - 1)
+                    group[rr->frame_slot[64 * w + (uint32_t)__builtin_ctzll(bits)]] += weight;
         }
     }
 }
@@ -89,7 +95,8 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
     size_t slot = receiver_slot(t, r, frame), row = receiver_row(sh->share, r);
     receiver_rays rr = {.point = t->receiver_point + 3 * slot, .normal = t->receiver_normal + 3 * slot,
                         .factor = b->unoccluded[row * n + j], .frames = sh->frames,
-                        .frame_numbers = sh->active_frames, .frame_count = n, .first = 0,
+                        .frame_numbers = sh->active_frames, .frame_slot = sh->frame_slot, .frame_count = n,
+                        .first = 0,
                         .unshadowed = sh->unshadowed};
     double offset = t->receiver_offset[slot], start[3];
     for (int a = 0; a < 3; a++)
@@ -108,6 +115,7 @@ static void receiver_gather(const topology *t, const patch_set *ps, const solve_
         if (once) {
             rr.frames = sh->link_mask;
             rr.frame_numbers = sh->link_frames;
+            rr.frame_slot = sh->link_slot;
             rr.frame_count = sh->link_frame_count;
         }
         const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
