@@ -186,26 +186,25 @@ static void dipole_factor(const shot *sh, const shooter_frame *sf, uint32_t i, u
 }
 
 /* Cut node k's visible form factor in each frame slot, as link entry k: one value when all slots
- * agree, else a run over the frames by frame number in own->cut_pool (0 where not traced). */
-static void cut_entry(const thread_state *own, const receiver_rays *rr, uint32_t k, uint32_t frames,
-                      link_entry *entry)
+ * agree, else a run over the frames in own->cut_pool (0 where not traced). */
+static void cut_entry(thread_state *own, const receiver_rays *rr, uint32_t k, uint32_t frames, link_entry *entry)
 {
     uint32_t n = rr->frame_count;
-    float first = (float)(own->cut_factor[k] * (own->visible[(size_t)k * n] / own->cut_weight[k]));
+    float *values = own->cut_values;
     bool uniform = true;
-    for (uint32_t f = 1; f < n && uniform; f++)
-        uniform = (float)(own->cut_factor[k] * (own->visible[(size_t)k * n + f] / own->cut_weight[k])) == first;
+    for (uint32_t j = 0; j < n; j++) {
+        values[j] = (float)(own->cut_factor[k] * (own->visible[(size_t)k * n + j] / own->cut_weight[k]));
+        uniform = uniform && values[j] == values[0];
+    }
     entry->node = own->cut[k];
     if (uniform) {
-        entry->value.seen = first;
+        entry->value.seen = values[0];
         return;
     }
-    float *run = own->cut_pool + (size_t)k * frames;
-    memset(run, 0, frames * sizeof *run);
-    for (uint32_t f = 0; f < n; f++)
-        run[rr->frame_numbers[f]] = (float)(own->cut_factor[k] * (own->visible[(size_t)k * n + f] / own->cut_weight[k]));
+    size_t first = (size_t)k * link_run_capacity(frames);
+    link_run_encode((float)own->cut_factor[k], values, rr->frame_numbers, n, frames, own->cut_pool + first);
     entry->node |= LINK_PER_FRAME;
-    entry->value.pool = (uint32_t)((size_t)k * frames);
+    entry->value.pool = (uint32_t)first;
 }
 
 /* Replaces cut node k, whose rays disagree in some frame slots, by its children, and traces their
@@ -260,7 +259,7 @@ uint32_t hierarchy_link(const topology *t, const patch_set *ps, const solve_stat
 }
 
 void hierarchy_apply(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, const link_record *rec,
-                     const link_entry *entries, const float *pool)
+                     const link_entry *entries, const uint32_t *pool)
 {
     const patch_node *nodes = ps->nodes + ps->patches[sh->patch].first_node;
     uint32_t n = sh->active_count, r = rec->receiver;
@@ -274,14 +273,18 @@ void hierarchy_apply(const topology *t, const patch_set *ps, const shot *sh, sho
     const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : first];
     double *out = b->contrib + (row * n + first) * 3;
     memset(out, 0, (size_t)(end - first) * 3 * sizeof *out);
-    /* Node by node, each frame adding in cut order: the sums of a traced shot. */
+    /* Node by node, each frame adding in cut order: the sums of a traced shot. A hidden node adds
+     * nothing (the sums start at +0 and so never become -0: skipping a zero term changes no bit). */
     for (uint32_t k = 0; k < rec->count; k++) {
         const link_entry *e = &entries[k];
         uint32_t i = e->node & ~LINK_PER_FRAME;
-        bool leaf = nodes[i].left == 0;
+        bool leaf = nodes[i].left == 0, per_frame = e->node & LINK_PER_FRAME;
         double at_center = leaf ? 0 : kernel_at(sf, sf->node_center + 3 * (size_t)i, p, normal);
+        link_run_reader run = link_run_reader_init(per_frame ? pool + e->value.pool : NULL, t->frames);
         for (uint32_t j = first; j < end; j++) {
-            double seen = e->node & LINK_PER_FRAME ? pool[e->value.pool + sh->active_frames[j]] : e->value.seen;
+            double seen = per_frame ? link_run_value(&run, sh->active_frames[j]) : e->value.seen;
+            if (seen == 0)
+                continue;
             const double *radiance = sh->node_radiance + ((size_t)i * n + j) * 3;
             double dipole[3] = {1, 1, 1};
             if (!leaf)

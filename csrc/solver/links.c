@@ -5,6 +5,7 @@
  * Aupperle 1991, here one level of them: patch nodes to receivers). A shot made from kept links is
  * bitwise the one traced again: the budget changes time and memory, never a value.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -82,16 +83,53 @@ static bool reserve(void **array, size_t *capacity, size_t needed, size_t size, 
     return true;
 }
 
-static size_t pool_values(const link_record *rec, const link_entry *entries, uint32_t frames)
+size_t link_run_capacity(uint32_t frames)
 {
-    size_t values = 0;
+    return 1 + (size_t)link_code_words(frames) + frames;
+}
+
+void link_run_encode(float full, const float *values, const uint32_t *frame_numbers, uint32_t count,
+                     uint32_t frames, uint32_t *run)
+{
+    uint32_t *codes = run + 1, code_words = link_code_words(frames);
+    memcpy(run, &full, sizeof full);
+    memset(codes, 0, code_words * sizeof *codes);
+    /* Bit patterns compared: only what reads back the same takes no word. */
+    for (uint32_t j = 0; j < count; j++) {
+        uint32_t code = memcmp(&values[j], &full, sizeof full) == 0 ? LINK_CODE_SEEN
+                        : values[j] == 0.0f && !signbit(values[j]) ? LINK_CODE_HIDDEN
+                                                                    : LINK_CODE_OWN;
+        codes[frame_numbers[j] >> 4] |= code << 2 * (frame_numbers[j] & 15);
+    }
+    for (uint32_t j = 0; j < count; j++) {
+        uint32_t frame = frame_numbers[j], word = frame >> 4, shift = 2 * (frame & 15);
+        if ((codes[word] >> shift & 3) != LINK_CODE_OWN)
+            continue;
+        uint32_t index = link_own_count(codes[word] & ((1u << shift) - 1));
+        for (uint32_t w = 0; w < word; w++)
+            index += link_own_count(codes[w]);
+        memcpy(codes + code_words + index, &values[j], sizeof values[j]);
+    }
+}
+
+static size_t run_words(const uint32_t *run, uint32_t frames)
+{
+    size_t words = 1 + (size_t)link_code_words(frames);
+    for (uint32_t w = 0; w < link_code_words(frames); w++)
+        words += link_own_count(run[1 + w]);
+    return words;
+}
+
+static size_t pool_words(const link_record *rec, const link_entry *entries, const uint32_t *pool, uint32_t frames)
+{
+    size_t words = 0;
     for (uint32_t k = 0; k < rec->count; k++)
-        values += entries[k].node & LINK_PER_FRAME ? frames : 0;
-    return values;
+        words += entries[k].node & LINK_PER_FRAME ? run_words(pool + entries[k].value.pool, frames) : 0;
+    return words;
 }
 
 /* Copies a record, its entries and its pool runs into room reserved for them. */
-static void append_record(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
+static void append_record(link_list *list, const link_record *rec, const link_entry *entries, const uint32_t *pool,
                           uint32_t frames)
 {
     link_record *kept = &list->records[list->record_count++];
@@ -100,9 +138,10 @@ static void append_record(link_list *list, const link_record *rec, const link_en
     for (uint32_t k = 0; k < rec->count; k++) {
         link_entry e = entries[k];
         if (e.node & LINK_PER_FRAME) {
-            memcpy(list->pool + list->pool_count, pool + e.value.pool, frames * sizeof *pool);
+            size_t words = run_words(pool + e.value.pool, frames);
+            memcpy(list->pool + list->pool_count, pool + e.value.pool, words * sizeof *pool);
             e.value.pool = (uint32_t)list->pool_count;
-            list->pool_count += frames;
+            list->pool_count += words;
         }
         list->entries[list->entry_count++] = e;
     }
@@ -120,12 +159,12 @@ static bool reserve_list(link_list *list, size_t records, size_t entries, size_t
            reserve((void **)&list->pool, &list->pool_capacity, list->pool_count + pool, sizeof *list->pool, exact);
 }
 
-void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
+void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const uint32_t *pool,
                       uint32_t frames)
 {
     if (rec->count == 0) /* a record of no node adds nothing: the pair reads 0 when kept */
         return;
-    if (list->failed || !reserve_list(list, 1, rec->count, pool_values(rec, entries, frames), false)) {
+    if (list->failed || !reserve_list(list, 1, rec->count, pool_words(rec, entries, pool, frames), false)) {
         list->failed = true;
         return;
     }
@@ -149,7 +188,7 @@ static bool append_list(link_list *dst, const link_list *src, bool all_frames, u
             continue;
         records++;
         entries += rec->count;
-        pool += pool_values(rec, src->entries + rec->first, frames);
+        pool += pool_words(rec, src->entries + rec->first, src->pool, frames);
     }
     if (records == 0)
         return true;

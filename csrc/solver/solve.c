@@ -145,12 +145,13 @@ static bool thread_state_init(thread_state *ts, const solver *s, size_t directio
     ts->cut_factor = animrad_calloc(nodes, sizeof *ts->cut_factor);
     ts->cut_weight = animrad_calloc(nodes, sizeof *ts->cut_weight);
     ts->cut_entries = animrad_calloc(nodes, sizeof *ts->cut_entries);
-    ts->cut_pool = animrad_calloc(nodes * s->topology.frames, sizeof *ts->cut_pool);
+    ts->cut_pool = animrad_calloc(nodes * link_run_capacity(s->topology.frames), sizeof *ts->cut_pool);
+    ts->cut_values = animrad_calloc(s->topology.frames, sizeof *ts->cut_values);
     ts->split_seen = animrad_calloc(s->topology.frames, sizeof *ts->split_seen);
     ts->split_frames = animrad_calloc(ts->query.mask_words, sizeof *ts->split_frames);
     return ok && ts->single_frame && ts->visible && ts->weights && ts->ray_sample && ts->targets &&
            ts->polygon_scratch && ts->cut && ts->cut_factor && ts->cut_weight && ts->cut_entries && ts->cut_pool &&
-           ts->split_seen && ts->split_frames;
+           ts->cut_values && ts->split_seen && ts->split_frames;
 }
 
 /* Adds a worker's counters to the statistics and frees its scratch. */
@@ -172,6 +173,7 @@ static void thread_state_finish(thread_state *ts, animrad_stats *stats, animrad_
     free(ts->cut_weight);
     free(ts->cut_entries);
     free(ts->cut_pool);
+    free(ts->cut_values);
     free(ts->split_seen);
     free(ts->split_frames);
     link_list_free(&ts->pending);

@@ -250,7 +250,12 @@ static inline size_t patch_row(const work_share *w, uint32_t patch)
 /* Links (links.c, §10b): what a receiver takes from a patch, kept from the patch's first shot. A
  * record is one receiver's cut of one patch, for every frame (a static pair, frame
  * LINK_ALL_FRAMES) or one frame; its entries are the cut's nodes with their visible form factor,
- * one value for all frames or (node | LINK_PER_FRAME) a run of `frames` values in the pool. */
+ * one value for all frames or (node | LINK_PER_FRAME) a run of per-frame values in the pool.
+ *
+ * A run is 32-bit words: the node's unoccluded form factor F (a float), then a 2-bit code per
+ * frame, 16 a word (LINK_CODE_*), then the values coded LINK_CODE_OWN in frame order. A node is
+ * wholly seen or wholly hidden in most frames, and a moving object crosses it in a few, so most
+ * frames take no word of their own. */
 #define LINK_ALL_FRAMES UINT32_MAX
 #define LINK_PER_FRAME 0x80000000u
 
@@ -263,15 +268,60 @@ typedef struct link_entry {
     uint32_t node; /* in the patch's tree, | LINK_PER_FRAME when its value differs between frames */
     union {
         float seen;    /* its form factor times the visible fraction of its rays */
-        uint32_t pool; /* LINK_PER_FRAME: the first of its `frames` values in the pool */
+        uint32_t pool; /* LINK_PER_FRAME: the first word of its run in the pool */
     } value;
 } link_entry;
+
+enum { LINK_CODE_HIDDEN = 0, LINK_CODE_SEEN = 1, LINK_CODE_OWN = 2 };
+
+static inline uint32_t link_code_words(uint32_t frames)
+{
+    return (frames + 15) / 16;
+}
+
+/* The frames coded LINK_CODE_OWN in a word of codes. */
+static inline uint32_t link_own_count(uint32_t codes)
+{
+    return (uint32_t)__builtin_popcount((codes >> 1) & ~codes & 0x55555555u);
+}
+
+/* Reads a run's values; frames read in rising order cost a step each. */
+typedef struct link_run_reader {
+    const uint32_t *run;
+    uint32_t code_words;
+    uint32_t word;       /* code words before it are counted in own_before */
+    uint32_t own_before; /* values of their own in those words */
+} link_run_reader;
+
+static inline link_run_reader link_run_reader_init(const uint32_t *run, uint32_t frames)
+{
+    return (link_run_reader){.run = run, .code_words = link_code_words(frames)};
+}
+
+/* The run's value in a frame: 0, F, or the frame's own. */
+static inline float link_run_value(link_run_reader *r, uint32_t frame)
+{
+    const uint32_t *codes = r->run + 1;
+    uint32_t word = frame >> 4, shift = 2 * (frame & 15), code = codes[word] >> shift & 3;
+    float value = 0.0f;
+    if (code == LINK_CODE_SEEN) {
+        memcpy(&value, r->run, sizeof value);
+    } else if (code == LINK_CODE_OWN) {
+        if (word < r->word)
+            r->word = r->own_before = 0;
+        for (; r->word < word; r->word++)
+            r->own_before += link_own_count(codes[r->word]);
+        uint32_t index = r->own_before + link_own_count(codes[word] & ((1u << shift) - 1));
+        memcpy(&value, codes + r->code_words + index, sizeof value);
+    }
+    return value;
+}
 
 /* Records, entries and per-frame values, growing. */
 typedef struct link_list {
     link_record *records;
     link_entry *entries;
-    float *pool;
+    uint32_t *pool; /* the entries' runs */
     size_t record_count, entry_count, pool_count;
     size_t record_capacity, entry_capacity, pool_capacity;
     bool failed; /* an append ran out of memory: the list is incomplete */
@@ -338,7 +388,8 @@ typedef struct thread_state {
     double *cut_factor;      /* the same: each one's unoccluded form factor */
     double *cut_weight;      /* the same: the sum of its rays' weights */
     link_entry *cut_entries; /* the same: the cut as a link's entries */
-    float *cut_pool;         /* largest patch's nodes * frames: their per-frame values */
+    uint32_t *cut_pool;      /* largest patch's nodes * link_run_capacity(frames): their runs */
+    float *cut_values;       /* frames: one node's values per frame slot, as its run is written */
     double *split_seen;      /* frames: a node's visible weight per frame slot, as its children replace it */
     uint64_t *split_frames;  /* mask_words: the frames its children trace */
     link_list pending;       /* the records traced in this shot, to be kept */
@@ -534,7 +585,7 @@ uint32_t hierarchy_link(const topology *t, const patch_set *ps, const solve_stat
 /* The radiance a record's receiver gathers from the patch being shot, in each active frame the
  * record holds: written to its slots of b->contrib. */
 void hierarchy_apply(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, const link_record *rec,
-                     const link_entry *entries, const float *pool);
+                     const link_entry *entries, const uint32_t *pool);
 
 /* The link store (links.c, §10b). Init keeps nothing when budget is 0 (false when out of memory). */
 bool links_init(link_store *store, uint32_t patch_count, uint32_t frames, uint64_t budget);
@@ -547,8 +598,14 @@ bool links_static_kept(const link_store *store, const patch_links *pl, const sho
 bool links_frame_kept(const patch_links *pl, uint32_t frame);
 /* Appends a record and its entries to a list (nothing for a record of no node); sets list->failed
  * when out of memory. */
-void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const float *pool,
+void link_list_append(link_list *list, const link_record *rec, const link_entry *entries, const uint32_t *pool,
                       uint32_t frames);
+/* The most words a run of `frames` frames takes. */
+size_t link_run_capacity(uint32_t frames);
+/* Writes the run of a node with unoccluded form factor `full` and value values[j] in frame
+ * frame_numbers[j] (0 in every other frame) at run. */
+void link_run_encode(float full, const float *values, const uint32_t *frame_numbers, uint32_t count,
+                     uint32_t frames, uint32_t *run);
 /* Moves the threads' pending records into the patch's links (its static ones replacing those of
  * other link frames), within the budget (else drops them and keeps no more patches), and marks
  * what the shot traced as kept. */
