@@ -101,14 +101,11 @@ void link_run_encode(float full, const float *values, const uint32_t *frame_numb
                                                                     : LINK_CODE_OWN;
         codes[frame_numbers[j] >> 4] |= code << 2 * (frame_numbers[j] & 15);
     }
+    link_run_reader places = link_run_reader_init(run, frames);
     for (uint32_t j = 0; j < count; j++) {
-        uint32_t frame = frame_numbers[j], word = frame >> 4, shift = 2 * (frame & 15);
-        if ((codes[word] >> shift & 3) != LINK_CODE_OWN)
-            continue;
-        uint32_t index = link_own_count(codes[word] & ((1u << shift) - 1));
-        for (uint32_t w = 0; w < word; w++)
-            index += link_own_count(codes[w]);
-        memcpy(codes + code_words + index, &values[j], sizeof values[j]);
+        uint32_t frame = frame_numbers[j];
+        if ((codes[frame >> 4] >> 2 * (frame & 15) & 3) == LINK_CODE_OWN)
+            memcpy(codes + code_words + link_run_own_index(&places, frame), &values[j], sizeof values[j]);
     }
 }
 

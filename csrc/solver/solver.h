@@ -298,22 +298,28 @@ static inline link_run_reader link_run_reader_init(const uint32_t *run, uint32_t
     return (link_run_reader){.run = run, .code_words = link_code_words(frames)};
 }
 
+/* The place among the run's own values of a frame coded LINK_CODE_OWN. */
+static inline uint32_t link_run_own_index(link_run_reader *r, uint32_t frame)
+{
+    const uint32_t *codes = r->run + 1;
+    uint32_t word = frame >> 4;
+    if (word < r->word)
+        r->word = r->own_before = 0;
+    for (; r->word < word; r->word++)
+        r->own_before += link_own_count(codes[r->word]);
+    return r->own_before + link_own_count(codes[word] & ((1u << 2 * (frame & 15)) - 1));
+}
+
 /* The run's value in a frame: 0, F, or the frame's own. */
 static inline float link_run_value(link_run_reader *r, uint32_t frame)
 {
     const uint32_t *codes = r->run + 1;
-    uint32_t word = frame >> 4, shift = 2 * (frame & 15), code = codes[word] >> shift & 3;
+    uint32_t code = codes[frame >> 4] >> 2 * (frame & 15) & 3;
     float value = 0.0f;
-    if (code == LINK_CODE_SEEN) {
+    if (code == LINK_CODE_SEEN)
         memcpy(&value, r->run, sizeof value);
-    } else if (code == LINK_CODE_OWN) {
-        if (word < r->word)
-            r->word = r->own_before = 0;
-        for (; r->word < word; r->word++)
-            r->own_before += link_own_count(codes[r->word]);
-        uint32_t index = r->own_before + link_own_count(codes[word] & ((1u << shift) - 1));
-        memcpy(&value, codes + r->code_words + index, sizeof value);
-    }
+    else if (code == LINK_CODE_OWN)
+        memcpy(&value, codes + r->code_words + link_run_own_index(r, frame), sizeof value);
     return value;
 }
 
