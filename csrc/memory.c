@@ -247,8 +247,8 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
                   3 * ELEMENT(shooter_frame, targets));
     /* Per thread: the rays of one receiver's cut and what got through per frame, frame masks of a
      * packet, of one frame and of a split node's frames, and polygon scratch. */
-    add_bytes(c, o->threads, mul_checked(c, nodes, frames), ELEMENT(thread_state, visible) + ELEMENT(thread_state, cut_pool));
-    add_bytes(c, o->threads, mul_checked(c, nodes, frames / 16 + 2), ELEMENT(thread_state, cut_pool)); /* runs' F and codes */
+    add_bytes(c, o->threads, mul_checked(c, nodes, frames), ELEMENT(thread_state, visible));
+    add_bytes(c, o->threads, mul_checked(c, nodes, link_run_capacity((uint32_t)frames)), ELEMENT(thread_state, cut_pool));
     add_bytes(c, o->threads, frames, (VISIBILITY_PACKET + 2) * sizeof(uint64_t) + ELEMENT(thread_state, split_seen) +
                                               ELEMENT(thread_state, cut_values));
     add_bytes(c, o->threads, totals->largest_loop_vertices, 9 * ELEMENT(thread_state, polygon_scratch));

@@ -133,14 +133,18 @@ static void node_rays(const patch_node *nodes, const shooter_frame *sf, uint32_t
     own->cut_weight[k] = total;
 }
 
+/* Whether a node's rays disagree in a frame slot: some of their weight got through, not all. */
+static bool partly_seen(double seen, double weight)
+{
+    return seen > 0 && seen < weight;
+}
+
 /* Whether cut node k's rays disagree in any of the frame slots. */
 static bool partly_visible(const thread_state *own, uint32_t k, uint32_t frame_count)
 {
-    for (uint32_t f = 0; f < frame_count; f++) {
-        double seen = own->visible[(size_t)k * frame_count + f];
-        if (seen > 0 && seen < own->cut_weight[k])
+    for (uint32_t f = 0; f < frame_count; f++)
+        if (partly_seen(own->visible[(size_t)k * frame_count + f], own->cut_weight[k]))
             return true;
-    }
     return false;
 }
 
@@ -222,7 +226,7 @@ static void refine_cut_node(const topology *t, const patch_set *ps, const shot *
     receiver_rays partial = *rr;
     memset(own->split_frames, 0, own->query.mask_words * sizeof *own->split_frames);
     for (uint32_t j = 0; j < n; j++)
-        if (parent[j] > 0 && parent[j] < parent_weight)
+        if (partly_seen(parent[j], parent_weight))
             frame_mask_add(own->split_frames, rr->frame_numbers[j]);
     partial.frames = own->split_frames;
     split_cut_node(t, ps, sh, sf, geo, rr->point, rr->normal, k, count, own);
@@ -231,7 +235,7 @@ static void refine_cut_node(const topology *t, const patch_set *ps, const shot *
     trace_rays(t, own, &partial, sf->targets, own->ray_sample, k * samples, samples, samples);
     trace_rays(t, own, &partial, sf->targets, own->ray_sample, right * samples, samples, samples);
     for (uint32_t j = 0; j < n; j++) {
-        if (parent[j] > 0 && parent[j] < parent_weight)
+        if (partly_seen(parent[j], parent_weight))
             continue;
         own->visible[(size_t)k * n + j] = parent[j] > 0 ? own->cut_weight[k] : 0;
         own->visible[(size_t)right * n + j] = parent[j] > 0 ? own->cut_weight[right] : 0;

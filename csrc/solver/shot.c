@@ -110,10 +110,15 @@ static void shooter_prepare(const topology *t, const patch_set *ps, const solve_
     }
 }
 
-static void set_frame_mask(uint64_t *mask, const uint32_t *frame_list, uint32_t frames, uint32_t n)
+/* A frame list's mask and each of its frames' slot (UINT32_MAX for the frames not in it). */
+static void index_frames(const uint32_t *frame_list, uint32_t n, uint32_t frames, uint64_t *mask, uint32_t *slot)
 {
     memset(mask, 0, frame_mask_words(frames) * sizeof *mask);
     frame_mask_add_list(mask, frame_list, n);
+    for (uint32_t f = 0; f < frames; f++)
+        slot[f] = UINT32_MAX;
+    for (uint32_t j = 0; j < n; j++)
+        slot[frame_list[j]] = j;
 }
 
 /* Runs both passes, the energy bound and the transfer of a prepared shot. */
@@ -123,11 +128,7 @@ static void run_shot(solve_run *run, shot *sh)
     const topology *t = &s->topology;
     const patch_set *ps = &s->patches;
     shot_buffers *b = &s->shot;
-    set_frame_mask(b->frame_mask, b->active_frames, t->frames, sh->active_count);
-    for (uint32_t f = 0; f < t->frames; f++)
-        b->frame_slot[f] = UINT32_MAX;
-    for (uint32_t j = 0; j < sh->active_count; j++)
-        b->frame_slot[b->active_frames[j]] = j;
+    index_frames(b->active_frames, sh->active_count, t->frames, b->frame_mask, b->frame_slot);
     sh->active_frames = b->active_frames;
     sh->frames = b->frame_mask;
     sh->frame_slot = b->frame_slot;
@@ -135,9 +136,7 @@ static void run_shot(solve_run *run, shot *sh)
         sh->link_frames = b->active_frames;
         sh->link_frame_count = sh->active_count;
     }
-    set_frame_mask(b->link_mask, sh->link_frames, t->frames, sh->link_frame_count);
-    for (uint32_t j = 0; j < sh->link_frame_count; j++)
-        b->link_slot[sh->link_frames[j]] = j;
+    index_frames(sh->link_frames, sh->link_frame_count, t->frames, b->link_mask, b->link_slot);
     sh->link_mask = b->link_mask;
     sh->link_slot = b->link_slot;
     sh->share = &s->share;

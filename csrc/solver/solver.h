@@ -184,7 +184,7 @@ typedef struct shot_buffers {
     uint32_t *frame_slot;    /* frames: each frame's active slot in this step, or UINT32_MAX */
     uint32_t *link_frames;   /* frames a patch's static pairs are traced in (§10b) */
     uint64_t *link_mask;     /* the same as a mask */
-    uint32_t *link_slot;     /* frames: each link frame's slot in link_frames */
+    uint32_t *link_slot;     /* frames: each link frame's slot in link_frames, or UINT32_MAX */
     double *shot_radiance;   /* frames * 3: a light's intensity per active frame */
     double *node_radiance;   /* largest patch's nodes * frames * 3: each node's, per active frame */
     double *node_centroid;   /* largest patch's nodes * frames * 9: per channel, the centre of its power */
