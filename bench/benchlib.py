@@ -188,11 +188,11 @@ def timed(command, **kwargs):
 
 
 def animrad_options(max_shots=0, tolerance=0.0, samples=16, patch_faces=1, mode="simultaneous",
-                    ambient=False, overshoot=False, threads=THREADS, links=True, seed=0):
+                    ambient=False, overshoot=False, threads=THREADS, links=True, seed=0, whole_faces=False):
     options = ["--max-shots", str(max_shots), "--tolerance", repr(tolerance), "--samples", str(samples),
                "--patch-faces", str(patch_faces), "--mode", mode, "--threads", str(threads), "--seed", str(seed)]
     return (options + (["--ambient"] if ambient else []) + (["--overshoot"] if overshoot else []) +
-            ([] if links else ["--no-links"]))
+            ([] if links else ["--no-links"]) + (["--whole-faces"] if whole_faces else []))
 
 
 def run_animrad(build, scene_path, results_path=None, **options):
@@ -212,10 +212,15 @@ def run_animrad(build, scene_path, results_path=None, **options):
 
 def median_run(repeats, run):
     """Runs run() repeats times; the run whose shot-loop time is the median, with every time kept."""
-    runs = sorted((run() for _ in range(repeats)), key=lambda s: s["seconds_shots"])
-    chosen = dict(runs[len(runs) // 2])
+    return median_of([run() for _ in range(repeats)])
+
+
+def median_of(runs):
+    """Of runs' stats, the run whose shot-loop time is the median, with every time kept."""
+    ordered = sorted(runs, key=lambda s: s["seconds_shots"])
+    chosen = dict(ordered[len(ordered) // 2])
     chosen.pop("history", None)
-    chosen["seconds_shots_all"] = [r["seconds_shots"] for r in runs]
+    chosen["seconds_shots_all"] = [r["seconds_shots"] for r in ordered]
     return chosen
 
 

@@ -15,6 +15,7 @@ set(ANIMRAD_SOURCE_FILES
   csrc/solver/topology.c
   csrc/solver/receivers.c
   csrc/solver/contact.c
+  csrc/solver/gap_split.c
   csrc/solver/patches.c
   csrc/solver/patch_tree.c
   csrc/solver/samples.c

@@ -39,6 +39,13 @@
  * root of its face's area counts as covered, as one inside a closed mesh does (§9a). */
 #define CONTACT_SPLIT 4
 #define CONTACT_GAP 0.02
+/* A face is split into sub-faces (§9b) where a surface hangs off part of it farther than the contact
+ * gap and nearer than GAP_SPLIT times the square root of its area, and not off the rest: into
+ * ceil(size / gap) (at least 2, at most GAP_SPLIT_MAX) rows of sub-triangles a triangle. */
+#define GAP_SPLIT 0.5
+#define GAP_SPLIT_MAX 4
+/* The sub-triangles are at most this share of the scene's triangles, the narrowest gaps first. */
+#define GAP_SPLIT_SHARE 1.0
 /* Corner normals closer than this (after normalisation) share a receiver (§2). */
 #define NORMAL_TOLERANCE 1e-5
 /* The residual reduction's sums per mesh: unshot power and unshot radiance * area (3) (§10). */

@@ -191,12 +191,13 @@ static void add_ray_tracing(byte_count *c, scene_totals *totals, const animrad_m
 
 /* The bytes of one mesh that grow with its own sizes (and with the frames it is given for). */
 static void add_mesh_bytes(byte_count *c, scene_totals *totals, const animrad_mesh_counts *m, uint64_t frames,
-                           const estimate_options *o)
+                           const estimate_options *o, bool traced)
 {
     add_scene_copies(c, m, frames);
     add_topology(c, m, frames);
     add_solve_state(c, m, frames, o);
-    add_ray_tracing(c, totals, m, frames);
+    if (traced)
+        add_ray_tracing(c, totals, m, frames);
     uint64_t T = m->triangle_count;
     totals->faces += m->face_count;
     totals->triangles += T;
@@ -285,7 +286,7 @@ animrad_result animrad_estimate_memory(uint32_t frame_count, const animrad_mesh_
     byte_count c = {0, false};
     scene_totals totals = {0, 0, 0, 0, 0, false};
     for (uint32_t i = 0; i < mesh_count; i++)
-        add_mesh_bytes(&c, &totals, &meshes[i], frame_count, &o);
+        add_mesh_bytes(&c, &totals, &meshes[i], frame_count, &o, true);
     add_shared_bytes(&c, &totals, frame_count, light_count, &o);
     return finish_estimate(&c, &totals, out_bytes);
 }
@@ -313,10 +314,15 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
                                      const animrad_distribution *distribution, uint64_t *out_bytes,
                                      uint32_t *largest_mesh, uint64_t *largest_bytes)
 {
-    uint32_t most_faces = 1;
+    /* The split meshes (csrc/solver/gap_split.c) are known once the solver is built; not traced. */
+    const topology *t = scene->solver ? &scene->solver->topology : NULL;
+    uint32_t most_faces = 1, split_end = t ? t->mesh_count : 0;
     for (uint32_t i = 0; i < scene->mesh_count; i++)
         if (scene->meshes[i].desc.face_count > most_faces)
             most_faces = scene->meshes[i].desc.face_count;
+    for (uint32_t i = scene->mesh_count; i < split_end; i++)
+        if (t->scene_meshes[i].desc.face_count > most_faces)
+            most_faces = t->scene_meshes[i].desc.face_count;
     uint32_t *scratch = animrad_calloc(most_faces, sizeof *scratch);
     if (!scratch)
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
@@ -335,11 +341,16 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
         animrad_mesh_counts counts;
         mesh_counts(&scene->meshes[i], scratch, &counts);
         uint64_t before = c.bytes;
-        add_mesh_bytes(&c, &totals, &counts, scene->frame_count, &o);
+        add_mesh_bytes(&c, &totals, &counts, scene->frame_count, &o, true);
         if (largest_mesh && c.bytes - before > *largest_bytes) {
             *largest_mesh = i;
             *largest_bytes = c.bytes - before;
         }
+    }
+    for (uint32_t i = scene->mesh_count; i < split_end; i++) {
+        animrad_mesh_counts counts;
+        mesh_counts(&t->scene_meshes[i], scratch, &counts);
+        add_mesh_bytes(&c, &totals, &counts, scene->frame_count, &o, false);
     }
     free(scratch);
     uint64_t light_values = 0; /* a distant set counts as its directions */

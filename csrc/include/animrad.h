@@ -378,6 +378,10 @@ ANIMRAD_API animrad_result animrad_solve(animrad_scene *scene, const animrad_opt
  * the shot history (40 bytes per shot) is left out. When the estimate exceeds
  * animrad_memory_budget(), or a size overflows, animrad_solve refuses with ANIMRAD_ERROR_LIMIT
  * before allocating anything, and its message gives the estimate and names the mesh needing most.
+ * The faces the first solve splits where a surface hangs just off them (docs/ALGORITHM.md §9b, at
+ * most as many sub-triangles as the scene has triangles) are counted once it has found them: it
+ * checks again before allocating the state that grows with them, and the scene's estimate counts
+ * them from then on.
  * ------------------------------------------------------------------------------------------- */
 
 /* The sizes of one mesh, as an animrad_mesh_desc would give them, for estimating without arrays. */
@@ -458,7 +462,10 @@ typedef struct animrad_stats {
 ANIMRAD_API animrad_result animrad_get_stats(animrad_scene *scene, animrad_stats *out_stats);
 
 typedef struct animrad_shot_record {
-    uint64_t shooter;  /* global face id (animrad_face_id) */
+    /* Global face id (animrad_face_id) of the shooter's first face. Mesh indices from
+     * animrad_scene_mesh_count() on name the solver's own sub-faces of faces that a surface hangs
+     * just off (docs/ALGORITHM.md §9b), in the scene's mesh order, one such mesh per mesh split. */
+    uint64_t shooter;
     uint32_t frame;    /* per-frame mode: the frame shot; simultaneous: UINT32_MAX (all) */
     double seconds;    /* since the solve started, after this shot */
     double residual;   /* total unshot power over all frames after this shot */

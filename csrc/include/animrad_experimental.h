@@ -53,7 +53,8 @@ typedef struct animrad_experimental_options {
      * face by face. In (0, 1]; smaller is finer. [0 = ANIMRAD_DEFAULT_OPENING] */
     double opening;
     /* Replay: when nonzero length, shoot exactly these faces in this order (global face ids: see
-     * animrad_face_id), ignoring max_shots and tolerance. Used to compare solves. */
+     * animrad_face_id, and the sub-faces of animrad_shot_record), ignoring max_shots and tolerance.
+     * Used to compare solves. */
     const uint64_t *shooter_sequence;
     uint64_t shooter_sequence_length;
     /* The processes sharing this solve; NULL: this process solves alone. Checked: size in
@@ -66,6 +67,12 @@ typedef struct animrad_experimental_options {
      * Results do not depend on either: a shot made from kept links is bitwise the one traced. */
     uint64_t link_budget;
     uint8_t no_links;
+    /* Nonzero: no face is split where a surface hangs just off it (docs/ALGORITHM.md §9b), so the
+     * solve's elements are the scene's faces. An animation splits faces against its static surfaces
+     * and a one-frame scene against all of its surfaces, so a frame equals its one-frame scene
+     * replaying the same shooters exactly only with whole faces, or where no moving surface comes
+     * near a face [off]. */
+    uint8_t whole_faces;
 } animrad_experimental_options;
 
 #define ANIMRAD_DEFAULT_OPENING 0.15

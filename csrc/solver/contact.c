@@ -42,9 +42,7 @@ static int compare_placed(const void *a, const void *b)
     return order ? order : (x->index > y->index) - (x->index < y->index);
 }
 
-/* Each vertex's first vertex at bitwise the same position: meshes split at hard edges or seams
- * (one vertex per normal or UV) close by their positions, not their indices. */
-static uint32_t *welded_vertices(const mesh *m)
+uint32_t *welded_vertices(const mesh *m)
 {
     uint32_t count = m->desc.vertex_count;
     placed_vertex *placed = malloc((count ? count : 1) * sizeof *placed);
@@ -137,9 +135,7 @@ static bool probe_covered(const topology *t, const bool *closed, uint32_t scene,
     return false; /* too many surfaces to tell: open */
 }
 
-/* The probes' starts: the points lifted off their face by the ray offset, in the ray tracer's
- * coordinates. */
-static void probe_origins(const topology *t, double (*points)[3], const double normal[3], double face_area,
+void probe_origins(const topology *t, double (*points)[3], const double normal[3], double face_area,
                           float (*origins)[3])
 {
     for (int k = 0; k < CONTACT_POINTS; k++) {

@@ -269,6 +269,8 @@ void bound_energy(const topology *t, const patch_set *ps, const shot *sh, shot_b
             uint32_t face = ps->faces[q];
             size_t row = face_row(w, face);
             for (uint32_t j = 0; j < n; j++) {
+                if (!(face_open_area(t, face, sh->active_frames[j]) > 0))
+                    continue; /* it takes nothing (transfer) */
                 const double *energy = b->face_energy + (row * n + (b->face_uniform[row] ? 0 : j)) * 3;
                 for (int c = 0; c < 3; c++)
                     reflected[3 * j + c] += t->face_rho_max[face] * fabs(energy[c]);

@@ -42,7 +42,7 @@ static animrad_result copy_settings(animrad_scene *scene, const animrad_options 
     *out = (solve_settings){.mode = o.mode, .max_shots = o.max_shots, .tolerance = o.tolerance,
                             .samples = o.samples, .threads = o.threads, .seed = o.seed,
                             .patch_faces = o.patch_faces, .opening = x.opening, .ambient = o.ambient != 0,
-                            .overshoot = x.overshoot != 0,
+                            .overshoot = x.overshoot != 0, .whole_faces = x.whole_faces != 0,
                             .link_budget = x.no_links ? 0
                                            : x.link_budget ? x.link_budget
                                                            : (uint64_t)(ANIMRAD_DEFAULT_LINK_SHARE *
@@ -95,9 +95,16 @@ static animrad_result check_settings(animrad_scene *scene, const solve_settings 
                           (unsigned long long)o->sequence_length);
         return ANIMRAD_ERROR_INVALID_ARGUMENT;
     }
-    for (uint64_t i = 0; i < o->sequence_length; i++) {
-        uint32_t mesh_index = (uint32_t)(o->sequence[i] >> 32), face = (uint32_t)o->sequence[i];
-        if (mesh_index >= scene->mesh_count || face >= scene->meshes[mesh_index].desc.face_count) {
+    return ANIMRAD_OK;
+}
+
+/* Once the topology is built: every face of the sequence exists, in the scene's meshes or in the
+ * split meshes after them (§9b), which are known only then. */
+static animrad_result check_sequence(animrad_scene *scene, const solve_settings *settings, const topology *t)
+{
+    for (uint64_t i = 0; i < settings->sequence_length; i++) {
+        uint32_t mesh_index = (uint32_t)(settings->sequence[i] >> 32), face = (uint32_t)settings->sequence[i];
+        if (mesh_index >= t->mesh_count || face >= t->scene_meshes[mesh_index].desc.face_count) {
             animrad_set_error(scene, "options: shooter_sequence[%llu] names mesh %u face %u, which does not exist",
                               (unsigned long long)i, mesh_index, face);
             return ANIMRAD_ERROR_INVALID_ARGUMENT;
@@ -180,8 +187,13 @@ static void thread_state_finish(thread_state *ts, animrad_stats *stats, animrad_
 }
 
 /* The solver of the scene with patches for this solve's size and a fresh state. */
-static animrad_result prepare_solver(animrad_scene *scene, const solve_settings *settings, uint32_t threads)
+static animrad_result prepare_solver(animrad_scene *scene, const animrad_options *options,
+                                     const solve_settings *settings, uint32_t threads)
 {
+    if (scene->solver && scene->solver->topology.whole_faces != settings->whole_faces) {
+        solver_destroy(scene->solver); /* its elements are other faces */
+        scene->solver = NULL;
+    }
     if (!scene->solver) {
         solver *s = calloc(1, sizeof *s);
         if (!s) {
@@ -189,17 +201,21 @@ static animrad_result prepare_solver(animrad_scene *scene, const solve_settings 
             return ANIMRAD_ERROR_OUT_OF_MEMORY;
         }
         animrad_result result =
-            topology_build(&s->topology, scene, threads, &scene->stats.seconds_bvh, scene->error, sizeof scene->error);
+            topology_build(&s->topology, scene, threads, settings->whole_faces, &scene->stats.seconds_bvh, scene->error, sizeof scene->error);
         if (result != ANIMRAD_OK) {
             free(s);
             return result;
         }
         for (uint32_t i = 0; i < scene->mesh_count; i++) {
-            uint32_t end = i + 1 < scene->mesh_count ? s->topology.meshes[i + 1].first_receiver
+            uint32_t end = i + 1 < s->topology.mesh_count ? s->topology.meshes[i + 1].first_receiver
                                                      : s->topology.receiver_count;
             scene->meshes[i].info.receiver_count = end - s->topology.meshes[i].first_receiver;
         }
         scene->solver = s;
+        /* Again with the faces the topology split (§9b), before the state that grows with them. */
+        result = animrad_check_memory(scene, options, settings->distribution);
+        if (result != ANIMRAD_OK)
+            return result;
     }
     solver *s = scene->solver;
     if (s->patches.limit != settings->patch_faces) {
@@ -318,10 +334,13 @@ animrad_result animrad_solve_experimental(animrad_scene *scene, const animrad_op
     memset(&scene->experimental_stats, 0, sizeof scene->experimental_stats);
     scene->history_count = 0;
     run.start = animrad_now_seconds();
-    result = prepare_solver(scene, &run.settings, run.thread_count);
+    result = prepare_solver(scene, options, &run.settings, run.thread_count);
     if (result != ANIMRAD_OK)
         return result;
     run.s = scene->solver;
+    result = check_sequence(scene, &run.settings, &run.s->topology);
+    if (result != ANIMRAD_OK)
+        return result;
     result = run_solve(&run);
 
     animrad_stats *stats = &scene->stats;

@@ -53,8 +53,15 @@ typedef struct mesh_solver {
 } mesh_solver;
 
 typedef struct topology {
-    const mesh *scene_meshes; /* the scene's, frozen while the solver lives */
+    /* The scene's meshes (frozen while the solver lives), then the split meshes (§9b): mesh_list,
+     * whose copies of the scene's share their arrays and whose split meshes own theirs. */
+    const mesh *scene_meshes;
+    mesh *mesh_list;
     uint32_t frames, mesh_count;
+    uint32_t user_mesh_count; /* the scene's; from here on, split meshes */
+    bool whole_faces;         /* built without splitting faces */
+    uint64_t *split_faces;    /* the faces the split meshes replace (animrad_face_id) */
+    uint32_t split_face_count;
     mesh_solver *meshes;
     uint32_t face_count, receiver_count;
     face_ref *faces;
@@ -411,6 +418,7 @@ typedef struct solve_settings {
     double opening; /* §10a: where a patch's node is one source */
     uint64_t link_budget; /* §10b: bytes the links may take (0: none kept) */
     bool ambient, overshoot;
+    bool whole_faces; /* §9b: no face split */
     const uint64_t *sequence; /* replay: shoot exactly these faces' patches in order */
     uint64_t sequence_length;
     animrad_progress_fn progress;
@@ -511,15 +519,32 @@ static inline double unshot_power(const double *dl, double area)
 
 /* Builds the topology of the scene's meshes (frozen from now on): the ray tracing scenes first,
  * then faces, receivers and their geometry. On failure writes error and returns a code. */
-animrad_result topology_build(topology *t, const animrad_scene *scene, uint32_t threads, double *seconds_bvh,
-                              char *error, size_t error_size);
+animrad_result topology_build(topology *t, const animrad_scene *scene, uint32_t threads, bool whole_faces,
+                              double *seconds_bvh, char *error, size_t error_size);
 void topology_free(topology *t);
+
+/* The split meshes (§9b): the sub-faces of every face that a surface hangs just off, in meshes
+ * after the scene's (t->scene_meshes becomes t->mesh_list). Runs after the ray tracing scenes are
+ * built and before the faces. False when out of memory. */
+bool gap_split_build(topology *t, const mesh *meshes, uint32_t mesh_count, uint32_t threads, bool whole_faces);
+/* After contact_build: the faces the split meshes replace take and send nothing (open share 0). */
+void gap_split_retire(topology *t);
+void gap_split_free(topology *t);
 
 /* Groups corners into receivers (§2, §3) and computes their geometry per geo frame. */
 bool receivers_build(topology *t);
 /* Each face's open share (§9a), per frame where its mesh moves or moving meshes come near it.
  * False when out of memory. */
 bool contact_build(topology *t, uint32_t threads);
+
+/* Each vertex's first vertex at bitwise the same position (NULL when out of memory): meshes split
+ * at hard edges or seams (one vertex per normal or UV) close by their positions, not their
+ * indices. */
+uint32_t *welded_vertices(const mesh *m);
+/* The starts of the CONTACT_SPLIT^2 probes of a triangle of a face of face_area along its normal
+ * (§9a): its midpoint points lifted off it by the ray offset, in the ray tracer's coordinates. */
+void probe_origins(const topology *t, double (*points)[3], const double normal[3], double face_area,
+                   float (*origins)[3]);
 
 /* Groups the faces into patches of at most limit faces (§4). False when out of memory (the set is
  * then freed). */

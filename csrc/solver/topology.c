@@ -129,13 +129,13 @@ static bool build_face_reflectance(topology *t)
     return true;
 }
 
-animrad_result topology_build(topology *t, const animrad_scene *scene, uint32_t threads, double *seconds_bvh,
-                              char *error, size_t error_size)
+animrad_result topology_build(topology *t, const animrad_scene *scene, uint32_t threads, bool whole_faces,
+                              double *seconds_bvh, char *error, size_t error_size)
 {
     memset(t, 0, sizeof *t);
     t->scene_meshes = scene->meshes;
     t->frames = scene->frame_count;
-    t->mesh_count = scene->mesh_count;
+    t->mesh_count = t->user_mesh_count = scene->mesh_count;
     /* First: receivers' ray offsets depend on the ray tracer's coordinates. */
     double started = animrad_now_seconds();
     animrad_result result =
@@ -149,11 +149,14 @@ animrad_result topology_build(topology *t, const animrad_scene *scene, uint32_t 
     double diagonal[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
     t->scene_diagonal = sqrt(dot3(diagonal, diagonal));
     t->sun_distance = t->scene_diagonal > 0 ? 2 * t->scene_diagonal : 1;
-    t->meshes = animrad_calloc(t->mesh_count, sizeof *t->meshes);
-    bool ok = t->meshes != NULL;
+    bool ok = gap_split_build(t, scene->meshes, scene->mesh_count, threads, whole_faces);
+    t->meshes = ok ? animrad_calloc(t->mesh_count, sizeof *t->meshes) : NULL;
+    ok = t->meshes != NULL;
     for (uint32_t i = 0; ok && i < t->mesh_count; i++)
         ok = build_mesh_areas(&t->scene_meshes[i], t->frames, &t->meshes[i]);
     ok = ok && build_faces(t) && receivers_build(t) && build_face_reflectance(t) && contact_build(t, threads);
+    if (ok)
+        gap_split_retire(t);
     if (!ok) {
         animrad_format(error, error_size, "out of memory (or more than 2^32 faces, triangles or corners in all "
                                           "meshes) while building receivers and faces");
@@ -173,6 +176,7 @@ void topology_free(topology *t)
         free(t->meshes[i].face_area);
     }
     free(t->meshes);
+    gap_split_free(t);
     free(t->faces);
     free(t->face_rho_max);
     free(t->face_open);

@@ -21,10 +21,10 @@ OBJECTS = ("Room", "ShortBox", "TallBox")
 INTERIOR_MARGIN = 0.05  # make_cornell.py: faces of 0.1
 OURS = ("--tolerance", "1e-3", "--no-viewing")  # 16 visibility samples (the default)
 CYCLES_SAMPLES = 2048  # Cycles with both sides: the lamp's back lights a 2 cm gap, a noisy path
-# Against Cycles with both sides the lamp's back, 2 cm under the ceiling, lights ceiling faces that
-# straddle its outline, and they pass on too much of it (docs/ALGORITHM.md §2a): measured RMS 7.0 %,
-# bias +6.4 %. The bars sit just above, so any further error fails.
-RMS_BAR, BIAS_BAR = 0.08, 0.075
+# Measured RMS 1.84 %, bias +0.06 %, Cycles' noise 1.76 % (docs/ACCURACY.md case 12). Before the
+# ceiling faces straddling the lamp's outline, 2 cm over its back, were split (docs/ALGORITHM.md §9b)
+# they passed on too much of its light: RMS 6.8 %, bias +6.4 %. The bars sit just above.
+RMS_BAR, BIAS_BAR = 0.025, 0.01
 NOISE_BAR = 0.02  # the reference must be well below the RMS bar for the comparison to mean anything
 
 

@@ -53,7 +53,7 @@ static void replay(animrad_scene *animation)
     animrad_options options = test_replay_options();
     options.threads = 0;
     options.max_shots = REPLAY_SHOTS;
-    test_solve(animation, &options);
+    test_solve_whole_faces(animation, &options);
     size_t length = 0;
     uint64_t *sequence = test_shooter_sequence(animation, UINT32_MAX, &length);
     CHECK(length == REPLAY_SHOTS);

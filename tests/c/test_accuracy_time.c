@@ -86,7 +86,7 @@ static void emitter_switching_off(void)
     test_add_test_mesh(animation, &steady, "steady lamp");
     add_with_emission(animation, &switched, "switched lamp", emission);
     animrad_options options = converge_options();
-    test_solve(animation, &options);
+    test_solve_whole_faces(animation, &options);
     size_t length = 0;
     uint64_t *sequence = test_shooter_sequence(animation, UINT32_MAX, &length);
 
@@ -134,7 +134,7 @@ static void object_appearing(void)
     desc.presence = presence;
     uint32_t object_index = test_add_mesh(animation, &desc);
     animrad_options options = converge_options();
-    test_solve(animation, &options);
+    test_solve_whole_faces(animation, &options);
     size_t length = 0, length_without = 0;
     uint64_t *sequence = test_shooter_sequence(animation, UINT32_MAX, &length);
     uint64_t *sequence_without = test_shooter_sequence(animation, object_index, &length_without);
@@ -308,7 +308,7 @@ static void tv_colors(void)
     add_with_emission(animation, &screen, "screen", emission);
     test_add_test_mesh(animation, &crate, "crate");
     animrad_options options = converge_options();
-    test_solve(animation, &options);
+    test_solve_whole_faces(animation, &options);
     size_t length = 0;
     uint64_t *sequence = test_shooter_sequence(animation, UINT32_MAX, &length);
     for (uint32_t f = 0; f < TV_FRAMES; f++) {

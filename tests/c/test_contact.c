@@ -128,7 +128,7 @@ static void check_moving_box(void)
     CHECK_OK(animrad_scene_add_light(scene, &sun, NULL));
     animrad_options replay = test_replay_options();
     replay.max_shots = 60;
-    test_solve(scene, &replay);
+    test_solve_whole_faces(scene, &replay);
     test_check_frames_replayed(scene);
     free(positions);
     free(normals);

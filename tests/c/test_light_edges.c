@@ -67,12 +67,12 @@ int main(void)
     animrad_scene *two = build(&floor2, &plate2, 2, 40);
     animrad_options replay = test_replay_options();
     replay.max_shots = REPLAY_SHOTS;
-    test_solve(two, &replay);
+    test_solve_whole_faces(two, &replay);
     test_check_frames_replayed(two);
     const uint32_t frames[2] = {0, 1};
     animrad_scene *threaded = test_scene_frames(two, frames, 2);
     replay.threads = 2;
-    test_solve(threaded, &replay);
+    test_solve_whole_faces(threaded, &replay);
     for (uint32_t f = 0; f < 2; f++)
         test_check_frames_match(two, f, threaded, f, 0, 0);
     animrad_scene_destroy(threaded);

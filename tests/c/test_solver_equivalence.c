@@ -49,7 +49,7 @@ static void simultaneous(void)
     animrad_options options = test_replay_options();
     options.threads = 0;
     options.max_shots = SHOTS;
-    test_solve(animation, &options);
+    test_solve_whole_faces(animation, &options);
 
     uint64_t sequence[SHOTS];
     uint32_t frames[SHOTS];
@@ -75,7 +75,7 @@ static void per_frame(void)
     options.threads = 0;
     options.mode = ANIMRAD_MODE_PER_FRAME;
     options.max_shots = SHOTS;
-    test_solve(animation, &options);
+    test_solve_whole_faces(animation, &options);
 
     uint64_t sequence[FRAMES * SHOTS];
     uint32_t frames[FRAMES * SHOTS];

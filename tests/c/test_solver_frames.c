@@ -13,7 +13,7 @@ static void check_unchanging(uint32_t frames, test_object_motion motion, animrad
     animrad_options options;
     animrad_options_init(&options);
     options.max_shots = SHOTS;
-    test_solve(animation, &options);
+    test_solve_whole_faces(animation, &options);
 
     animrad_stats stats = {.struct_size = sizeof stats};
     CHECK_OK(animrad_get_stats(animation, &stats));
@@ -35,7 +35,7 @@ int main(void)
     animrad_options options;
     animrad_options_init(&options);
     options.max_shots = SHOTS;
-    test_solve(single, &options);
+    test_solve_whole_faces(single, &options);
 
     check_unchanging(5, TEST_OBJECT_STATIC, single);
     check_unchanging(65, TEST_OBJECT_STATIC, single);

@@ -208,6 +208,14 @@ void test_solve(animrad_scene *scene, const animrad_options *options)
     test_solve_experimental(scene, options, NULL);
 }
 
+void test_solve_whole_faces(animrad_scene *scene, const animrad_options *options)
+{
+    animrad_experimental_options experimental;
+    animrad_experimental_options_init(&experimental);
+    experimental.whole_faces = 1;
+    test_solve_experimental(scene, options, &experimental);
+}
+
 void test_solve_sequence(animrad_scene *scene, const animrad_options *options, const uint64_t *sequence,
                          size_t length)
 {
@@ -215,6 +223,7 @@ void test_solve_sequence(animrad_scene *scene, const animrad_options *options, c
     animrad_experimental_options_init(&experimental);
     experimental.shooter_sequence = sequence;
     experimental.shooter_sequence_length = length;
+    experimental.whole_faces = 1;
     test_solve_experimental(scene, options, &experimental);
 }
 

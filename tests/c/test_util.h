@@ -87,7 +87,11 @@ uint32_t test_add_mesh(animrad_scene *scene, const animrad_mesh_desc *desc); /* 
 void test_solve(animrad_scene *scene, const animrad_options *options);
 void test_solve_experimental(animrad_scene *scene, const animrad_options *options,
                              const animrad_experimental_options *experimental);
-/* A replay of sequence (animrad_experimental_options.shooter_sequence) with options (NULL: defaults). */
+/* A solve whose frames are replayed as one-frame scenes: with whole faces, the elements every
+ * one-frame scene has too (animrad_experimental_options.whole_faces). */
+void test_solve_whole_faces(animrad_scene *scene, const animrad_options *options);
+/* A replay of sequence (animrad_experimental_options.shooter_sequence) with options (NULL: defaults),
+ * with whole faces. */
 void test_solve_sequence(animrad_scene *scene, const animrad_options *options, const uint64_t *sequence,
                          size_t length);
 
