@@ -16,6 +16,15 @@ assert stats["frames"] == 3, stats["frames"]
 assert len(stats["history"]) == 20
 assert stats["rays"] > 0 and stats["dynamic_rays"] > 0
 assert os.path.getsize(os.path.join(folder, "results.bin")) > 0
+assert stats["options"]["whole_faces"] is False
+PY
+"$cli" "$dir/door.animrad" --max-shots 5 --samples 4 --whole-faces --quiet --stats "$dir/whole.json"
+/usr/bin/python3 - "$dir" <<'PY'
+import json, os, sys
+folder = sys.argv[1]
+whole, split = (json.load(open(os.path.join(folder, name))) for name in ("whole.json", "stats.json"))
+assert whole["options"]["whole_faces"] is True and whole["shots"] == 5
+assert whole["faces"] <= split["faces"], (whole["faces"], split["faces"])
 PY
 "$cli" --help >/dev/null
 status=0; "$cli" "$dir/missing.animrad" --quiet 2>/dev/null || status=$?
