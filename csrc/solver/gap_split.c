@@ -201,7 +201,7 @@ static bool build_split_mesh(const mesh *parent, const csr *tris, const uint32_t
 {
     size_t points = 0, subs = 0;
     for (uint32_t f = 0; f < parent->desc.face_count; f++) {
-        size_t r = rows[f], count = tris->start[f + 1] - tris->start[f];
+        size_t r = rows[f], count = r > 0 ? tris->start[f + 1] - tris->start[f] : 0;
         points += count * (r + 1) * (r + 2) / 2;
         subs += count * r * r;
     }
