@@ -314,15 +314,13 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
                                      const animrad_distribution *distribution, uint64_t *out_bytes,
                                      uint32_t *largest_mesh, uint64_t *largest_bytes)
 {
-    /* The split meshes (csrc/solver/gap_split.c) are known once the solver is built; not traced. */
-    const topology *t = scene->solver ? &scene->solver->topology : NULL;
-    uint32_t most_faces = 1, split_end = t ? t->mesh_count : 0;
-    for (uint32_t i = 0; i < scene->mesh_count; i++)
-        if (scene->meshes[i].desc.face_count > most_faces)
-            most_faces = scene->meshes[i].desc.face_count;
-    for (uint32_t i = scene->mesh_count; i < split_end; i++)
-        if (t->scene_meshes[i].desc.face_count > most_faces)
-            most_faces = t->scene_meshes[i].desc.face_count;
+    /* The scene's meshes and, once the solver is built, the split meshes after them
+     * (csrc/solver/gap_split.c), which are not traced. */
+    const mesh *meshes = scene->solver ? scene->solver->topology.scene_meshes : scene->meshes;
+    uint32_t most_faces = 1, mesh_count = scene->solver ? scene->solver->topology.mesh_count : scene->mesh_count;
+    for (uint32_t i = 0; i < mesh_count; i++)
+        if (meshes[i].desc.face_count > most_faces)
+            most_faces = meshes[i].desc.face_count;
     uint32_t *scratch = animrad_calloc(most_faces, sizeof *scratch);
     if (!scratch)
         return ANIMRAD_ERROR_OUT_OF_MEMORY;
@@ -337,20 +335,15 @@ static animrad_result estimate_scene(const animrad_scene *scene, const animrad_o
         *largest_mesh = 0;
         *largest_bytes = 0;
     }
-    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+    for (uint32_t i = 0; i < mesh_count; i++) {
         animrad_mesh_counts counts;
-        mesh_counts(&scene->meshes[i], scratch, &counts);
+        mesh_counts(&meshes[i], scratch, &counts);
         uint64_t before = c.bytes;
-        add_mesh_bytes(&c, &totals, &counts, scene->frame_count, &o, true);
-        if (largest_mesh && c.bytes - before > *largest_bytes) {
+        add_mesh_bytes(&c, &totals, &counts, scene->frame_count, &o, i < scene->mesh_count);
+        if (largest_mesh && i < scene->mesh_count && c.bytes - before > *largest_bytes) {
             *largest_mesh = i;
             *largest_bytes = c.bytes - before;
         }
-    }
-    for (uint32_t i = scene->mesh_count; i < split_end; i++) {
-        animrad_mesh_counts counts;
-        mesh_counts(&t->scene_meshes[i], scratch, &counts);
-        add_mesh_bytes(&c, &totals, &counts, scene->frame_count, &o, false);
     }
     free(scratch);
     uint64_t light_values = 0; /* a distant set counts as its directions */

@@ -25,7 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "csr.h"
 #include "geometry.h"
 #include "solver.h"
 
@@ -265,15 +264,8 @@ static bool mesh_candidates(const topology *t, uint32_t mesh_index, uint32_t thr
 {
     const mesh *m = &t->scene_meshes[mesh_index];
     const animrad_mesh_desc *d = &m->desc;
-    if (!csr_alloc(tris, d->face_count, d->triangle_count))
+    if (!mesh_face_triangles(m, tris))
         return false;
-    for (uint32_t tri = 0; tri < d->triangle_count; tri++)
-        if (m->triangle_valid[tri])
-            csr_count(tris, m->triangle_faces[tri]);
-    csr_begin(tris, d->face_count);
-    for (uint32_t tri = 0; tri < d->triangle_count; tri++)
-        if (m->triangle_valid[tri])
-            csr_place(tris, m->triangle_faces[tri], tri);
     split_candidate *own = candidates + *count;
     uint32_t team = threads ? threads : (uint32_t)omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 64) num_threads(team) if (d->face_count >= PARALLEL_MINIMUM)

@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "constants.h"
+#include "csr.h"
 #include "internal.h"
 #include "visibility.h"
 
@@ -530,6 +531,9 @@ bool gap_split_build(topology *t, const mesh *meshes, uint32_t mesh_count, uint3
 /* After contact_build: the faces the split meshes replace take and send nothing (open share 0). */
 void gap_split_retire(topology *t);
 void gap_split_free(topology *t);
+
+/* The valid triangles of mesh m by face, in triangle order. False (nothing held) when out of memory. */
+bool mesh_face_triangles(const mesh *m, csr *out);
 
 /* Groups corners into receivers (§2, §3) and computes their geometry per geo frame. */
 bool receivers_build(topology *t);

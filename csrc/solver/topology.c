@@ -44,6 +44,21 @@ static bool build_mesh_areas(const mesh *m, uint32_t frames, mesh_solver *ms)
     return true;
 }
 
+bool mesh_face_triangles(const mesh *m, csr *out)
+{
+    const animrad_mesh_desc *d = &m->desc;
+    if (!csr_alloc(out, d->face_count, d->triangle_count))
+        return false;
+    for (uint32_t tri = 0; tri < d->triangle_count; tri++)
+        if (m->triangle_valid[tri])
+            csr_count(out, m->triangle_faces[tri]);
+    csr_begin(out, d->face_count);
+    for (uint32_t tri = 0; tri < d->triangle_count; tri++)
+        if (m->triangle_valid[tri])
+            csr_place(out, m->triangle_faces[tri], tri);
+    return true;
+}
+
 /* One mesh's faces: their valid triangles and their corners, appended to the global lists. */
 static bool build_mesh_faces(topology *t, uint32_t mesh_index, uint32_t *next_tri, uint32_t *next_corner)
 {
@@ -51,21 +66,14 @@ static bool build_mesh_faces(topology *t, uint32_t mesh_index, uint32_t *next_tr
     const mesh_solver *ms = &t->meshes[mesh_index];
     const animrad_mesh_desc *d = &m->desc;
     csr tris = {0}, corners = {0};
-    if (!csr_alloc(&tris, d->face_count, d->triangle_count) || !csr_alloc(&corners, d->face_count, d->corner_count)) {
+    if (!mesh_face_triangles(m, &tris) || !csr_alloc(&corners, d->face_count, d->corner_count)) {
         csr_free(&tris);
         return false;
     }
-    for (uint32_t tri = 0; tri < d->triangle_count; tri++)
-        if (m->triangle_valid[tri])
-            csr_count(&tris, m->triangle_faces[tri]);
     for (uint32_t c = 0; c < d->corner_count; c++)
         if (ms->corner_face[c] != UINT32_MAX)
             csr_count(&corners, ms->corner_face[c]);
-    csr_begin(&tris, d->face_count);
     csr_begin(&corners, d->face_count);
-    for (uint32_t tri = 0; tri < d->triangle_count; tri++)
-        if (m->triangle_valid[tri])
-            csr_place(&tris, m->triangle_faces[tri], tri);
     for (uint32_t c = 0; c < d->corner_count; c++)
         if (ms->corner_face[c] != UINT32_MAX)
             csr_place(&corners, ms->corner_face[c], c);
@@ -135,7 +143,7 @@ animrad_result topology_build(topology *t, const animrad_scene *scene, uint32_t 
     memset(t, 0, sizeof *t);
     t->scene_meshes = scene->meshes;
     t->frames = scene->frame_count;
-    t->mesh_count = t->user_mesh_count = scene->mesh_count;
+    t->mesh_count = scene->mesh_count;
     /* First: receivers' ray offsets depend on the ray tracer's coordinates. */
     double started = animrad_now_seconds();
     animrad_result result =
