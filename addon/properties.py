@@ -45,7 +45,9 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
         name="Error Target", subtype='PERCENTAGE', min=0.0, max=100.0, soft_min=0.1, soft_max=10.0,
         precision=2, step=10, get=_get_error_target, set=_set_error_target,
         description="Stop when at most this share of the light is left unshot in every frame; with the "
-                    "ambient term on, about the error left in the result. Lower is more accurate and takes "
+                    "ambient term on, about the error left where most of the light is. A part far dimmer "
+                    "than what lights it (a room lit through its window by a sunny or sky-lit outside) "
+                    "keeps a larger error: lower the target for it. Lower is more accurate and takes "
                     "longer (presets: Draft 5 %, Medium 2 %, Final 0.5 %)")
     max_shots: IntProperty(
         name="Max Shots", default=0, min=0,

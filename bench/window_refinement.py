@@ -7,8 +7,8 @@ more samples, each against Cycles as the user has it (docs/ACCURACY.md, cases 17
 
 Each variant ROOM_STEP:GROUND_STEP:SAMPLES is the fixture's generator with its room's faces of
 ROOM_STEP and its ground's of GROUND_STEP (bench/make_variant.py), baked by bake.py with SAMPLES
-visibility rays (tolerance 1e-4 at 16 samples, 1e-5 above, so the solve's own error stays below the
-figures) and by Cycles (tools/cycles_bake.py, materials as authored, two seeds, interior margin
+visibility rays (tolerance 1e-5: at 1e-4 the room's own solve was 0.48 % short, as large as the
+figures' differences) and by Cycles (tools/cycles_bake.py, materials as authored, two seeds, interior margin
 0.1, as tests/blender/test_world.py). Prints, per variant, relative RMS and bias of each object and
 the bias of each of the room's surfaces at its interior corners; writes OUT/window_refinement_LABEL.json.
 Every step is cached: the variant and Cycles' bakes in OUT/VARIANT/, ours in OUT/VARIANT/LABEL/, so
@@ -31,6 +31,7 @@ BLENDER = os.environ.get("BLENDER", "blender")
 OBJECTS = ("Room", "Block", "Ground")
 SEEDS = (0, 1)
 INTERIOR_MARGIN = 0.1
+TOLERANCE = "1e-5"
 # The room's surfaces by their normal (its faces point inwards; the window is in the +x wall). Its
 # floor has no interior corners: the ground is 1 cm under it.
 SURFACES = {"ceiling": (0, 0, -1), "window wall": (-1, 0, 0), "back wall": (1, 0, 0),
@@ -80,9 +81,8 @@ def variant(args, room_step, ground_step, samples):
                 "ROOM_STEP=%r" % room_step, "GROUND_STEP=%r" % ground_step, source)
     attribute = "radiosity_%04d" % args.frame
     if not os.path.exists(values_path):
-        tolerance = "1e-4" if samples <= 16 else "1e-5"
         blender("-P", os.path.join(benchlib.REPOSITORY, "bake.py"), "--", "--output", baked, "--no-viewing",
-                "--frames", "%d:%d" % (args.frame, args.frame), "--tolerance", tolerance, "--samples", samples,
+                "--frames", "%d:%d" % (args.frame, args.frame), "--tolerance", TOLERANCE, "--samples", samples,
                 "--storage-bound", "0", blend=source)  # every frame as it is: the attribute read below
         script = os.path.join(ours_folder, "values.py")
         with open(script, "w", encoding="utf-8") as file:

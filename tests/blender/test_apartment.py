@@ -8,17 +8,17 @@ within the bars (docs/ACCURACY.md case 20)."""
 import blender_run
 from test_cycles_crosscheck import interior_crosscheck
 
-OURS = ("--tolerance", "3e-3", "--no-viewing")
+# Converged on the compared corners: the stopping rule weighs unshot power against the whole
+# scene's, which the sky-lit ground and the room's outside dominate, so at 3e-3 the room's own
+# interreflections were still unshot and it read 3.4 % dark (docs/ACCURACY.md case 20).
+OURS = ("--tolerance", "1e-4", "--no-viewing")
 OBJECTS = ("Room", "Table")
 FRAMES = (1, 2)
 CYCLES_SAMPLES = 4096  # the sky through the window is a noisy path: 2048 left 2.1 % noise
 INTERIOR_MARGIN = 0.1
-# Measured (docs/ACCURACY.md case 20): RMS 4.50 %, bias -4.07 %, noise 1.47 % at the worst frame
-# (Blender 3.4); the bars sit just above. The bias is the issue's target missed: the light the
-# ground outside sends in through the window is short (case 20 locates it). It read +1.7 % before
-# the ceiling faces along the panel's outline were split (docs/ALGORITHM.md §9b), which matches a
-# bake with a fine ceiling there: that overshoot had hidden it.
-RMS_BAR, BIAS_BAR, NOISE_BAR = 0.046, 0.042, 0.017
+# Measured (docs/ACCURACY.md case 20): RMS 1.60 %, bias -0.24 %, noise 1.48 % at the worst frame
+# (Blender 3.4), within the issue's target (3 % plus Cycles' noise, 1 % bias); the bars sit just above.
+RMS_BAR, BIAS_BAR, NOISE_BAR = 0.02, 0.006, 0.017
 
 
 def test_the_apartment_bakes_every_frame_as_cycles_renders_it(tmp_path):

@@ -25,7 +25,9 @@ from test_cycles_crosscheck import interior_crosscheck
 QUADRATURE = 3e-4  # addon/world.py: 2048 directions sum to pi within 0.02 % over any hemisphere
 RENDERED = 5e-4    # measured 1.3e-4: the rendered image's pixels binned into the directions' cells
 SKY_AGAINST_CYCLES = 3e-3  # measured 0.02 % and 0.07 % (Cycles' noise at 512 samples about 0.1 %)
-OURS = ("--tolerance", "1e-4", "--no-viewing")
+# Converged on the compared corners: at 1e-4 the sky room's solve itself was 0.48 % short on the
+# room, lit through its window by the sky-lit ground (docs/ALGORITHM.md §11, Limits).
+OURS = ("--tolerance", "1e-5", "--no-viewing")
 INTERIOR_MARGIN = 0.1
 # Measured (docs/ACCURACY.md): the bars sit just above, so any further error fails. The room, lit
 # through its window, needs the most samples for Cycles' noise to stay below 1 %.
