@@ -33,10 +33,10 @@ INTERIOR_MARGIN = 0.1
 # through its window, needs the most samples for Cycles' noise to stay below 1 %.
 CASES = {
     "sky_room": {"objects": ("Room", "Block", "Ground"), "frames": (1, 2), "samples": 4096,
-                 "rms": 0.015, "bias": 0.008},
+                 "rms": 0.015, "bias": 0.005},
     "environment": {"objects": ("Ground", "Cube"), "frames": (1,), "samples": 1024, "rms": 0.005, "bias": 0.002},
     "sun_room": {"objects": ("Room", "Block", "Ground"), "frames": (1, 2), "samples": 4096,
-                 "rms": 0.028, "bias": 0.018},
+                 "rms": 0.025, "bias": 0.009},
 }
 DOUBLES = {"sky_room"}  # its sky's strength doubles from frame 1 to 2: so does every value
 NOISE_BAR = 0.012
