@@ -158,6 +158,21 @@ def scene_series_arguments(description, named=False):
     return args, scenes
 
 
+def case_parser(description):
+    """The command line of a step over named scene files: --build, --out and --case NAME=SCENE.animrad
+    (repeated); read the cases with cases(args)."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--build", required=True)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--case", action="append", required=True, metavar="NAME=SCENE.animrad")
+    return parser
+
+
+def cases(args):
+    """The (name, scene path) pairs of case_parser's --case options, in order."""
+    return [case.partition("=")[::2] for case in args.case]
+
+
 def scene_run_parser(description):
     """The command line every one-scene step starts with: --build, --out, --name, --scene."""
     parser = argparse.ArgumentParser(description=description)

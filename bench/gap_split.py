@@ -9,7 +9,6 @@ Reports faces and receivers solved, shots, rays, the shot loop's time (the media
 memory, and the time ratio. What the split buys is measured against Cycles and finer faces
 (docs/ACCURACY.md cases 12, 20 and 27), not here. Writes OUT/gap_split.json and OUT/gap_split.png.
 """
-import argparse
 import os
 
 import benchlib
@@ -18,17 +17,13 @@ KINDS = (("split", False), ("whole", True))
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build", required=True)
-    parser.add_argument("--out", required=True)
+    parser = benchlib.case_parser(__doc__.splitlines()[0])
     parser.add_argument("--tolerance", type=float, default=0.03)
     parser.add_argument("--repeats", type=int, default=1)
-    parser.add_argument("--case", action="append", required=True, metavar="NAME=SCENE.animrad")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     rows = {}
-    for case in args.case:
-        name, _, scene = case.partition("=")
+    for name, scene in benchlib.cases(args):
         runs = {kind: [] for kind, _ in KINDS}
         for _ in range(args.repeats):
             for kind, whole in KINDS:

@@ -12,7 +12,6 @@ largest among meshes at least 1 % as bright as the brightest; shots and shot-loo
 reference's. Writes OUT/preset_error.json and OUT/preset_error.png; the reference solves are kept in
 OUT/NAME_reference.bin.
 """
-import argparse
 import glob
 import os
 import re
@@ -55,16 +54,12 @@ def errors(scene, results, reference):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build", required=True)
-    parser.add_argument("--out", required=True)
+    parser = benchlib.case_parser(__doc__.splitlines()[0])
     parser.add_argument("--reference-tolerance", type=float, default=1e-6)
-    parser.add_argument("--case", action="append", required=True, metavar="NAME=SCENE.animrad")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     rows = {}
-    for case in args.case:
-        name, _, scene_path = case.partition("=")
+    for name, scene_path in benchlib.cases(args):
         scene = benchlib.read_scene(scene_path)
         reference_path = os.path.join(args.out, name + "_reference.bin")
         reference_stats = benchlib.run_animrad(args.build, scene_path, reference_path, patch_faces=0,
