@@ -2,16 +2,19 @@
 bakes in seconds). Equal tolerance and equal time, on one exported scene:
 
 /usr/bin/python3 bench/hierarchy.py --build B --out OUT --name cornell --scene cornell.animrad \
-    [--tolerances 0.1,0.03,0.01,0.003,0.001,0.0001] [--threads 1] [--reference FILE]
+    [--tolerances 0.1,0.03,0.01,0.003,0.001,0.0001] [--threads 1] [--reference FILE] \
+    [--methods faces,flat,hierarchy,traced]
 
 1. The fine answer: single faces (--patch-faces 1), 64 samples, tolerance 1e-5 and another sample
    pattern (--seed 99), cached in OUT/ref/ under a digest of the scene and the options (or
    --reference, a results file made that way). It is made by none of the methods measured: their
    16 points a face of seed 0 would share their Cranley-Patterson shift and radical-inverse
    coordinates with a 64-point set of seed 0.
-2. For each tolerance, single faces (--patch-faces 1), the library's default (patches of up to
-   64 faces with their faces' own radiance, each patch's later shots taken from its kept links)
-   and the same with every shot traced (--no-links: the same results), all with the ambient term
+2. For each tolerance, single faces (--patch-faces 1), coplanar patches alone (--flat-patches: a
+   face of a curved surface shoots alone), the library's default (patches of up to 64 coplanar
+   faces or curved clusters, with their faces' own radiance, each patch's later shots taken from
+   its kept links) and the same with every shot traced (--no-links: the same results; each of
+   --methods, all by default), all with the ambient term
    as the add-on's presets bake: shots, rays, solve time, links kept and the largest relative RMS
    error over frames against the fine answer. Runs alternate between the methods, so all see the
    same machine load.
@@ -22,8 +25,10 @@ import time
 
 import benchlib
 
-METHODS = {"faces": ("single faces", 1, True), "hierarchy": ("hierarchical patches (default)", 0, True),
-           "traced": ("hierarchical, every shot traced", 0, False)}
+METHODS = {"faces": ("single faces", {"patch_faces": 1}),
+           "flat": ("coplanar patches alone", {"patch_faces": 0, "flat_patches": True}),
+           "hierarchy": ("patches and curved clusters (default)", {"patch_faces": 0}),
+           "traced": ("default, every shot traced", {"patch_faces": 0, "links": False})}
 
 
 def fine_reference(args):
@@ -51,17 +56,19 @@ def main():
     parser.add_argument("--tolerances", default="0.1,0.03,0.01,0.003,0.001,0.0001")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--reference")
+    parser.add_argument("--methods", default=",".join(METHODS))
     args = parser.parse_args()
+    methods = args.methods.split(",")
     os.makedirs(args.out, exist_ok=True)
     scene = benchlib.read_scene(args.scene)
     masks = benchlib.corner_masks(scene)
     reference = benchlib.stack(benchlib.read_results(fine_reference(args)), masks)
-    runs = {key: [] for key in METHODS}
+    runs = {key: [] for key in methods}
     results_path = os.path.join(args.out, "hierarchy_run.bin")
     for tolerance in [float(t) for t in args.tolerances.split(",")]:
-        for key, (_label, patch_faces, links) in METHODS.items():
-            stats = benchlib.run_animrad(args.build, args.scene, results_path, tolerance=tolerance,
-                                         patch_faces=patch_faces, ambient=True, threads=args.threads, links=links)
+        for key in methods:
+            stats = benchlib.run_animrad(args.build, args.scene, results_path, tolerance=tolerance, ambient=True,
+                                         threads=args.threads, **METHODS[key][1])
             run = {"tolerance": tolerance, "shots": stats["shots"], "rays": stats["rays"],
                    "seconds": stats["seconds_total"], "link_mb": stats["link_bytes"] / 1e6,
                    "peak_mib": stats["peak_mib"], "error": error_of(scene, masks, reference, results_path)}
@@ -79,8 +86,9 @@ def plot(args, runs):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     figure, axes = plt.subplots(figsize=(6, 4))
-    for key, (label, _patch_faces, _links) in METHODS.items():
-        axes.loglog([r["seconds"] for r in runs[key]], [100 * r["error"] for r in runs[key]], "o-", label=label)
+    for key in runs:
+        axes.loglog([r["seconds"] for r in runs[key]], [100 * r["error"] for r in runs[key]], "o-",
+                    label=METHODS[key][0])
     axes.set_xlabel("solve time (s, %d thread%s)" % (args.threads, "" if args.threads == 1 else "s"))
     axes.set_ylabel("largest RMS error over frames (% of level)")
     axes.set_title("%s: error against the fine answer" % args.name)

@@ -16,6 +16,9 @@
 #define PARALLEL_MINIMUM 1024u
 /* Patches are no wider than this fraction of the scene's diagonal (§4). */
 #define PATCH_MAX_EXTENT 0.5
+/* A curved cluster's faces face within acos(CLUSTER_CONE) of its seed's normal (§4): a box's sides,
+ * at right angles, stay apart. */
+#define CLUSTER_CONE 0.5
 /* Receivers sit this fraction of the way from their vertex towards the centroid of their corners'
  * triangles: a vertex on a wall's edge would otherwise lie in the plane of the adjacent wall and
  * see it edge-on (form factor 0), losing the light of every corner of a room (§2). */

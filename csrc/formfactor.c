@@ -11,6 +11,7 @@
  */
 #include "formfactor.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -65,10 +66,17 @@ double ff_point_polygon(const double p[3], const double n[3], const double *poin
     if (loop_count == 0) /* a patch without a boundary (every triangle degenerate) has no point to read */
         return 0;
     /* One-sided shooter: the receiver must be strictly in front of the polygon's plane. A
-     * receiver in the plane sees it edge-on (0); the relative bound keeps that case exact. */
+     * receiver in the plane sees it edge-on (0). The positions are floats, so a receiver on the
+     * polygon itself (a corner of one of its faces, facing its way) lies off its plane by their
+     * rounding: counted as in the plane, where it sees next to nothing. Read from there, just off
+     * a bent outline and next to its vertex, the contour sum could be anything up to 1. A
+     * receiver across the plane's normal (a floor's corner at a wall) keeps the tight test. */
     double pa[3];
     sub3(p, points, pa);
-    if (!(dot3(plane_normal, pa) > 1e-12 * size))
+    double in_plane = 1e-12 * size;
+    if (dot3(n, plane_normal) > 0)
+        in_plane += 16 * FLT_EPSILON * fmax(fabs(p[0]), fmax(fabs(p[1]), fabs(p[2])));
+    if (!(dot3(plane_normal, pa) > in_plane))
         return 0;
     double sum = 0;
     const double *loop = points;

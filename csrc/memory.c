@@ -241,8 +241,8 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
     /* The shooter's geometry: per frame when a mesh moves, else once. */
     uint64_t shooter_frames = totals->dynamic ? frames : 1;
     add_bytes(c, shooter_frames, totals->largest_loop_vertices, 3 * ELEMENT(shooter_frame, loop_points));
-    add_bytes(c, shooter_frames, nodes, 3 * ELEMENT(shooter_frame, node_center) +
-                                            ELEMENT(shooter_frame, node_radius) + ELEMENT(shooter_frame, node_area));
+    add_bytes(c, shooter_frames, nodes, 3 * ELEMENT(shooter_frame, node_center) + ELEMENT(shooter_frame, node_radius) +
+                                            ELEMENT(shooter_frame, node_area) + 3 * ELEMENT(shooter_frame, node_normal));
     add_bytes(c, shooter_frames, mul_checked(c, o->patch_faces, o->samples),
               3 * ELEMENT(shooter_frame, points) + 3 * ELEMENT(shooter_frame, normals) +
                   3 * ELEMENT(shooter_frame, targets));

@@ -50,6 +50,8 @@ static const char usage_text[] =
     "  --no-links         keep no links: trace every shot (the same results, slower)\n"
     "  --whole-faces      split no face where a surface hangs just off it (faster, and\n"
     "                     wrong there: docs/ALGORITHM.md 9b)\n"
+    "  --flat-patches     no curved clusters: a face of a curved surface shoots alone\n"
+    "                     (slower, for comparison: docs/ALGORITHM.md 4)\n"
     "  --results OUT.bin  write the corner radiance of every mesh and frame\n"
     "  --stats STATS.json write the statistics and the shot history\n"
     "  --quiet            print nothing but errors\n"
@@ -154,6 +156,7 @@ typedef enum option_id {
     OPTION_LINK_MEMORY,
     OPTION_NO_LINKS,
     OPTION_WHOLE_FACES,
+    OPTION_FLAT_PATCHES,
     OPTION_QUIET,
     OPTION_HELP
 } option_id;
@@ -168,7 +171,7 @@ static const struct {
     {"--results", OPTION_RESULTS, 1}, {"--stats", OPTION_STATS, 1},         {"--ambient", OPTION_AMBIENT, 0},
     {"--overshoot", OPTION_OVERSHOOT, 0}, {"--opening", OPTION_OPENING, 1}, {"--quiet", OPTION_QUIET, 0},
     {"--link-memory", OPTION_LINK_MEMORY, 1}, {"--no-links", OPTION_NO_LINKS, 0},
-    {"--whole-faces", OPTION_WHOLE_FACES, 0}, {"--help", OPTION_HELP, 0},
+    {"--whole-faces", OPTION_WHOLE_FACES, 0}, {"--flat-patches", OPTION_FLAT_PATCHES, 0}, {"--help", OPTION_HELP, 0},
     {"-h", OPTION_HELP, 0},
 };
 
@@ -214,6 +217,7 @@ static int apply_option(cli_arguments *args, option_id id, const char *name, con
     }
     case OPTION_NO_LINKS: args->experimental.no_links = 1; return EXIT_SOLVED;
     case OPTION_WHOLE_FACES: args->experimental.whole_faces = 1; return EXIT_SOLVED;
+    case OPTION_FLAT_PATCHES: args->experimental.flat_patches = 1; return EXIT_SOLVED;
     case OPTION_QUIET: args->quiet = 1; return EXIT_SOLVED;
     case OPTION_HELP: fputs(usage_text, stdout); return -1;
     }
@@ -399,10 +403,10 @@ static void write_stats_data(FILE *file, const cli_arguments *args, const animra
     fprintf(file, ", \"max_shots\": %llu, \"tolerance\": ", (unsigned long long)o->max_shots);
     json_number(file, o->tolerance);
     fprintf(file, ", \"samples\": %u, \"patch_faces\": %u, \"threads\": %u, \"seed\": %u, \"ambient\": %s, "
-                  "\"overshoot\": %s, \"links\": %s, \"whole_faces\": %s, \"opening\": ",
+                  "\"overshoot\": %s, \"links\": %s, \"whole_faces\": %s, \"flat_patches\": %s, \"opening\": ",
             o->samples, o->patch_faces, o->threads, o->seed, o->ambient ? "true" : "false",
             args->experimental.overshoot ? "true" : "false", args->experimental.no_links ? "false" : "true",
-            args->experimental.whole_faces ? "true" : "false");
+            args->experimental.whole_faces ? "true" : "false", args->experimental.flat_patches ? "true" : "false");
     json_number(file, args->experimental.opening);
     fputs("},\n", file);
     json_double_field(file, "seconds_read", seconds_read);

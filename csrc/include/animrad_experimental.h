@@ -73,6 +73,9 @@ typedef struct animrad_experimental_options {
      * replaying the same shooters exactly only with whole faces, or where no moving surface comes
      * near a face [off]. */
     uint8_t whole_faces;
+    /* Nonzero: patches are coplanar faces only, as before curved clusters (docs/ALGORITHM.md §4):
+     * a face of a curved surface shoots alone. For measuring what the clusters change [off]. */
+    uint8_t flat_patches;
 } animrad_experimental_options;
 
 #define ANIMRAD_DEFAULT_OPENING 0.15

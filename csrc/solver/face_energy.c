@@ -17,7 +17,6 @@
 #include <omp.h>
 #include <string.h>
 
-#include "formfactor.h"
 #include "geometry.h"
 #include "solver.h"
 
@@ -25,9 +24,10 @@
 #define EDGE_POINTS (LIGHT_EDGE_SPLIT * LIGHT_EDGE_SPLIT)
 
 /* A face's unoccluded A_f F_fs by the midpoint rule on FINE_SPLIT^2 sub-triangles of each of its
- * triangles, each point's form factor the exact point-to-polygon one. */
+ * triangles, each point's form factor the exact point-to-patch one (the shooter in shooter_geo). */
 static double face_fine_energy(const mesh *m, uint32_t geo, const topology *t, const patch_set *ps,
-                               const face_ref *fr, const patch_ref *shooter, const shooter_frame *sf, double *scratch)
+                               const face_ref *fr, const patch_ref *shooter, const shooter_frame *sf,
+                               uint32_t shooter_geo, double *scratch)
 {
     double sum = 0;
     for (uint32_t i = 0; i < fr->tri_count; i++) {
@@ -37,8 +37,7 @@ static double face_fine_energy(const mesh *m, uint32_t geo, const topology *t, c
         double value = 0;
         midpoint_points(v, FINE_SPLIT, points);
         for (int k = 0; k < FINE_POINTS; k++)
-            value += ff_point_polygon(points[k], normal, sf->loop_points, ps->loop_sizes + shooter->first_loop,
-                                      shooter->loop_count, sf->plane_normal, sf->size, scratch);
+            value += patch_factor(t, ps, shooter, sf, shooter_geo, points[k], normal, scratch);
         sum += area * value / FINE_POINTS;
     }
     return sum;
@@ -112,8 +111,8 @@ static void face_light_energy(const mesh *m, uint32_t geo, const topology *t, co
  * their area from all shooters together (within 0.01 %), as the corner quadrature alone would. */
 static double face_far_energy(const mesh *m, const mesh_solver *ms, uint32_t geo, const topology *t,
                               const patch_set *ps, const face_ref *fr, const patch_ref *shooter,
-                              const shooter_frame *sf, const work_share *w, const double *unoccluded, uint32_t n,
-                              uint32_t j, double *scratch)
+                              const shooter_frame *sf, uint32_t shooter_geo, const work_share *w,
+                              const double *unoccluded, uint32_t n, uint32_t j, double *scratch)
 {
     double sum = 0;
     for (uint32_t i = 0; i < fr->tri_count; i++) {
@@ -127,8 +126,7 @@ static double face_far_energy(const mesh *m, const mesh_solver *ms, uint32_t geo
             if (r != ANIMRAD_NO_RECEIVER)
                 corners += unoccluded[receiver_row(w, r) * n + j];
         }
-        double middle = ff_point_polygon(centroid, normal, sf->loop_points, ps->loop_sizes + shooter->first_loop,
-                                         shooter->loop_count, sf->plane_normal, sf->size, scratch);
+        double middle = patch_factor(t, ps, shooter, sf, shooter_geo, centroid, normal, scratch);
         sum += area * (corners / 12 + 0.75 * middle);
     }
     return sum;
@@ -150,8 +148,13 @@ static bool face_near_shooter(const mesh *m, uint32_t geo, const topology *t, co
             radius = fmax(radius, sqrt(dot3(d, d)));
         }
     }
-    /* The distance from the face's centre to the disk around the shooter. */
+    /* The distance from the face's centre to the disk around the shooter (a curved cluster's
+     * sphere). */
     double d[3] = {center[0] - sf->center[0], center[1] - sf->center[1], center[2] - sf->center[2]};
+    if (sf->curved) {
+        double gap = fmax(0.0, sqrt(dot3(d, d)) - sf->radius);
+        return gap < NEAR_FIELD * radius;
+    }
     double height = dot3(d, sf->plane_normal);
     double in_plane = fmax(0.0, sqrt(fmax(0.0, dot3(d, d) - height * height)) - sf->radius);
     return height * height + in_plane * in_plane < NEAR_FIELD * NEAR_FIELD * radius * radius;
@@ -207,10 +210,11 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
         if (isnan(integrated) || !(shooter_static && ms->geo_frames == 1)) {
             const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
             const patch_ref *shooter = &ps->patches[sh->patch];
+            uint32_t shooter_geo = t->meshes[shooter->mesh].geo_frames > 1 ? sh->active_frames[j] : 0;
             integrated = face_near_shooter(m, geo, t, fr, sf)
-                             ? face_fine_energy(m, geo, t, ps, fr, shooter, sf, own->polygon_scratch)
-                             : face_far_energy(m, ms, geo, t, ps, fr, shooter, sf, sh->share, b->unoccluded, n,
-                                               j, own->polygon_scratch);
+                             ? face_fine_energy(m, geo, t, ps, fr, shooter, sf, shooter_geo, own->polygon_scratch)
+                             : face_far_energy(m, ms, geo, t, ps, fr, shooter, sf, shooter_geo, sh->share,
+                                               b->unoccluded, n, j, own->polygon_scratch);
         }
         for (int channel = 0; channel < 3; channel++)
             energy[channel] = integrated * (seen[channel] / unoccluded);

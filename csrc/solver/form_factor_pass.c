@@ -1,12 +1,40 @@
 /*
  * Pass 1 of a shot (docs/ALGORITHM.md §6, §7): the unoccluded form factor from every receiver to
- * the shooter in every active frame, exact for a patch's outline (Baum et al. 1989). A static
- * receiver and a static shooter share one value for all frames.
+ * the shooter in every active frame, exact for a patch's outline (Baum et al. 1989) or a curved
+ * cluster's triangles. A static receiver and a static shooter share one value for all frames.
  */
 #include <omp.h>
 
 #include "formfactor.h"
+#include "geometry.h"
 #include "solver.h"
+
+double face_factor(const topology *t, uint32_t face, uint32_t geo, const double p[3], const double n[3])
+{
+    const face_ref *fr = &t->faces[face];
+    const mesh *m = &t->scene_meshes[fr->mesh];
+    double sum = 0;
+    for (uint32_t i = 0; i < fr->tri_count; i++) {
+        double v[9];
+        triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
+        sum += ff_point_triangle(p, n, v, v + 3, v + 6);
+    }
+    return sum;
+}
+
+/* A curved cluster's faces do not hide one another from most points (they face about the same
+ * way); where they do, the rays see it (§10a). */
+double patch_factor(const topology *t, const patch_set *ps, const patch_ref *pr, const shooter_frame *sf,
+                    uint32_t geo, const double p[3], const double n[3], double *scratch)
+{
+    if (!pr->curved)
+        return ff_point_polygon(p, n, sf->loop_points, ps->loop_sizes + pr->first_loop, pr->loop_count,
+                                sf->plane_normal, sf->size, scratch);
+    double sum = 0;
+    for (uint32_t q = 0; q < pr->face_count; q++)
+        sum += face_factor(t, ps->faces[pr->first_face + q], geo, p, n);
+    return sum > 1 ? 1 : sum;
+}
 
 void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,
                       uint32_t threads)
@@ -36,8 +64,8 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
             double factor = 0;
             if (shooter) {
                 const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
-                factor = ff_point_polygon(p, normal, sf->loop_points, ps->loop_sizes + shooter->first_loop,
-                                          shooter->loop_count, sf->plane_normal, sf->size, own->polygon_scratch);
+                uint32_t geo = t->meshes[shooter->mesh].geo_frames > 1 ? frame : 0;
+                factor = patch_factor(t, ps, shooter, sf, geo, p, normal, own->polygon_scratch);
             } else {
                 double target[3];
                 factor = light_factor(sh->light, frame, p, normal, t->sun_distance, target);

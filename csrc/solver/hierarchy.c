@@ -39,33 +39,25 @@ static bool node_far(const shot *sh, const shooter_frame *sf, uint32_t i, const 
     return radius < sh->opening * sqrt(dot3(d, d)) && dot3(n, d) > radius;
 }
 
-/* A face's exact unoccluded form factor: its triangles' together, in the shooter's geo frame. */
-static double face_factor(const topology *t, uint32_t face, uint32_t geo, const double p[3], const double n[3])
+/* The normal node i faces along: the plane's, or a curved cluster's node's own. */
+static const double *node_normal(const shooter_frame *sf, uint32_t i)
 {
-    const face_ref *fr = &t->faces[face];
-    const mesh *m = &t->scene_meshes[fr->mesh];
-    double sum = 0;
-    for (uint32_t i = 0; i < fr->tri_count; i++) {
-        double v[9];
-        triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
-        sum += ff_point_triangle(p, n, v, v + 3, v + 6);
-    }
-    return sum;
+    return sf->curved ? sf->node_normal + 3 * (size_t)i : sf->plane_normal;
 }
 
-/* The far-field kernel cos_r cos_s / r^2 from a receiver at p to a point y of the shooter's plane. */
-static double kernel_at(const shooter_frame *sf, const double y[3], const double p[3], const double n[3])
+/* The far-field kernel cos_r cos_s / r^2 from a receiver at p to a point y of node i. */
+static double kernel_at(const shooter_frame *sf, uint32_t i, const double y[3], const double p[3], const double n[3])
 {
     double d[3];
     sub3(y, p, d);
-    double r2 = dot3(d, d), cos_r = dot3(n, d), cos_s = -dot3(sf->plane_normal, d);
+    double r2 = dot3(d, d), cos_r = dot3(n, d), cos_s = -dot3(node_normal(sf, i), d);
     return cos_r > 0 && cos_s > 0 && r2 > 0 ? cos_r * cos_s / (r2 * r2) : 0;
 }
 
 /* The point-to-point kernel of a node: its area as if at its centre. */
 static double node_kernel(const shooter_frame *sf, uint32_t node, const double p[3], const double n[3])
 {
-    return sf->node_area[node] * kernel_at(sf, sf->node_center + 3 * (size_t)node, p, n) / ANIMRAD_PI;
+    return sf->node_area[node] * kernel_at(sf, node, sf->node_center + 3 * (size_t)node, p, n) / ANIMRAD_PI;
 }
 
 /* The nodes the receiver takes the shot from, with their unoccluded form factors summing to factor
@@ -186,7 +178,7 @@ static void dipole_factor(const shot *sh, const shooter_frame *sf, uint32_t i, u
 {
     const double *centroid = sh->node_centroid + ((size_t)i * sh->active_count + j) * 9;
     for (int c = 0; c < 3; c++)
-        out[c] = at_center > 0 ? kernel_at(sf, centroid + 3 * c, p, n) / at_center : 1;
+        out[c] = at_center > 0 ? kernel_at(sf, i, centroid + 3 * c, p, n) / at_center : 1;
 }
 
 /* Cut node k's visible form factor in each frame slot, as link entry k: one value when all slots
@@ -283,7 +275,7 @@ void hierarchy_apply(const topology *t, const patch_set *ps, const shot *sh, sho
         const link_entry *e = &entries[k];
         uint32_t i = e->node & ~LINK_PER_FRAME;
         bool leaf = nodes[i].left == 0, per_frame = e->node & LINK_PER_FRAME;
-        double at_center = leaf ? 0 : kernel_at(sf, sf->node_center + 3 * (size_t)i, p, normal);
+        double at_center = leaf ? 0 : kernel_at(sf, i, sf->node_center + 3 * (size_t)i, p, normal);
         link_run_reader run = link_run_reader_init(per_frame ? pool + e->value.pool : NULL, t->frames);
         for (uint32_t j = first; j < end; j++) {
             double seen = per_frame ? link_run_value(&run, sh->active_frames[j]) : e->value.seen;

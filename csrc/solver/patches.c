@@ -1,8 +1,11 @@
 /*
- * Shooting patches (docs/ALGORITHM.md §4): coplanar, adjacent faces of one mesh and one material,
- * up to options.patch_faces of them, shoot together as one polygon (the patches and elements of
- * Cohen, Greenberg, Immel & Brock 1986). Each patch keeps its boundary as closed loops, for the
- * exact form factor of its outline, and its area per geo frame.
+ * Shooting patches (docs/ALGORITHM.md §4): adjacent faces of one mesh and one material, up to
+ * options.patch_faces of them, shoot together (the patches and elements of Cohen, Greenberg, Immel
+ * & Brock 1986). Coplanar faces first: such a patch keeps its boundary as closed loops, for the
+ * exact form factor of its outline. The faces that found no coplanar neighbour (a curved surface:
+ * a subdivided character, a sphere, a cylinder) then form curved clusters of faces facing about
+ * the same way (Smits, Arvo & Greenberg 1994; Sillion 1995), whose form factor is the sum of their
+ * triangles'. Each patch keeps its area per geo frame.
  */
 #include <float.h>
 #include <math.h>
@@ -36,10 +39,42 @@ static bool same_material(const mesh *m, uint32_t frames, uint32_t a, uint32_t b
     return true;
 }
 
-/* Can face join the patch seeded by seed (planes compared in every geo frame), with the patch's
- * first-frame box lo .. hi still within max_extent? */
-static bool fits_patch(const topology *t, uint32_t seed, uint32_t face, double max_extent, const double lo[3],
-                       const double hi[3])
+/* Whether a vertex x lies on the plane through point with unit normal: within 1e-6 of max_extent,
+ * and of the float rounding of its coordinates. */
+static bool on_plane(const double x[3], const double point[3], const double normal[3], double max_extent)
+{
+    double d[3] = {x[0] - point[0], x[1] - point[1], x[2] - point[2]};
+    double magnitude = fmax(fabs(x[0]), fmax(fabs(x[1]), fabs(x[2])));
+    return fabs(dot3(normal, d)) <= 1e-6 * max_extent + 16 * FLT_EPSILON * magnitude;
+}
+
+/* Whether a face's triangles lie in one plane in every geo frame. A face that does not (a quad
+ * bent out of its plane) has no outline to take a form factor of: its own corners' receivers lie
+ * on its surface, and the contour of a bent outline read from there is wrong by up to a half. */
+static bool face_planar(const topology *t, uint32_t face, double max_extent)
+{
+    const face_ref *fr = &t->faces[face];
+    const mesh *m = &t->scene_meshes[fr->mesh];
+    for (uint32_t g = 0; g < t->meshes[fr->mesh].geo_frames; g++) {
+        double normal[3], first[9];
+        face_normal(t, face, g, normal);
+        triangle_corners_double(m, g, t->face_tris[fr->first_tri], first);
+        for (uint32_t j = 0; j < fr->tri_count; j++) {
+            double v[9];
+            triangle_corners_double(m, g, t->face_tris[fr->first_tri + j], v);
+            for (int corner = 0; corner < 3; corner++)
+                if (!on_plane(v + 3 * corner, first, normal, max_extent))
+                    return false;
+        }
+    }
+    return true;
+}
+
+/* Can face join the patch seeded by seed, with the patch's first-frame box lo .. hi still within
+ * max_extent? Coplanar with the seed in every geo frame, or for a curved cluster its normal within
+ * CLUSTER_CONE of the seed's. */
+static bool fits_patch(const topology *t, uint32_t seed, uint32_t face, bool curved, double max_extent,
+                       const double lo[3], const double hi[3])
 {
     const face_ref *fs = &t->faces[seed], *fr = &t->faces[face];
     const mesh *m = &t->scene_meshes[fr->mesh];
@@ -55,7 +90,7 @@ static bool fits_patch(const topology *t, uint32_t seed, uint32_t face, double m
         double seed_normal[3], normal[3], seed_point[9];
         face_normal(t, seed, g, seed_normal);
         face_normal(t, face, g, normal);
-        if (dot3(seed_normal, normal) < 1 - 1e-6)
+        if (dot3(seed_normal, normal) < (curved ? CLUSTER_CONE : 1 - 1e-6))
             return false;
         triangle_corners_double(m, g, t->face_tris[fs->first_tri], seed_point);
         for (uint32_t j = 0; j < fr->tri_count; j++) {
@@ -63,9 +98,7 @@ static bool fits_patch(const topology *t, uint32_t seed, uint32_t face, double m
             triangle_corners_double(m, g, t->face_tris[fr->first_tri + j], v);
             for (int corner = 0; corner < 3; corner++) {
                 const double *x = v + 3 * corner;
-                double d[3] = {x[0] - seed_point[0], x[1] - seed_point[1], x[2] - seed_point[2]};
-                double magnitude = fmax(fabs(x[0]), fmax(fabs(x[1]), fabs(x[2])));
-                if (fabs(dot3(seed_normal, d)) > 1e-6 * max_extent + 16 * FLT_EPSILON * magnitude)
+                if (!curved && !on_plane(x, seed_point, seed_normal, max_extent))
                     return false;
                 if (g == 0)
                     for (int k = 0; k < 3; k++) {
@@ -222,9 +255,10 @@ static bool vertex_faces(const topology *t, uint32_t i, csr *out)
 }
 
 /* Grows patch `index` from its seed breadth first over faces sharing a vertex (the patch's face
- * list is the queue), each joining when it fits (fits_patch) and the patch has room. */
+ * list is the queue) and not yet in a patch (face_patch == open), each joining when it fits
+ * (fits_patch) and the patch has room. */
 static void grow_patch(patch_set *ps, const topology *t, const csr *around, uint32_t index, uint32_t limit,
-                       double max_extent, uint32_t *next_face)
+                       uint32_t open, double max_extent, uint32_t *next_face)
 {
     patch_ref *p = &ps->patches[index];
     const mesh *m = &t->scene_meshes[p->mesh];
@@ -240,8 +274,8 @@ static void grow_patch(patch_set *ps, const topology *t, const csr *around, uint
             for (int k = 0; k < 3; k++) {
                 for (uint32_t n = around->start[tv[k]]; n < around->start[tv[k] + 1]; n++) {
                     uint32_t other = around->values[n];
-                    if (ps->face_patch[other] != UINT32_MAX || *next_face - p->first_face >= limit ||
-                        !fits_patch(t, seed, other, max_extent, lo, hi))
+                    if (ps->face_patch[other] != open || *next_face - p->first_face >= limit ||
+                        !fits_patch(t, seed, other, p->curved, max_extent, lo, hi))
                         continue;
                     /* Grow the box by the new face (fits_patch checked it with the face). */
                     const face_ref *added = &t->faces[other];
@@ -261,44 +295,84 @@ static void grow_patch(patch_set *ps, const topology *t, const csr *around, uint
     }
 }
 
-/* Every patch of mesh i, seeded by each face not yet in a patch, with its triangles and boundary. */
-static bool build_mesh_patches(patch_set *ps, const topology *t, uint32_t i, uint32_t limit, directed_edge *edges,
-                               uint32_t *next_face, uint32_t *next_tri, uint32_t *next_node, uint32_t *loops,
-                               uint32_t *loop_vertices)
+/* A face that found no coplanar neighbour, or is not planar itself, waiting for a curved cluster. */
+#define LOOSE_FACE (UINT32_MAX - 1)
+
+/* Starts patch ps->count at seed (its face_patch open until then) and grows it. */
+static patch_ref *start_patch(patch_set *ps, const topology *t, const csr *around, uint32_t mesh_index, uint32_t seed,
+                              bool curved, uint32_t limit, double max_extent, uint32_t *next_face)
+{
+    uint32_t index = ps->count++, open = ps->face_patch[seed];
+    patch_ref *p = &ps->patches[index];
+    *p = (patch_ref){.mesh = mesh_index, .first_face = *next_face, .curved = curved};
+    ps->faces[(*next_face)++] = seed;
+    ps->face_patch[seed] = index;
+    grow_patch(ps, t, around, index, limit, open, max_extent, next_face);
+    p->face_count = *next_face - p->first_face;
+    return p;
+}
+
+/* A grown patch's tree, triangles and (coplanar only) boundary. */
+static bool finish_patch(patch_set *ps, const topology *t, patch_ref *p, directed_edge *edges, uint32_t *next_tri,
+                         uint32_t *next_node, uint32_t *loops, uint32_t *loop_vertices)
+{
+    if (p->face_count > ps->max_faces)
+        ps->max_faces = p->face_count;
+    if (!patch_tree_build(ps, t, p, next_node))
+        return false;
+    p->first_tri = *next_tri;
+    for (uint32_t q = 0; q < p->face_count; q++) {
+        const face_ref *fr = &t->faces[ps->faces[p->first_face + q]];
+        for (uint32_t j = 0; j < fr->tri_count; j++)
+            ps->tris[(*next_tri)++] = t->face_tris[fr->first_tri + j];
+    }
+    p->tri_count = *next_tri - p->first_tri;
+    if (p->curved) {
+        p->first_loop = *loops;
+        p->first_loop_vertex = *loop_vertices;
+    } else {
+        build_patch_boundary(ps, t, p, edges, loops, loop_vertices);
+    }
+    return true;
+}
+
+/* Every patch of mesh i: coplanar patches seeded by each planar face not yet in one, in face order;
+ * a face left alone with valid triangles (no coplanar neighbour fits, or not planar) then seeds,
+ * or joins, a curved cluster, unless the patches are flat or of one face. A face that is not
+ * planar is a curved patch even alone. */
+static bool build_mesh_patches(patch_set *ps, const topology *t, uint32_t i, uint32_t limit, bool flat,
+                               directed_edge *edges, uint32_t *next_face, uint32_t *next_tri, uint32_t *next_node,
+                               uint32_t *loops, uint32_t *loop_vertices)
 {
     const mesh_solver *ms = &t->meshes[i];
     csr around = {0};
     if (!vertex_faces(t, i, &around))
         return false;
     double max_extent = PATCH_MAX_EXTENT * t->scene_diagonal;
-    for (uint32_t seed = ms->first_face; seed < ms->first_face + t->scene_meshes[i].desc.face_count; seed++) {
+    uint32_t end = ms->first_face + t->scene_meshes[i].desc.face_count;
+    bool clusters = !flat && limit > 1, ok = true;
+    for (uint32_t seed = ms->first_face; ok && seed < end; seed++) {
         if (ps->face_patch[seed] != UINT32_MAX)
             continue;
-        uint32_t index = ps->count++;
-        patch_ref *p = &ps->patches[index];
-        p->mesh = i;
-        p->first_face = *next_face;
-        ps->faces[(*next_face)++] = seed;
-        ps->face_patch[seed] = index;
-        grow_patch(ps, t, &around, index, limit, max_extent, next_face);
-        p->face_count = *next_face - p->first_face;
-        if (p->face_count > ps->max_faces)
-            ps->max_faces = p->face_count;
-        if (!patch_tree_build(ps, t, p, next_node)) {
-            csr_free(&around);
-            return false;
+        bool planar = t->faces[seed].tri_count == 0 || face_planar(t, seed, max_extent);
+        patch_ref *p = start_patch(ps, t, &around, i, seed, !planar, planar ? limit : 1, max_extent, next_face);
+        if (clusters && p->face_count == 1 && t->faces[seed].tri_count > 0) {
+            ps->count--; /* undone: the face waits for the curved pass */
+            (*next_face)--;
+            ps->face_patch[seed] = LOOSE_FACE;
+            continue;
         }
-        p->first_tri = *next_tri;
-        for (uint32_t q = 0; q < p->face_count; q++) {
-            const face_ref *fr = &t->faces[ps->faces[p->first_face + q]];
-            for (uint32_t j = 0; j < fr->tri_count; j++)
-                ps->tris[(*next_tri)++] = t->face_tris[fr->first_tri + j];
-        }
-        p->tri_count = *next_tri - p->first_tri;
-        build_patch_boundary(ps, t, p, edges, loops, loop_vertices);
+        ok = finish_patch(ps, t, p, edges, next_tri, next_node, loops, loop_vertices);
+    }
+    for (uint32_t seed = ms->first_face; ok && clusters && seed < end; seed++) {
+        if (ps->face_patch[seed] != LOOSE_FACE)
+            continue;
+        patch_ref *p = start_patch(ps, t, &around, i, seed, true, limit, max_extent, next_face);
+        p->curved = p->face_count > 1 || !face_planar(t, seed, max_extent); /* alone and flat: as any */
+        ok = finish_patch(ps, t, p, edges, next_tri, next_node, loops, loop_vertices);
     }
     csr_free(&around);
-    return true;
+    return ok;
 }
 
 /* Each patch's area per geo frame: the sum of its faces'. */
@@ -325,7 +399,7 @@ static bool build_patch_areas(patch_set *ps, const topology *t)
     return true;
 }
 
-bool patches_build(patch_set *ps, const topology *t, uint32_t limit)
+bool patches_build(patch_set *ps, const topology *t, uint32_t limit, bool flat)
 {
     memset(ps, 0, sizeof *ps);
     size_t total_tris = 0;
@@ -344,7 +418,7 @@ bool patches_build(patch_set *ps, const topology *t, uint32_t limit)
         ps->face_patch[f] = UINT32_MAX;
     uint32_t next_face = 0, next_tri = 0, next_node = 0, loops = 0, loop_vertices = 0;
     for (uint32_t i = 0; ok && i < t->mesh_count; i++)
-        ok = build_mesh_patches(ps, t, i, limit, edges, &next_face, &next_tri, &next_node, &loops, &loop_vertices);
+        ok = build_mesh_patches(ps, t, i, limit, flat, edges, &next_face, &next_tri, &next_node, &loops, &loop_vertices);
     free(edges);
     ok = ok && build_patch_areas(ps, t) && build_chunks(ps, t);
     if (!ok) {
@@ -352,6 +426,7 @@ bool patches_build(patch_set *ps, const topology *t, uint32_t limit)
         return false;
     }
     ps->limit = limit;
+    ps->flat = flat;
     return true;
 }
 

@@ -10,20 +10,24 @@
 #include "solver.h"
 #include "util.h"
 
-/* A face's area-weighted centre, area and the radius around the centre holding its corners. */
+/* A face's area-weighted centre and normal (not unit), area and the radius around the centre
+ * holding its corners. */
 static void face_sphere(const topology *t, uint32_t face, uint32_t geo, double center[3], double *radius,
-                        double *area)
+                        double *area, double area_normal[3])
 {
     const face_ref *fr = &t->faces[face];
     const mesh *m = &t->scene_meshes[fr->mesh];
     double v[9], normal[3];
     *area = *radius = 0;
-    center[0] = center[1] = center[2] = 0;
+    for (int k = 0; k < 3; k++)
+        center[k] = area_normal[k] = 0;
     for (uint32_t i = 0; i < fr->tri_count; i++) {
         triangle_corners_double(m, geo, t->face_tris[fr->first_tri + i], v);
         double a = triangle_normal(v, normal);
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 3; k++) {
             center[k] += a * (v[k] + v[3 + k] + v[6 + k]) / 3;
+            area_normal[k] += a * normal[k];
+        }
         *area += a;
     }
     for (int k = 0; k < 3; k++)
@@ -38,21 +42,23 @@ static void face_sphere(const topology *t, uint32_t face, uint32_t geo, double c
     }
 }
 
-/* The spheres and areas of a patch's tree nodes in one geo frame, leaves up (§4a): children come
- * after their parent. */
+/* The spheres, areas and area-weighted normals of a patch's tree nodes in one geo frame, leaves up
+ * (§4a): children come after their parent. The normals are made unit afterwards. */
 static void prepare_nodes(const topology *t, const patch_set *ps, const patch_ref *pr, uint32_t geo,
                           shooter_frame *sf)
 {
     const patch_node *nodes = ps->nodes + pr->first_node;
     for (uint32_t i = pr->node_count; i-- > 0;) {
-        double *center = sf->node_center + 3 * (size_t)i;
+        double *center = sf->node_center + 3 * (size_t)i, *normal = sf->node_normal + 3 * (size_t)i;
         if (nodes[i].left == 0) {
             face_sphere(t, ps->faces[pr->first_face + nodes[i].first], geo, center, &sf->node_radius[i],
-                        &sf->node_area[i]);
+                        &sf->node_area[i], normal);
             continue;
         }
         uint32_t a = nodes[i].left, b = a + 1;
         double area = sf->node_area[a] + sf->node_area[b];
+        for (int k = 0; k < 3; k++)
+            normal[k] = sf->node_normal[3 * a + k] + sf->node_normal[3 * b + k];
         for (int k = 0; k < 3; k++)
             center[k] = area > 0 ? (sf->node_area[a] * sf->node_center[3 * a + k] +
                                     sf->node_area[b] * sf->node_center[3 * b + k]) / area
@@ -65,6 +71,11 @@ static void prepare_nodes(const topology *t, const patch_set *ps, const patch_re
         }
         sf->node_area[i] = area;
         sf->node_radius[i] = radius;
+    }
+    for (uint32_t i = 0; i < pr->node_count; i++) {
+        double *normal = sf->node_normal + 3 * (size_t)i, length = sqrt(dot3(normal, normal));
+        for (int k = 0; k < 3; k++)
+            normal[k] = length > 0 ? normal[k] / length : 0;
     }
 }
 
@@ -94,6 +105,11 @@ static void shooter_prepare(const topology *t, const patch_set *ps, const solve_
     }
     triangles_normal(m, geo, ps->tris + pr->first_tri, pr->tri_count, sf->plane_normal);
     prepare_nodes(t, ps, pr, geo, sf);
+    sf->curved = pr->curved;
+    if (pr->curved) { /* no boundary: the sphere around its faces */
+        memcpy(sf->center, sf->node_center, sizeof sf->center);
+        sf->radius = sf->node_radius[0];
+    }
     size_t first = (size_t)pr->first_face * st->samples, count = (size_t)pr->face_count * st->samples;
     for (size_t k = 0; k < count; k++) {
         const sample_ref *sample = &st->face_samples[first + k];

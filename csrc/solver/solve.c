@@ -43,6 +43,7 @@ static animrad_result copy_settings(animrad_scene *scene, const animrad_options 
                             .samples = o.samples, .threads = o.threads, .seed = o.seed,
                             .patch_faces = o.patch_faces, .opening = x.opening, .ambient = o.ambient != 0,
                             .overshoot = x.overshoot != 0, .whole_faces = x.whole_faces != 0,
+                            .flat_patches = x.flat_patches != 0,
                             .link_budget = x.no_links ? 0
                                            : x.link_budget ? x.link_budget
                                                            : (uint64_t)(ANIMRAD_DEFAULT_LINK_SHARE *
@@ -218,9 +219,9 @@ static animrad_result prepare_solver(animrad_scene *scene, const animrad_options
             return result;
     }
     solver *s = scene->solver;
-    if (s->patches.limit != settings->patch_faces) {
+    if (s->patches.limit != settings->patch_faces || s->patches.flat != settings->flat_patches) {
         patches_free(&s->patches);
-        if (!patches_build(&s->patches, &s->topology, settings->patch_faces)) {
+        if (!patches_build(&s->patches, &s->topology, settings->patch_faces, settings->flat_patches)) {
             animrad_set_error(scene, "out of memory while grouping faces into patches");
             return ANIMRAD_ERROR_OUT_OF_MEMORY;
         }

@@ -95,9 +95,10 @@ typedef struct patch_node {
     uint32_t parent, left; /* node indices within the patch; the root is its own parent */
 } patch_node;
 
-/* Coplanar adjacent faces of one mesh with one material (§4). */
+/* Adjacent faces of one mesh with one material (§4): coplanar, or a curved cluster. */
 typedef struct patch_ref {
     uint32_t mesh;
+    bool curved;                                   /* not coplanar: no boundary, its triangles' form factors */
     uint32_t first_face, face_count;               /* into patch_set.faces (global faces), in tree order */
     uint32_t first_node, node_count;               /* into patch_set.nodes: 2 * face_count - 1 */
     uint32_t first_tri, tri_count;                 /* into patch_set.tris (mesh-local) */
@@ -107,6 +108,7 @@ typedef struct patch_ref {
 
 typedef struct patch_set {
     uint32_t limit; /* the patch_faces they were built for (0: none yet) */
+    bool flat;      /* built without curved clusters */
     uint32_t count;
     patch_ref *patches;
     uint32_t *faces, *tris, *face_patch;
@@ -170,11 +172,14 @@ enum { SUM_RESIDUAL, SUM_INITIAL, SUM_UNSHOT, SUM_AREA = SUM_UNSHOT + 3, SUM_REF
 /* Geometry of a shooter in one frame, prepared once per shot (shot.c). */
 typedef struct shooter_frame {
     double *loop_points; /* loop_vertex_count * 3: the patch's boundary */
-    double plane_normal[3], size;
-    double center[3], radius; /* a disk around the boundary, in the plane: for the near-field test */
+    double plane_normal[3], size; /* a curved cluster's: its area-weighted normal */
+    bool curved;
+    double center[3], radius; /* a disk around the boundary, in the plane (a curved cluster's: a
+                               * sphere around its faces): for the near-field test */
     double *node_center;  /* patch nodes * 3: area-weighted centre of the node's faces */
     double *node_radius;  /* patch nodes: a sphere around the centre holding the node's faces */
     double *node_area;    /* patch nodes */
+    double *node_normal;  /* patch nodes * 3: a curved cluster's nodes' area-weighted unit normals */
     double *points;  /* face_count * samples * 3: the patch's faces' sample positions */
     double *normals; /* the same: their triangle's unit normal */
     float *targets;  /* the same: ray targets, offset off the shooter */
@@ -420,6 +425,7 @@ typedef struct solve_settings {
     uint64_t link_budget; /* §10b: bytes the links may take (0: none kept) */
     bool ambient, overshoot;
     bool whole_faces; /* §9b: no face split */
+    bool flat_patches; /* §4: no curved clusters */
     const uint64_t *sequence; /* replay: shoot exactly these faces' patches in order */
     uint64_t sequence_length;
     animrad_progress_fn progress;
@@ -552,7 +558,7 @@ void probe_origins(const topology *t, double (*points)[3], const double normal[3
 
 /* Groups the faces into patches of at most limit faces (§4). False when out of memory (the set is
  * then freed). */
-bool patches_build(patch_set *ps, const topology *t, uint32_t limit);
+bool patches_build(patch_set *ps, const topology *t, uint32_t limit, bool flat);
 void patches_free(patch_set *ps);
 /* The passes' work a patch's faces bring: their corners, times the frames where the mesh moves (its
  * receivers are traced in every frame). */
@@ -582,6 +588,14 @@ void midpoint_points(const double v[9], int split, double (*points)[3]);
  * for a distant set the sum of its directions' (its gather traces them one by one). */
 double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double sun_distance,
                     double target[3]);
+
+/* The exact unoccluded form factor from a point p (normal n) to a patch prepared in sf (its geo
+ * frame geo): of its outline (§6), or for a curved cluster the sum of its triangles'. scratch holds
+ * the outline's clipping (thread_state.polygon_scratch). */
+double patch_factor(const topology *t, const patch_set *ps, const patch_ref *pr, const shooter_frame *sf,
+                    uint32_t geo, const double p[3], const double n[3], double *scratch);
+/* A face's exact unoccluded form factor: its triangles' together, in geo frame geo. */
+double face_factor(const topology *t, uint32_t face, uint32_t geo, const double p[3], const double n[3]);
 
 /* Pass 1: the unoccluded form factor of every receiver in every active frame (§6). */
 void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, shot_buffers *b, thread_state *ts,

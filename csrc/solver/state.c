@@ -96,6 +96,7 @@ static bool allocate_shot_buffers(shot_buffers *b, const topology *t, const patc
         ALLOCATE(sf->node_center, nodes * 3)
         ALLOCATE(sf->node_radius, nodes)
         ALLOCATE(sf->node_area, nodes)
+        ALLOCATE(sf->node_normal, nodes * 3)
         ALLOCATE(sf->points, points)
         ALLOCATE(sf->normals, points)
         ALLOCATE(sf->targets, points)
@@ -192,6 +193,7 @@ void solve_state_free(solver *s)
         free(b->shooter[f].loop_points);
         free(b->shooter[f].node_center);
         free(b->shooter[f].node_radius);
+        free(b->shooter[f].node_normal);
         free(b->shooter[f].node_area);
         free(b->shooter[f].points);
         free(b->shooter[f].normals);

@@ -165,6 +165,64 @@ static void test_samples_stratified(void)
     CHECK(wa >= 0 && wb >= 0 && wc >= 0);
 }
 
+/* A receiver on a face of the shooter itself, facing its way, sees none of it: the corners of a
+ * flat-shaded tilted quad (a UV sphere's, 15 degrees a side, at 1,000 positions), each inset
+ * towards its triangles' centroid as a receiver is (RECEIVER_INSET), read the quad's outline.
+ * Their float coordinates leave them off its plane by rounding, and the contour sum read from
+ * there, next to a vertex, gave up to 1. */
+static void test_receiver_on_its_own_face(void)
+{
+    double worst = 0;
+    for (int k = 0; k < 1000; k++) {
+        double theta = 0.1 + 2.9 * (k % 40) / 40.0, phi = 0.37 * k, step = PI / 12;
+        double loop[12], scratch[9 * 4];
+        for (int c = 0; c < 4; c++) {
+            double t = theta + (c == 1 || c == 2 ? step : 0), f = phi + (c >= 2 ? step : 0);
+            double x[3] = {0.3 + 0.7 * sin(t) * cos(f), 0.2 + 0.7 * sin(t) * sin(f), 1.0 + 0.7 * cos(t)};
+            for (int a = 0; a < 3; a++)
+                loop[3 * c + a] = (float)x[a];
+        }
+        /* Outward normal of the two triangles (0, 1, 2) and (0, 2, 3), area-weighted. */
+        double e1[3], e2[3], e3[3], n1[3], n2[3], normal[3];
+        for (int a = 0; a < 3; a++) {
+            e1[a] = loop[3 + a] - loop[a];
+            e2[a] = loop[6 + a] - loop[a];
+            e3[a] = loop[9 + a] - loop[a];
+        }
+        n1[0] = e1[1] * e2[2] - e1[2] * e2[1], n1[1] = e1[2] * e2[0] - e1[0] * e2[2], n1[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        n2[0] = e2[1] * e3[2] - e2[2] * e3[1], n2[1] = e2[2] * e3[0] - e2[0] * e3[2], n2[2] = e2[0] * e3[1] - e2[1] * e3[0];
+        for (int a = 0; a < 3; a++)
+            normal[a] = n1[a] + n2[a];
+        double length = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+        if (normal[0] * loop[0] + normal[1] * loop[1] + normal[2] * loop[2] - (0.3 * normal[0] + 0.2 * normal[1] + normal[2]) < 0)
+            length = -length; /* the loop winds inwards: reverse the normal so it faces out */
+        for (int a = 0; a < 3; a++)
+            normal[a] /= length;
+        if (length < 0) {
+            for (int a = 0; a < 3; a++) { /* and the loop, counter-clockwise from the front */
+                double swap = loop[3 + a];
+                loop[3 + a] = loop[9 + a];
+                loop[9 + a] = swap;
+            }
+        }
+        float corner_normal[3] = {(float)normal[0], (float)normal[1], (float)normal[2]};
+        double n[3] = {corner_normal[0], corner_normal[1], corner_normal[2]}, centroid[3] = {0, 0, 0};
+        for (int c = 0; c < 4; c++)
+            for (int a = 0; a < 3; a++)
+                centroid[a] += loop[3 * c + a] / 4;
+        const uint32_t size = 4;
+        for (int c = 0; c < 4; c++) {
+            double p[3];
+            for (int a = 0; a < 3; a++)
+                p[a] = loop[3 * c + a] + 1e-4 * (centroid[a] - loop[3 * c + a]);
+            double f = ff_point_polygon(p, n, loop, &size, 1, normal, 0.18, scratch);
+            worst = fmax(worst, f);
+        }
+    }
+    printf("receiver on its own face: largest form factor to it %.3g\n", worst);
+    CHECK(worst < 1e-6);
+}
+
 int main(void)
 {
     test_coaxial_disk();
@@ -173,6 +231,7 @@ int main(void)
     test_near_edge_bounded();
     test_grazing_and_back_faces();
     test_closed_cube_sums_to_one();
+    test_receiver_on_its_own_face();
     test_samples_stratified();
     return test_finish("test_formfactor");
 }

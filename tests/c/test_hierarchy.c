@@ -1,9 +1,11 @@
 /* The hierarchical shot (docs/ALGORITHM.md §10a): patches of faces that keep their own radiance.
  * At its tightest (every receiver takes every face alone) it is single-face shooting; at the
  * default it converges close to it; and shots of patches never create energy, in a bright room
- * with an occluder where the energy bound and the refinement both work. The reference is always
+ * with an occluder where the energy bound and the refinement both work. The same for curved
+ * clusters (§4), on a flat-shaded torus whose inner side lights itself. The reference is always
  * single-face shooting converged, never a patch solution. */
 #include <math.h>
+#include <stdbool.h>
 
 #include "animrad_experimental.h"
 #include "test_util.h"
@@ -49,6 +51,75 @@ static animrad_scene *solve_room(uint32_t patch_faces, double opening, uint64_t 
     return scene;
 }
 
+/* A room of 8 x 8 faces a wall lit by its ceiling's middle and, floating in it, tilted, a
+ * flat-shaded torus (24 x 12 quads, none coplanar with another), solved to TOLERANCE. */
+static animrad_scene *solve_torus_room(uint32_t patch_faces, double opening, bool flat, uint64_t *out_shots)
+{
+    test_mesh room = {0}, torus = {0};
+    const double lo[3] = {0, 0, 0}, hi[3] = {4, 4, 3}, center[3] = {2, 2, 1};
+    test_mesh_add_box(&room, lo, hi, WALL_FACES, 0.6f, 0.0f);
+    for (uint32_t j = WALL_FACES / 4; j < WALL_FACES - WALL_FACES / 4; j++) /* the ceiling's middle */
+        for (uint32_t i = WALL_FACES / 4; i < WALL_FACES - WALL_FACES / 4; i++)
+            for (int c = 0; c < 3; c++)
+                room.emission[3 * (size_t)(WALL_FACES * WALL_FACES + j * WALL_FACES + i) + c] = 1.0f;
+    test_mesh_add_torus(&torus, center, 0.8, 0.35, 24, 12, 0.8f, 0.0f);
+    for (uint32_t v = 0; v < torus.vertex_count; v++) { /* tilted about x by 0.5 rad */
+        float *p = torus.positions + 3 * (size_t)v;
+        double y = p[1] - center[1], z = p[2] - center[2];
+        p[1] = (float)(center[1] + cos(0.5) * y - sin(0.5) * z);
+        p[2] = (float)(center[2] + sin(0.5) * y + cos(0.5) * z);
+    }
+    for (uint32_t k = 0; k < torus.corner_count; k++) {
+        float *n = torus.corner_normals + 3 * (size_t)k;
+        double y = n[1], z = n[2];
+        n[1] = (float)(cos(0.5) * y - sin(0.5) * z);
+        n[2] = (float)(sin(0.5) * y + cos(0.5) * z);
+    }
+    animrad_scene *scene = test_scene_create(1);
+    test_add_test_mesh(scene, &room, "room");
+    test_add_test_mesh(scene, &torus, "torus");
+    test_mesh_free(&room);
+    test_mesh_free(&torus);
+    animrad_options options;
+    animrad_options_init(&options);
+    options.tolerance = TOLERANCE;
+    options.patch_faces = patch_faces;
+    animrad_experimental_options experimental;
+    animrad_experimental_options_init(&experimental);
+    experimental.opening = opening;
+    experimental.flat_patches = flat;
+    test_solve_experimental(scene, &options, &experimental);
+    animrad_stats stats = {.struct_size = sizeof stats};
+    CHECK_OK(animrad_get_stats(scene, &stats));
+    CHECK(stats.residual <= TOLERANCE);
+    *out_shots = stats.shots;
+    return scene;
+}
+
+/* Curved clusters against single faces, and against coplanar patches alone. */
+static void test_curved_clusters(void)
+{
+    uint64_t face_shots, flat_shots, tight_shots, default_shots;
+    animrad_scene *faces = solve_torus_room(1, 0, false, &face_shots);
+    animrad_scene *flat = solve_torus_room(0, 0, true, &flat_shots);
+    animrad_scene *tight = solve_torus_room(0, 1e-9, false, &tight_shots);
+    animrad_scene *clustered = solve_torus_room(0, 0, false, &default_shots);
+    double flat_error = relative_rms(flat, faces), tight_error = relative_rms(tight, faces);
+    double default_error = relative_rms(clustered, faces);
+    printf("torus room: single faces %llu shots; coplanar patches only %llu shots, %.4f%% RMS; curved clusters at "
+           "the tightest opening %llu shots, %.4f%%; at the default %llu shots, %.4f%%\n",
+           (unsigned long long)face_shots, (unsigned long long)flat_shots, 100 * flat_error,
+           (unsigned long long)tight_shots, 100 * tight_error, (unsigned long long)default_shots, 100 * default_error);
+    CHECK(tight_error <= 3e-3);
+    CHECK(default_error <= 5e-3); /* issue 13: within 0.5 % RMS of single faces */
+    CHECK(default_shots * 2 < flat_shots);
+    CHECK(test_residual_increases(clustered, 1e-9, "torus room") == 0);
+    animrad_scene_destroy(faces);
+    animrad_scene_destroy(flat);
+    animrad_scene_destroy(tight);
+    animrad_scene_destroy(clustered);
+}
+
 int main(void)
 {
     uint64_t face_shots, tight_shots, default_shots;
@@ -72,5 +143,6 @@ int main(void)
     animrad_scene_destroy(faces);
     animrad_scene_destroy(tight);
     animrad_scene_destroy(hierarchical);
+    test_curved_clusters();
     return test_finish("test_hierarchy");
 }

@@ -3,6 +3,8 @@
 #include <math.h>
 #include <string.h>
 
+#define ANIMRAD_TEST_PI 3.14159265358979323846
+
 int test_failures = 0;
 
 int test_finish(const char *name)
@@ -69,6 +71,60 @@ void test_mesh_add_grid(test_mesh *mesh, const double origin[3], const double ed
             for (int a = 0; a < 3; a++) {
                 mesh->reflectance[3 * (size_t)f + a] = reflectance;
                 mesh->emission[3 * (size_t)f + a] = emission;
+            }
+            mesh->corner_count += 4;
+            mesh->triangle_count += 2;
+            mesh->face_count += 1;
+        }
+    }
+}
+
+void test_mesh_add_torus(test_mesh *mesh, const double center[3], double major, double minor, uint32_t segments,
+                         uint32_t rings, float reflectance, float emission)
+{
+    uint32_t first_vertex = mesh->vertex_count, quads = segments * rings;
+    mesh->positions = grow(mesh->positions, (size_t)(mesh->vertex_count + quads) * 3, sizeof(float));
+    for (uint32_t i = 0; i < segments; i++) {
+        for (uint32_t j = 0; j < rings; j++) {
+            double u = 2 * ANIMRAD_TEST_PI * i / segments, v = 2 * ANIMRAD_TEST_PI * j / rings, reach = major + minor * cos(v);
+            float *p = mesh->positions + 3 * (size_t)mesh->vertex_count++;
+            p[0] = (float)(center[0] + reach * cos(u));
+            p[1] = (float)(center[1] + reach * sin(u));
+            p[2] = (float)(center[2] + minor * sin(v));
+        }
+    }
+    mesh->corner_normals = grow(mesh->corner_normals, (size_t)(mesh->corner_count + 4 * quads) * 3, sizeof(float));
+    mesh->triangle_vertices = grow(mesh->triangle_vertices, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
+    mesh->triangle_corners = grow(mesh->triangle_corners, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
+    mesh->triangle_faces = grow(mesh->triangle_faces, (size_t)(mesh->triangle_count + 2 * quads), sizeof(uint32_t));
+    mesh->reflectance = grow(mesh->reflectance, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
+    mesh->emission = grow(mesh->emission, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
+    for (uint32_t i = 0; i < segments; i++) {
+        for (uint32_t j = 0; j < rings; j++) {
+            uint32_t i1 = (i + 1) % segments, j1 = (j + 1) % rings;
+            uint32_t v[4] = {first_vertex + i * rings + j, first_vertex + i1 * rings + j,
+                             first_vertex + i1 * rings + j1, first_vertex + i * rings + j1};
+            /* Flat shaded: every corner takes the quad's normal, its diagonals' cross product. */
+            const float *a = mesh->positions + 3 * (size_t)v[0], *b = mesh->positions + 3 * (size_t)v[1];
+            const float *c = mesh->positions + 3 * (size_t)v[2], *d = mesh->positions + 3 * (size_t)v[3];
+            double d1[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]}, d2[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]};
+            double normal[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]};
+            double length = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+            uint32_t corner = mesh->corner_count, f = mesh->face_count, t = mesh->triangle_count;
+            for (int k = 0; k < 4; k++)
+                for (int e = 0; e < 3; e++)
+                    mesh->corner_normals[3 * (size_t)(corner + k) + e] = (float)(normal[e] / length);
+            const uint32_t tri[2][3] = {{0, 1, 2}, {0, 2, 3}};
+            for (int s = 0; s < 2; s++) {
+                for (int k = 0; k < 3; k++) {
+                    mesh->triangle_vertices[3 * (size_t)(t + s) + k] = v[tri[s][k]];
+                    mesh->triangle_corners[3 * (size_t)(t + s) + k] = corner + tri[s][k];
+                }
+                mesh->triangle_faces[t + s] = f;
+            }
+            for (int e = 0; e < 3; e++) {
+                mesh->reflectance[3 * (size_t)f + e] = reflectance;
+                mesh->emission[3 * (size_t)f + e] = emission;
             }
             mesh->corner_count += 4;
             mesh->triangle_count += 2;

@@ -67,6 +67,11 @@ void test_mesh_add_box(test_mesh *mesh, const double lo[3], const double hi[3], 
 void test_mesh_add_solid_box(test_mesh *mesh, const double lo[3], const double hi[3], uint32_t n,
                              float reflectance, float emission);
 
+/* Appends a closed torus around the z axis through center (major and minor radii), segments x rings
+ * quads facing out, flat shaded: a curved surface whose inner side sees itself. */
+void test_mesh_add_torus(test_mesh *mesh, const double center[3], double major, double minor, uint32_t segments,
+                         uint32_t rings, float reflectance, float emission);
+
 /* The vertex of every output corner (corner_count entries; malloc'd, the caller frees). */
 uint32_t *test_mesh_corner_vertices(const test_mesh *mesh);
 
