@@ -44,11 +44,10 @@ class RadiositySceneSettings(bpy.types.PropertyGroup):
     error_target: FloatProperty(
         name="Error Target", subtype='PERCENTAGE', min=0.0, max=100.0, soft_min=0.1, soft_max=10.0,
         precision=2, step=10, get=_get_error_target, set=_set_error_target,
-        description="Stop when at most this share of the light is left unshot in every frame; with the "
-                    "ambient term on, about the error left where most of the light is. A part far dimmer "
-                    "than what lights it (a room lit through its window by a sunny or sky-lit outside) "
-                    "keeps a larger error: lower the target for it. Lower is more accurate and takes "
-                    "longer (presets: Draft 5 %, Medium 2 %, Final 0.5 %)")
+        description="Stop when, in every frame, the light left unshot is at most this share of the scene's "
+                    "and would add at most this share to each object's own light; with the ambient term "
+                    "on, about the error left on every object, a room lit through its window included. "
+                    "Lower is more accurate and takes longer (presets: Draft 5 %, Medium 2 %, Final 0.5 %)")
     max_shots: IntProperty(
         name="Max Shots", default=0, min=0,
         description="Stop after this many shots even when the error target is not reached (per frame in "

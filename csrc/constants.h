@@ -51,7 +51,11 @@
 #define GAP_SPLIT_SHARE 1.0
 /* Corner normals closer than this (after normalisation) share a receiver (§2). */
 #define NORMAL_TOLERANCE 1e-5
-/* The residual reduction's sums per mesh: unshot power and unshot radiance * area (3) (§10). */
-#define PARTIAL_SUMS 4u
+/* The residual reduction's sums per mesh: unshot power, unshot radiance * area (3) and the power
+ * the shot gave (§10, §11). */
+#define PARTIAL_SUMS 5u
+/* A mesh is held to its own light (§11) down to this share of its part's light per area: a part
+ * dimmer still (the inside of a closed head seen through its eyes) is held to that share. */
+#define DIM_SHARE 0.01
 
 #endif

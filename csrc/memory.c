@@ -173,6 +173,7 @@ static void add_solve_state(byte_count *c, const animrad_mesh_counts *m, uint64_
               PARTIAL_SUMS * ELEMENT(solve_state, partial) + 3 * ELEMENT(shot_buffers, chunk_reflected));
     add_bytes(c, N / REDUCTION_CHUNK + 1, ELEMENT(solve_state, chunk_took), 1);
     add_bytes(c, frames, PARTIAL_SUMS * ELEMENT(components, mesh_unshot) + ELEMENT(components, mesh_initial) +
+                             2 * ELEMENT(components, mesh_level) +
                              4 * ELEMENT(components, mesh_area) + 3 * ELEMENT(components, mesh_ambient), 1);
     add_bytes(c, ELEMENT(components, parent) + ELEMENT(components, weight) +
                      (COMPONENT_SUMS + 1) * ELEMENT(components, scratch), 1, 1);

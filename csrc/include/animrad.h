@@ -314,11 +314,14 @@ typedef enum animrad_mode {
 } animrad_mode;
 
 /* The residual of a frame: the largest, over the independent parts of the frame, of their unshot
- * power / their unshot power after the lights. A part is a set of meshes that have exchanged light
- * (a shot from one reached another); so a dim room beside a far brighter one, with no light between
- * them, converges to the same relative tolerance as the bright one. While more than one part holds
- * light, the shooter order weighs each patch by its part's light and the ambient term is each
- * part's own; otherwise both are the paper's (largest unshot power over all frames). */
+ * power / their unshot power after the lights, and over the meshes, of a mesh's unshot power / the
+ * share of its own light that power still adds (docs/ALGORITHM.md §11). A part is a set of meshes
+ * that have exchanged light (a shot from one reached another); so a dim room beside a far brighter
+ * one, with no light between them, converges to the same relative tolerance as the bright one, and
+ * a room lit through its window by a far brighter outside converges to it too. While more than one
+ * part holds light, the shooter order weighs each patch by its part's light and the ambient term is
+ * each part's own; otherwise both are the paper's (largest unshot power over all frames). Once
+ * every part is within the tolerance, the meshes not yet within it are shot. */
 
 /* Progress callback: called after every shot with the fraction done (0..1, an estimate), the shots
  * so far and the current residual (largest over frames of the frame's residual, above).

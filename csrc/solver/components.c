@@ -53,6 +53,7 @@ static void component_sums(components *c, uint32_t mesh_count, uint32_t frames, 
         double *root = sums + (size_t)component_root(c->parent, i) * COMPONENT_SUMS;
         root[SUM_RESIDUAL] += c->mesh_unshot[PARTIAL_SUMS * at];
         root[SUM_INITIAL] += c->mesh_initial[at];
+        root[SUM_LEVEL] += c->mesh_level[at];
         for (int k = 0; k < 3; k++)
             root[SUM_UNSHOT + k] += c->mesh_unshot[PARTIAL_SUMS * at + 1 + k];
         for (int k = 0; k < 4; k++)
@@ -80,6 +81,41 @@ static void set_component_weights(components *c, uint32_t mesh_count, const doub
 static double ambient_estimate(double unshot, double area, double reflected)
 {
     return area > 0 ? unshot / area / (1 - reflected / area) : 0;
+}
+
+/* Frame f's largest unshot power of a mesh against its own light (§11), kept as the mesh's
+ * reference: its level, or DIM_SHARE of its component's level per area times its area when it is
+ * dimmer than that, times (1 - rho) / rho. Unshot power U among surfaces of reflectance rho adds
+ * about U rho / (1 - rho) to them before it dies out, so that is the share of its light the mesh
+ * still lacks; rho is the mesh's largest channel's area-weighted reflectance. */
+static double meshes_relative(components *c, uint32_t mesh_count, uint32_t frames, uint32_t frame, const double *sums)
+{
+    double largest = 0;
+    for (uint32_t i = 0; i < mesh_count; i++) {
+        size_t at = (size_t)i * frames + frame;
+        const double *root = sums + (size_t)component_root(c->parent, i) * COMPONENT_SUMS;
+        const double *area = c->mesh_area + 4 * at;
+        double rho = 0;
+        for (int k = 1; k < 4; k++)
+            rho = area[0] > 0 ? fmax(rho, area[k] / area[0]) : 0;
+        double floor = root[SUM_AREA] > 0 ? DIM_SHARE * root[SUM_LEVEL] / root[SUM_AREA] * area[0] : 0;
+        c->mesh_reference[at] = rho > 0 ? fmax(c->mesh_level[at], floor) * (1 - rho) / rho : 0;
+        if (c->mesh_reference[at] > 0)
+            largest = fmax(largest, c->mesh_unshot[PARTIAL_SUMS * at] / c->mesh_reference[at]);
+    }
+    return largest;
+}
+
+/* How much of its part's ambient light a mesh takes (§12): its level per area against its part's,
+ * at most 1. The light still unshot reaches a part as the light so far did: a room lit through its
+ * window by a far brighter outside takes the outside's unshot light in the room's proportion. */
+static double dim_share(const components *c, uint32_t i, uint32_t frames, uint32_t frame, const double *root)
+{
+    size_t at = (size_t)i * frames + frame;
+    double area = c->mesh_area[4 * at];
+    if (!(area > 0) || !(root[SUM_LEVEL] > 0) || !(root[SUM_AREA] > 0))
+        return 1;
+    return fmin(1.0, (c->mesh_level[at] / area) / (root[SUM_LEVEL] / root[SUM_AREA]));
 }
 
 /* Frame f's largest relative residual over its components; counts the components holding power
@@ -118,18 +154,21 @@ void components_update(components *c, const topology *t, solve_state *st)
     for (uint32_t f = 0; f < t->frames; f++) {
         component_sums(c, meshes, t->frames, f, sums);
         uint32_t live;
-        st->relative[f] = frame_relative(c, meshes, sums, st->initial[f], &live, peak);
+        st->part_relative[f] = frame_relative(c, meshes, sums, st->initial[f], &live, peak);
+        st->relative[f] = fmax(st->part_relative[f], meshes_relative(c, meshes, t->frames, f, sums));
         for (uint32_t i = 0; i < meshes; i++) {
             double *ambient = c->mesh_ambient + ((size_t)i * t->frames + f) * 3;
             const double *root = sums + (size_t)component_root(c->parent, i) * COMPONENT_SUMS;
             bool powered = root[SUM_INITIAL] > 0 || root[SUM_RESIDUAL] > 0;
+            double share = dim_share(c, i, t->frames, f, root);
             for (int k = 0; k < 3; k++) {
                 if (live <= 1)
-                    ambient[k] = ambient_estimate(st->unshot_sum[3 * f + k], st->area_total[f],
-                                                  st->rho_average[3 * f + k] * st->area_total[f]);
+                    ambient[k] = share * ambient_estimate(st->unshot_sum[3 * f + k], st->area_total[f],
+                                                          st->rho_average[3 * f + k] * st->area_total[f]);
                 else
-                    ambient[k] =
-                        powered ? ambient_estimate(root[SUM_UNSHOT + k], root[SUM_AREA], root[SUM_REFLECTED + k]) : 0;
+                    ambient[k] = powered ? share * ambient_estimate(root[SUM_UNSHOT + k], root[SUM_AREA],
+                                                                    root[SUM_REFLECTED + k])
+                                         : 0;
             }
         }
     }

@@ -250,7 +250,7 @@ static void shoot_lights(solve_run *run)
         shoot_light(run, &run->scene->lights[i]);
     memcpy(s->state.initial, s->state.residual, s->topology.frames * sizeof *s->state.initial);
     for (size_t k = 0; k < (size_t)s->topology.mesh_count * s->topology.frames; k++)
-        s->components.mesh_initial[k] = s->components.mesh_unshot[PARTIAL_SUMS * k];
+        s->components.mesh_level[k] = s->components.mesh_initial[k] = s->components.mesh_unshot[PARTIAL_SUMS * k];
     components_update(&s->components, &s->topology, &s->state);
 }
 

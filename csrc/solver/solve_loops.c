@@ -95,20 +95,56 @@ static animrad_result replay(solve_run *run, const uint32_t *all)
     return result;
 }
 
+/* Whether every frame (frame UINT32_MAX), or the one, has its components within the tolerance. */
+static bool parts_converged(const solver *s, const solve_settings *o, uint32_t frame)
+{
+    if (!(o->tolerance > 0))
+        return false;
+    for (uint32_t f = frame == UINT32_MAX ? 0 : frame; f < (frame == UINT32_MAX ? s->topology.frames : frame + 1); f++)
+        if (s->state.part_relative[f] > o->tolerance)
+            return false;
+    return true;
+}
+
+/* A patch's largest unshot power against its mesh's reference (§11), over the frames (or the one)
+ * where its mesh is not yet within the tolerance of its own light. */
+static double own_light_priority(const solver *s, double tolerance, uint32_t patch, uint32_t frame)
+{
+    const topology *t = &s->topology;
+    const components *c = &s->components;
+    uint32_t mesh_index = s->patches.patches[patch].mesh;
+    double largest = 0;
+    for (uint32_t f = frame == UINT32_MAX ? 0 : frame; f < (frame == UINT32_MAX ? t->frames : frame + 1); f++) {
+        size_t at = (size_t)mesh_index * t->frames + f;
+        double reference = c->mesh_reference[at];
+        if (reference > 0 && c->mesh_unshot[PARTIAL_SUMS * at] > tolerance * reference)
+            largest = fmax(largest, s->state.patch_power[patch_row(&s->share, patch) * t->frames + f] / reference);
+    }
+    return largest;
+}
+
 /* The paper's eq. 1: the patch with the largest unshot power in any frame (frame UINT32_MAX) or
  * in one frame (the per-frame solve), weighed by its component's light while parts of the scene
- * are still independent; ties to the first. UINT32_MAX when nothing is left to shoot. Each
- * process scans its own patches, then the processes' best are compared (§13a). */
+ * are still independent; ties to the first. Once every component is within the tolerance, the
+ * meshes not yet within it of their own light are shot, largest unshot power against that light
+ * first (§11). UINT32_MAX when nothing is left to shoot. Each process scans its own patches, then
+ * the processes' best are compared (§13a). */
 static uint32_t next_shooter(solve_run *run, uint32_t frame)
 {
     solver *s = run->s;
     const topology *t = &s->topology;
     uint32_t best = UINT32_MAX;
     double best_power = 0;
+    bool own_light = parts_converged(s, &run->settings, frame);
     for (uint32_t patch = s->share.patch_first; patch < s->share.patch_end; patch++) {
-        double power = frame == UINT32_MAX ? s->state.max_power[patch]
-                                           : s->state.patch_power[patch_row(&s->share, patch) * t->frames + frame];
-        power *= s->components.weight[s->patches.patches[patch].mesh];
+        double power;
+        if (own_light) {
+            power = own_light_priority(s, run->settings.tolerance, patch, frame);
+        } else {
+            power = frame == UINT32_MAX ? s->state.max_power[patch]
+                                        : s->state.patch_power[patch_row(&s->share, patch) * t->frames + frame];
+            power *= s->components.weight[s->patches.patches[patch].mesh];
+        }
         if (power > best_power) {
             best_power = power;
             best = patch;

@@ -146,7 +146,8 @@ typedef struct solve_state {
     double *unshot_sum;        /* frames * 3: sum of unshot radiance * area (ambient) */
     double *area_total;        /* frames */
     double *rho_average;       /* frames * 3 */
-    double *relative;          /* frames: the largest relative residual of any component */
+    double *relative;          /* frames: the largest relative residual of any component or mesh */
+    double *part_relative;     /* frames: the largest of any component alone */
     uint8_t *chunk_took;       /* chunk count: whether the shot reached any of its patches */
     double *partial;           /* chunk count * frames * PARTIAL_SUMS: residual reduction */
     bool ambient;              /* results include the ambient term */
@@ -159,6 +160,8 @@ typedef struct components {
     uint32_t *parent;       /* mesh_count: union-find parent */
     double *mesh_unshot;    /* mesh_count * frames * PARTIAL_SUMS: unshot power, unshot radiance * area */
     double *mesh_initial;   /* mesh_count * frames: unshot power after the lights */
+    double *mesh_level;     /* mesh_count * frames: that and all the power shots have given it since */
+    double *mesh_reference; /* mesh_count * frames: what its unshot power is measured against */
     double *mesh_area;      /* mesh_count * frames * 4: area, reflectance * area */
     double *mesh_ambient;   /* mesh_count * frames * 3: the ambient term of its component */
     double *scratch;        /* mesh_count * (COMPONENT_SUMS + 1): a frame's sums, peaks */
@@ -167,7 +170,15 @@ typedef struct components {
 
 /* A frame's sums per component (components.c): unshot power, power after the lights, unshot
  * radiance * area (3), area, reflectance * area (3). */
-enum { SUM_RESIDUAL, SUM_INITIAL, SUM_UNSHOT, SUM_AREA = SUM_UNSHOT + 3, SUM_REFLECTED, COMPONENT_SUMS = SUM_REFLECTED + 3 };
+enum {
+    SUM_RESIDUAL,
+    SUM_INITIAL,
+    SUM_UNSHOT,
+    SUM_AREA = SUM_UNSHOT + 3,
+    SUM_REFLECTED,
+    SUM_LEVEL = SUM_REFLECTED + 3,
+    COMPONENT_SUMS
+};
 
 /* Geometry of a shooter in one frame, prepared once per shot (shot.c). */
 typedef struct shooter_frame {

@@ -39,6 +39,7 @@ static bool allocate_state(solve_state *st, const topology *t, const patch_set *
     ALLOCATE(st->area_total, frames)
     ALLOCATE(st->rho_average, frames * 3)
     ALLOCATE(st->relative, frames)
+    ALLOCATE(st->part_relative, frames)
     ALLOCATE(st->chunk_took, chunks)
     ALLOCATE(st->partial, chunks * frames * PARTIAL_SUMS)
     return true;
@@ -50,6 +51,8 @@ static bool allocate_components(components *c, const topology *t)
     ALLOCATE(c->parent, meshes)
     ALLOCATE(c->mesh_unshot, meshes * frames * PARTIAL_SUMS)
     ALLOCATE(c->mesh_initial, meshes * frames)
+    ALLOCATE(c->mesh_level, meshes * frames)
+    ALLOCATE(c->mesh_reference, meshes * frames)
     ALLOCATE(c->mesh_area, meshes * frames * 4)
     ALLOCATE(c->mesh_ambient, meshes * frames * 3)
     ALLOCATE(c->scratch, meshes * (COMPONENT_SUMS + 1))
@@ -176,6 +179,7 @@ void solve_state_free(solver *s)
     free(st->area_total);
     free(st->rho_average);
     free(st->relative);
+    free(st->part_relative);
     free(st->chunk_took);
     free(st->partial);
     memset(st, 0, sizeof *st);
@@ -183,6 +187,8 @@ void solve_state_free(solver *s)
     free(c->parent);
     free(c->mesh_unshot);
     free(c->mesh_initial);
+    free(c->mesh_level);
+    free(c->mesh_reference);
     free(c->mesh_area);
     free(c->mesh_ambient);
     free(c->scratch);

@@ -35,8 +35,10 @@ static bool transfer_patch(const topology *t, const patch_set *ps, const shot *s
             const double *energy = b->face_energy + (row * n + (b->face_uniform[row] ? 0 : j)) * 3;
             if (area > 0 && present && (energy[0] != 0 || energy[1] != 0 || energy[2] != 0)) {
                 took = true;
-                for (int c = 0; c < 3; c++)
+                for (int c = 0; c < 3; c++) {
                     dl[c] += rho[c] * b->scale[j] * (energy[c] / area);
+                    partial[4] += rho[c] * b->scale[j] * fabs(energy[c]);
+                }
             }
             double face_power = unshot_power(dl, area);
             power += face_power;
@@ -50,19 +52,21 @@ static bool transfer_patch(const topology *t, const patch_set *ps, const shot *s
     return took;
 }
 
-/* Each frame's residual and unshot sums, and each mesh's, from the chunks' partial sums in order. */
+/* Each frame's residual and unshot sums, and each mesh's, from the chunks' partial sums in order;
+ * each mesh's level grows by the power the shot gave it. */
 static void reduce_residuals(const topology *t, const patch_set *ps, const shot *sh, solve_state *st, components *c)
 {
     uint32_t frames = t->frames, chunks = ps->chunk_count;
     for (uint32_t j = 0; j < sh->active_count; j++) {
         uint32_t frame = sh->active_frames[j];
-        double sums[PARTIAL_SUMS] = {0, 0, 0, 0}, mesh_sums[PARTIAL_SUMS] = {0, 0, 0, 0};
+        double sums[PARTIAL_SUMS] = {0}, mesh_sums[PARTIAL_SUMS] = {0};
         for (uint32_t chunk = 0; chunk < chunks; chunk++) {
             const double *partial = st->partial + ((size_t)chunk * frames + frame) * PARTIAL_SUMS;
             uint32_t mesh_index = ps->patches[ps->chunk_first[chunk]].mesh;
             for (uint32_t k = 0; k < PARTIAL_SUMS; k++)
                 mesh_sums[k] += partial[k];
             if (chunk + 1 == chunks || ps->patches[ps->chunk_first[chunk + 1]].mesh != mesh_index) {
+                c->mesh_level[(size_t)mesh_index * frames + frame] += mesh_sums[4];
                 for (uint32_t k = 0; k < PARTIAL_SUMS; k++) {
                     c->mesh_unshot[((size_t)mesh_index * frames + frame) * PARTIAL_SUMS + k] = mesh_sums[k];
                     sums[k] += mesh_sums[k];

@@ -40,6 +40,7 @@ target_link_libraries(test_concurrency PRIVATE pthread)
 animrad_test(test_limits)
 animrad_test(test_accuracy_walls)
 animrad_test(test_accuracy_range)
+animrad_test(test_dim_parts)
 animrad_test(test_accuracy_scale)
 animrad_test(test_accuracy_time)
 # Case 11 needs the door fixture exported from Blender: tests/blender/test_accuracy_door.py runs it

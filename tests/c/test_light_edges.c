@@ -38,27 +38,19 @@ static animrad_scene *build(test_mesh *floor, test_mesh *plate, uint32_t frames,
     return scene;
 }
 
-static void solve(animrad_scene *scene)
-{
-    animrad_options options;
-    animrad_options_init(&options);
-    options.threads = 1;
-    options.tolerance = 1e-6;
-    test_solve(scene, &options);
-}
-
 int main(void)
 {
     test_mesh floor = {0}, plate = {0}, floor2 = {0}, plate2 = {0};
     animrad_scene *one = build(&floor, &plate, 1, 4);
-    solve(one);
+    /* Replaying the plate's face, which the sun leaves dark, shoots nothing: that record's residual
+     * is the unshot power the light left. */
+    const uint64_t dark = animrad_face_id(1, 0);
+    test_solve_sequence(one, NULL, &dark, 1);
     size_t count = 0;
     animrad_shot_record *history = test_history(one, &count);
-    CHECK(count > 0 && history[0].relative > 0);
-    if (count > 0 && history[0].relative > 0) {
-        /* The relative residual after the first shot is its residual over the power the light left. */
-        double initial = history[0].residual / history[0].relative;
-        double lit = initial * PI / (3 * FLOOR_REFLECTANCE);
+    CHECK(count == 1);
+    if (count == 1) {
+        double lit = history[0].residual * PI / (3 * FLOOR_REFLECTANCE);
         printf("lit area taken by the floor: %.4f m^2 (exact %.1f, by lit corners 6.0)\n", lit, LIT_AREA);
         CHECK(fabs(lit - LIT_AREA) <= LIT_AREA_TOLERANCE);
     }

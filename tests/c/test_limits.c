@@ -407,8 +407,8 @@ static void test_estimate_limits(void)
 /* The estimate grows with the frames: for a static mesh of quads, 56 bytes per corner and frame
  * (gathered radiance, form factor, gathered contribution) and 56 per face (unshot radiance, energy
  * taken, patch power), 70 a corner, plus per-frame scratch (the shooting patch's nodes and each
- * thread's rays: 15 KB here, 37 a corner) and the reduction chunks' rows (56 bytes a chunk: as many
- * as faces here, 14 a corner; 48,796 bytes a frame in all). */
+ * thread's rays: 15 KB here, 37 a corner) and the reduction chunks' rows (64 bytes a chunk: as many
+ * as faces here, 16 a corner; 50,828 bytes a frame in all). */
 static void test_estimate_grows_with_frames(void)
 {
     test_mesh grid = {0};
@@ -424,7 +424,7 @@ static void test_estimate_grows_with_frames(void)
         animrad_scene_destroy(scene);
     }
     uint64_t per_frame = (bytes[1] - bytes[0]) / 1000;
-    CHECK(per_frame >= 70u * grid.corner_count && per_frame <= 125u * grid.corner_count);
+    CHECK(per_frame >= 70u * grid.corner_count && per_frame <= 130u * grid.corner_count);
     test_mesh_free(&grid);
 }
 
