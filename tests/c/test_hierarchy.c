@@ -31,11 +31,11 @@ static double relative_rms(animrad_scene *a, animrad_scene *b)
     return sqrt(squared / reference);
 }
 
-/* The room with its crate and glowing object, solved to TOLERANCE with patches of up to
- * patch_faces faces and the given opening (0: the default). */
-static animrad_scene *solve_room(uint32_t patch_faces, double opening, uint64_t *out_shots)
+/* scene solved to TOLERANCE with patches of up to patch_faces faces, the given opening (0: the
+ * default) and, when flat, coplanar patches alone. */
+static animrad_scene *solve_to_tolerance(animrad_scene *scene, uint32_t patch_faces, double opening, bool flat,
+                                         uint64_t *out_shots)
 {
-    animrad_scene *scene = test_room_scene(WALL_FACES, 1, TEST_OBJECT_STATIC, 0);
     animrad_options options;
     animrad_options_init(&options);
     options.tolerance = TOLERANCE;
@@ -43,6 +43,7 @@ static animrad_scene *solve_room(uint32_t patch_faces, double opening, uint64_t 
     animrad_experimental_options experimental;
     animrad_experimental_options_init(&experimental);
     experimental.opening = opening;
+    experimental.flat_patches = flat;
     test_solve_experimental(scene, &options, &experimental);
     animrad_stats stats = {.struct_size = sizeof stats};
     CHECK_OK(animrad_get_stats(scene, &stats));
@@ -51,8 +52,15 @@ static animrad_scene *solve_room(uint32_t patch_faces, double opening, uint64_t 
     return scene;
 }
 
+/* The room with its crate and glowing object. */
+static animrad_scene *solve_room(uint32_t patch_faces, double opening, uint64_t *out_shots)
+{
+    return solve_to_tolerance(test_room_scene(WALL_FACES, 1, TEST_OBJECT_STATIC, 0), patch_faces, opening, false,
+                              out_shots);
+}
+
 /* A room of 8 x 8 faces a wall lit by its ceiling's middle and, floating in it, tilted, a
- * flat-shaded torus (24 x 12 quads, none coplanar with another), solved to TOLERANCE. */
+ * flat-shaded torus (24 x 12 quads, none coplanar with another). */
 static animrad_scene *solve_torus_room(uint32_t patch_faces, double opening, bool flat, uint64_t *out_shots)
 {
     test_mesh room = {0}, torus = {0};
@@ -80,20 +88,7 @@ static animrad_scene *solve_torus_room(uint32_t patch_faces, double opening, boo
     test_add_test_mesh(scene, &torus, "torus");
     test_mesh_free(&room);
     test_mesh_free(&torus);
-    animrad_options options;
-    animrad_options_init(&options);
-    options.tolerance = TOLERANCE;
-    options.patch_faces = patch_faces;
-    animrad_experimental_options experimental;
-    animrad_experimental_options_init(&experimental);
-    experimental.opening = opening;
-    experimental.flat_patches = flat;
-    test_solve_experimental(scene, &options, &experimental);
-    animrad_stats stats = {.struct_size = sizeof stats};
-    CHECK_OK(animrad_get_stats(scene, &stats));
-    CHECK(stats.residual <= TOLERANCE);
-    *out_shots = stats.shots;
-    return scene;
+    return solve_to_tolerance(scene, patch_faces, opening, flat, out_shots);
 }
 
 /* Curved clusters against single faces, and against coplanar patches alone. */

@@ -27,6 +27,41 @@ static void *grow(void *array, size_t count, size_t element_size)
     return grown;
 }
 
+/* Room for quads more faces: 4 corners, 2 triangles and 1 face each. */
+static void reserve_quads(test_mesh *mesh, uint32_t quads)
+{
+    mesh->corner_normals = grow(mesh->corner_normals, (size_t)(mesh->corner_count + 4 * quads) * 3, sizeof(float));
+    mesh->triangle_vertices = grow(mesh->triangle_vertices, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
+    mesh->triangle_corners = grow(mesh->triangle_corners, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
+    mesh->triangle_faces = grow(mesh->triangle_faces, (size_t)(mesh->triangle_count + 2 * quads), sizeof(uint32_t));
+    mesh->reflectance = grow(mesh->reflectance, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
+    mesh->emission = grow(mesh->emission, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
+}
+
+/* One reserved quad face over vertices v (two triangles), its four corners of unit normal normal. */
+static void add_quad(test_mesh *mesh, const uint32_t v[4], const double normal[3], float reflectance, float emission)
+{
+    uint32_t c = mesh->corner_count, f = mesh->face_count, t = mesh->triangle_count;
+    for (int k = 0; k < 4; k++)
+        for (int a = 0; a < 3; a++)
+            mesh->corner_normals[3 * (size_t)(c + k) + a] = (float)normal[a];
+    const uint32_t tri[2][3] = {{0, 1, 2}, {0, 2, 3}};
+    for (int s = 0; s < 2; s++) {
+        for (int k = 0; k < 3; k++) {
+            mesh->triangle_vertices[3 * (size_t)(t + s) + k] = v[tri[s][k]];
+            mesh->triangle_corners[3 * (size_t)(t + s) + k] = c + tri[s][k];
+        }
+        mesh->triangle_faces[t + s] = f;
+    }
+    for (int a = 0; a < 3; a++) {
+        mesh->reflectance[3 * (size_t)f + a] = reflectance;
+        mesh->emission[3 * (size_t)f + a] = emission;
+    }
+    mesh->corner_count += 4;
+    mesh->triangle_count += 2;
+    mesh->face_count += 1;
+}
+
 void test_mesh_add_grid(test_mesh *mesh, const double origin[3], const double edge_u[3],
                         const double edge_v[3], uint32_t n, float reflectance, float emission)
 {
@@ -45,36 +80,14 @@ void test_mesh_add_grid(test_mesh *mesh, const double origin[3], const double ed
                 p[k] = (float)(origin[k] + edge_u[k] * i / n + edge_v[k] * j / n);
         }
     }
-    uint32_t quads = n * n;
-    mesh->corner_normals = grow(mesh->corner_normals, (size_t)(mesh->corner_count + 4 * quads) * 3, sizeof(float));
-    mesh->triangle_vertices = grow(mesh->triangle_vertices, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
-    mesh->triangle_corners = grow(mesh->triangle_corners, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
-    mesh->triangle_faces = grow(mesh->triangle_faces, (size_t)(mesh->triangle_count + 2 * quads), sizeof(uint32_t));
-    mesh->reflectance = grow(mesh->reflectance, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
-    mesh->emission = grow(mesh->emission, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
+    reserve_quads(mesh, n * n);
+    for (uint32_t k = 0; k < 3; k++)
+        normal[k] /= length;
     for (uint32_t j = 0; j < n; j++) {
         for (uint32_t i = 0; i < n; i++) {
             uint32_t v[4] = {first_vertex + j * side + i, first_vertex + j * side + i + 1,
                              first_vertex + (j + 1) * side + i + 1, first_vertex + (j + 1) * side + i};
-            uint32_t c = mesh->corner_count, f = mesh->face_count, t = mesh->triangle_count;
-            for (int k = 0; k < 4; k++)
-                for (int a = 0; a < 3; a++)
-                    mesh->corner_normals[3 * (size_t)(c + k) + a] = (float)(normal[a] / length);
-            const uint32_t tri[2][3] = {{0, 1, 2}, {0, 2, 3}};
-            for (int s = 0; s < 2; s++) {
-                for (int k = 0; k < 3; k++) {
-                    mesh->triangle_vertices[3 * (size_t)(t + s) + k] = v[tri[s][k]];
-                    mesh->triangle_corners[3 * (size_t)(t + s) + k] = c + tri[s][k];
-                }
-                mesh->triangle_faces[t + s] = f;
-            }
-            for (int a = 0; a < 3; a++) {
-                mesh->reflectance[3 * (size_t)f + a] = reflectance;
-                mesh->emission[3 * (size_t)f + a] = emission;
-            }
-            mesh->corner_count += 4;
-            mesh->triangle_count += 2;
-            mesh->face_count += 1;
+            add_quad(mesh, v, normal, reflectance, emission);
         }
     }
 }
@@ -93,12 +106,7 @@ void test_mesh_add_torus(test_mesh *mesh, const double center[3], double major, 
             p[2] = (float)(center[2] + minor * sin(v));
         }
     }
-    mesh->corner_normals = grow(mesh->corner_normals, (size_t)(mesh->corner_count + 4 * quads) * 3, sizeof(float));
-    mesh->triangle_vertices = grow(mesh->triangle_vertices, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
-    mesh->triangle_corners = grow(mesh->triangle_corners, (size_t)(mesh->triangle_count + 2 * quads) * 3, sizeof(uint32_t));
-    mesh->triangle_faces = grow(mesh->triangle_faces, (size_t)(mesh->triangle_count + 2 * quads), sizeof(uint32_t));
-    mesh->reflectance = grow(mesh->reflectance, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
-    mesh->emission = grow(mesh->emission, (size_t)(mesh->face_count + quads) * 3, sizeof(float));
+    reserve_quads(mesh, quads);
     for (uint32_t i = 0; i < segments; i++) {
         for (uint32_t j = 0; j < rings; j++) {
             uint32_t i1 = (i + 1) % segments, j1 = (j + 1) % rings;
@@ -110,25 +118,9 @@ void test_mesh_add_torus(test_mesh *mesh, const double center[3], double major, 
             double d1[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]}, d2[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]};
             double normal[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]};
             double length = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-            uint32_t corner = mesh->corner_count, f = mesh->face_count, t = mesh->triangle_count;
-            for (int k = 0; k < 4; k++)
-                for (int e = 0; e < 3; e++)
-                    mesh->corner_normals[3 * (size_t)(corner + k) + e] = (float)(normal[e] / length);
-            const uint32_t tri[2][3] = {{0, 1, 2}, {0, 2, 3}};
-            for (int s = 0; s < 2; s++) {
-                for (int k = 0; k < 3; k++) {
-                    mesh->triangle_vertices[3 * (size_t)(t + s) + k] = v[tri[s][k]];
-                    mesh->triangle_corners[3 * (size_t)(t + s) + k] = corner + tri[s][k];
-                }
-                mesh->triangle_faces[t + s] = f;
-            }
-            for (int e = 0; e < 3; e++) {
-                mesh->reflectance[3 * (size_t)f + e] = reflectance;
-                mesh->emission[3 * (size_t)f + e] = emission;
-            }
-            mesh->corner_count += 4;
-            mesh->triangle_count += 2;
-            mesh->face_count += 1;
+            for (int e = 0; e < 3; e++)
+                normal[e] /= length;
+            add_quad(mesh, v, normal, reflectance, emission);
         }
     }
 }
