@@ -60,7 +60,7 @@ static animrad_scene *solve_room(uint32_t patch_faces, double opening, uint64_t 
 }
 
 /* A room of 8 x 8 faces a wall lit by its ceiling's middle and, floating in it, tilted, a
- * flat-shaded torus (24 x 12 quads, none coplanar with another). */
+ * flat-shaded torus (16 x 8 quads, none coplanar with another). */
 static animrad_scene *solve_torus_room(uint32_t patch_faces, double opening, bool flat, uint64_t *out_shots)
 {
     test_mesh room = {0}, torus = {0};
@@ -70,7 +70,7 @@ static animrad_scene *solve_torus_room(uint32_t patch_faces, double opening, boo
         for (uint32_t i = WALL_FACES / 4; i < WALL_FACES - WALL_FACES / 4; i++)
             for (int c = 0; c < 3; c++)
                 room.emission[3 * (size_t)(WALL_FACES * WALL_FACES + j * WALL_FACES + i) + c] = 1.0f;
-    test_mesh_add_torus(&torus, center, 0.8, 0.35, 24, 12, 0.8f, 0.0f);
+    test_mesh_add_torus(&torus, center, 0.8, 0.35, 16, 8, 0.8f, 0.0f);
     for (uint32_t v = 0; v < torus.vertex_count; v++) { /* tilted about x by 0.5 rad */
         float *p = torus.positions + 3 * (size_t)v;
         double y = p[1] - center[1], z = p[2] - center[2];
