@@ -224,7 +224,7 @@ static void add_shared_bytes(byte_count *c, const scene_totals *totals, uint64_t
      * and one shooter geometry with its outline and samples. */
     add_bytes(c, frames, ELEMENT(solve_state, residual) + ELEMENT(solve_state, initial) +
                              3 * ELEMENT(solve_state, unshot_sum) + ELEMENT(solve_state, area_total) +
-                             3 * ELEMENT(solve_state, rho_average) + ELEMENT(solve_state, relative) +
+                             3 * ELEMENT(solve_state, rho_average) + 2 * ELEMENT(solve_state, relative) +
                              ELEMENT(shot_buffers, active_frames) + ELEMENT(shot_buffers, frame_mask) +
                              ELEMENT(shot_buffers, frame_slot) + ELEMENT(shot_buffers, link_frames) +
                              ELEMENT(shot_buffers, link_mask) + ELEMENT(shot_buffers, link_slot) +

@@ -408,7 +408,7 @@ static void test_estimate_limits(void)
  * (gathered radiance, form factor, gathered contribution) and 56 per face (unshot radiance, energy
  * taken, patch power), 70 a corner, plus per-frame scratch (the shooting patch's nodes and each
  * thread's rays: 15 KB here, 37 a corner) and the reduction chunks' rows (64 bytes a chunk: as many
- * as faces here, 16 a corner; 50,828 bytes a frame in all). */
+ * as faces here, 16 a corner; 50,836 bytes a frame in all). */
 static void test_estimate_grows_with_frames(void)
 {
     test_mesh grid = {0};
