@@ -24,10 +24,9 @@
 #define EDGE_POINTS (LIGHT_EDGE_SPLIT * LIGHT_EDGE_SPLIT)
 
 /* A face's unoccluded A_f F_fs by the midpoint rule on FINE_SPLIT^2 sub-triangles of each of its
- * triangles, each point's form factor the exact point-to-patch one (the shooter in shooter_geo). */
+ * triangles, each point's form factor the exact point-to-patch one. */
 static double face_fine_energy(const mesh *m, uint32_t geo, const topology *t, const patch_set *ps,
-                               const face_ref *fr, const patch_ref *shooter, const shooter_frame *sf,
-                               uint32_t shooter_geo, double *scratch)
+                               const face_ref *fr, const patch_ref *shooter, const shooter_frame *sf, double *scratch)
 {
     double sum = 0;
     for (uint32_t i = 0; i < fr->tri_count; i++) {
@@ -37,7 +36,7 @@ static double face_fine_energy(const mesh *m, uint32_t geo, const topology *t, c
         double value = 0;
         midpoint_points(v, FINE_SPLIT, points);
         for (int k = 0; k < FINE_POINTS; k++)
-            value += patch_factor(t, ps, shooter, sf, shooter_geo, points[k], normal, scratch);
+            value += patch_factor(t, ps, shooter, sf, points[k], normal, scratch);
         sum += area * value / FINE_POINTS;
     }
     return sum;
@@ -111,8 +110,8 @@ static void face_light_energy(const mesh *m, uint32_t geo, const topology *t, co
  * their area from all shooters together (within 0.01 %), as the corner quadrature alone would. */
 static double face_far_energy(const mesh *m, const mesh_solver *ms, uint32_t geo, const topology *t,
                               const patch_set *ps, const face_ref *fr, const patch_ref *shooter,
-                              const shooter_frame *sf, uint32_t shooter_geo, const work_share *w,
-                              const double *unoccluded, uint32_t n, uint32_t j, double *scratch)
+                              const shooter_frame *sf, const work_share *w, const double *unoccluded, uint32_t n,
+                              uint32_t j, double *scratch)
 {
     double sum = 0;
     for (uint32_t i = 0; i < fr->tri_count; i++) {
@@ -126,7 +125,7 @@ static double face_far_energy(const mesh *m, const mesh_solver *ms, uint32_t geo
             if (r != ANIMRAD_NO_RECEIVER)
                 corners += unoccluded[receiver_row(w, r) * n + j];
         }
-        double middle = patch_factor(t, ps, shooter, sf, shooter_geo, centroid, normal, scratch);
+        double middle = patch_factor(t, ps, shooter, sf, centroid, normal, scratch);
         sum += area * (corners / 12 + 0.75 * middle);
     }
     return sum;
@@ -210,11 +209,10 @@ static void face_energy_of(const topology *t, const patch_set *ps, const shot *s
         if (isnan(integrated) || !(shooter_static && ms->geo_frames == 1)) {
             const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
             const patch_ref *shooter = &ps->patches[sh->patch];
-            uint32_t shooter_geo = t->meshes[shooter->mesh].geo_frames > 1 ? sh->active_frames[j] : 0;
             integrated = face_near_shooter(m, geo, t, fr, sf)
-                             ? face_fine_energy(m, geo, t, ps, fr, shooter, sf, shooter_geo, own->polygon_scratch)
-                             : face_far_energy(m, ms, geo, t, ps, fr, shooter, sf, shooter_geo, sh->share,
-                                               b->unoccluded, n, j, own->polygon_scratch);
+                             ? face_fine_energy(m, geo, t, ps, fr, shooter, sf, own->polygon_scratch)
+                             : face_far_energy(m, ms, geo, t, ps, fr, shooter, sf, sh->share, b->unoccluded, n,
+                                               j, own->polygon_scratch);
         }
         for (int channel = 0; channel < 3; channel++)
             energy[channel] = integrated * (seen[channel] / unoccluded);

@@ -25,14 +25,14 @@ double face_factor(const topology *t, uint32_t face, uint32_t geo, const double 
 /* A curved cluster's faces do not hide one another from most points (they face about the same
  * way); where they do, the rays see it (§10a). */
 double patch_factor(const topology *t, const patch_set *ps, const patch_ref *pr, const shooter_frame *sf,
-                    uint32_t geo, const double p[3], const double n[3], double *scratch)
+                    const double p[3], const double n[3], double *scratch)
 {
     if (!pr->curved)
         return ff_point_polygon(p, n, sf->loop_points, ps->loop_sizes + pr->first_loop, pr->loop_count,
                                 sf->plane_normal, sf->size, scratch);
     double sum = 0;
     for (uint32_t q = 0; q < pr->face_count; q++)
-        sum += face_factor(t, ps->faces[pr->first_face + q], geo, p, n);
+        sum += face_factor(t, ps->faces[pr->first_face + q], sf->geo, p, n);
     return sum > 1 ? 1 : sum;
 }
 
@@ -64,8 +64,7 @@ void form_factor_pass(const topology *t, const patch_set *ps, const shot *sh, sh
             double factor = 0;
             if (shooter) {
                 const shooter_frame *sf = &b->shooter[sh->shooter_static ? 0 : j];
-                uint32_t geo = t->meshes[shooter->mesh].geo_frames > 1 ? frame : 0;
-                factor = patch_factor(t, ps, shooter, sf, geo, p, normal, own->polygon_scratch);
+                factor = patch_factor(t, ps, shooter, sf, p, normal, own->polygon_scratch);
             } else {
                 double target[3];
                 factor = light_factor(sh->light, frame, p, normal, t->sun_distance, target);

@@ -86,6 +86,7 @@ static void shooter_prepare(const topology *t, const patch_set *ps, const solve_
     const patch_ref *pr = &ps->patches[patch];
     const mesh *m = &t->scene_meshes[pr->mesh];
     uint32_t geo = t->meshes[pr->mesh].geo_frames > 1 ? frame : 0;
+    sf->geo = geo;
     const float *positions = mesh_positions(m, geo);
     sf->area = patch_area(t, ps, patch, frame);
     sf->size = sqrt(sf->area);

@@ -184,6 +184,7 @@ enum {
 typedef struct shooter_frame {
     double *loop_points; /* loop_vertex_count * 3: the patch's boundary */
     double plane_normal[3], size; /* a curved cluster's: its area-weighted normal */
+    uint32_t geo;                 /* the geo frame its positions were read from */
     bool curved;
     double center[3], radius; /* a disk around the boundary, in the plane (a curved cluster's: a
                                * sphere around its faces): for the near-field test */
@@ -600,11 +601,11 @@ void midpoint_points(const double v[9], int split, double (*points)[3]);
 double light_factor(const light *l, uint32_t frame, const double p[3], const double n[3], double sun_distance,
                     double target[3]);
 
-/* The exact unoccluded form factor from a point p (normal n) to a patch prepared in sf (its geo
- * frame geo): of its outline (§6), or for a curved cluster the sum of its triangles'. scratch holds
- * the outline's clipping (thread_state.polygon_scratch). */
+/* The exact unoccluded form factor from a point p (normal n) to a patch prepared in sf: of its
+ * outline (§6), or for a curved cluster the sum of its triangles'. scratch holds the outline's
+ * clipping (thread_state.polygon_scratch). */
 double patch_factor(const topology *t, const patch_set *ps, const patch_ref *pr, const shooter_frame *sf,
-                    uint32_t geo, const double p[3], const double n[3], double *scratch);
+                    const double p[3], const double n[3], double *scratch);
 /* A face's exact unoccluded form factor: its triangles' together, in geo frame geo. */
 double face_factor(const topology *t, uint32_t face, uint32_t geo, const double p[3], const double n[3]);
 

@@ -12,11 +12,11 @@
 /* The room's wall at x = 0 around the window y, z in [0.5, 1.5], facing in (+x). */
 static void add_window_wall(test_mesh *room)
 {
-    const double u[3] = {0, 1, 0}, v[3] = {0, 0, 1};
+    /* Each piece: y, z of its corner, its width along y and height along z. */
     const double pieces[4][4] = {{0, 0, 2, 0.5}, {0, 1.5, 2, 0.5}, {0, 0.5, 0.5, 1}, {1.5, 0.5, 0.5, 1}};
     for (int k = 0; k < 4; k++) {
         const double origin[3] = {0, pieces[k][0], pieces[k][1]};
-        const double edge_u[3] = {0, u[1] * pieces[k][2], 0}, edge_v[3] = {0, 0, v[2] * pieces[k][3]};
+        const double edge_u[3] = {0, pieces[k][2], 0}, edge_v[3] = {0, 0, pieces[k][3]};
         test_mesh_add_grid(room, origin, edge_u, edge_v, 2, 0.7f, 0.0f);
     }
 }
